@@ -74,20 +74,21 @@ def points(m: augmg.Motion, weights: list[float]) -> tuple[np.ndarray, np.ndarra
     return world, merged[keep]
 
 
-def numpy_distance_rows(pa: np.ndarray, pb: np.ndarray, w: np.ndarray, k: int,
-                        rows: range) -> np.ndarray:
+def numpy_distance_rows(
+    pa: np.ndarray, pb: np.ndarray, w: np.ndarray, k: int, rows: range
+) -> np.ndarray:
     """D(i, j) for i in rows (each i >= k-1) and j in 0..Nb-k, vectorised with numpy."""
     i0, i1 = rows.start, rows.stop
-    a = pa[i0 - k + 1:i1]
+    a = pa[i0 - k + 1 : i1]
     xa, ya, za = a[..., 0] * w, a[..., 1] * w, a[..., 2] * w
     xb, yb, zb = pb[..., 0], pb[..., 1], pb[..., 2]
     cxx = xa @ xb.T + za @ zb.T
     cxz = xa @ zb.T - za @ xb.T
     cyy = ya @ yb.T
     n_rows, cols = i1 - i0, len(pb) - k + 1
-    sxx = sum(cxx[t:t + n_rows, t:t + cols] for t in range(k))
-    sxz = sum(cxz[t:t + n_rows, t:t + cols] for t in range(k))
-    syy = sum(cyy[t:t + n_rows, t:t + cols] for t in range(k))
+    sxx = sum(cxx[t : t + n_rows, t : t + cols] for t in range(k))
+    sxz = sum(cxz[t : t + n_rows, t : t + cols] for t in range(k))
+    syy = sum(cyy[t : t + n_rows, t : t + cols] for t in range(k))
 
     def window_terms(p: np.ndarray) -> tuple[np.ndarray, ...]:
         sx, sz = (p[..., 0] * w).sum(1), (p[..., 2] * w).sum(1)
@@ -96,7 +97,7 @@ def numpy_distance_rows(pa: np.ndarray, pb: np.ndarray, w: np.ndarray, k: int,
         c = [np.concatenate([[0.0], np.cumsum(v)]) for v in (sx, sz, exz, ey)]
         return tuple(v[k:] - v[:-k] for v in c)
 
-    ax, az, aexz, aey = (v[i0 - k + 1:i1 - k + 1, None] for v in window_terms(pa))
+    ax, az, aexz, aey = (v[i0 - k + 1 : i1 - k + 1, None] for v in window_terms(pa))
     bx, bz, bexz, bey = (v[None, :cols] for v in window_terms(pb))
     big_w = k * w.sum()
     aa = sxx - (ax * bx + az * bz) / big_w
@@ -132,7 +133,7 @@ def check_agreement(m: augmg.Motion) -> float:
     ref = augmg.distance_matrix(small, small, WINDOW, w)
     pa, pw = points(small, w)
     mine = numpy_distance_rows(pa, pa, pw, WINDOW, range(WINDOW - 1, small.frame_count))
-    got = ref[WINDOW - 1:, : small.frame_count - WINDOW + 1]
+    got = ref[WINDOW - 1 :, : small.frame_count - WINDOW + 1]
     return float(np.max(np.abs(mine - got) / (1.0 + np.abs(got))))
 
 
@@ -170,18 +171,28 @@ def main() -> None:
         pa, pw = points(one, w)
         t, p = numpy_time(pa, pa, pw, 600 if args.quick else None)
         np_t, np_pairs = np_t + t, np_pairs + p
-        print(f"  {len(names):3d} joints, {one.frame_count:5d} frames: "
-              f"augmg {aug_t / aug_pairs * 1e9:7.1f} ns/pair so far")
+        print(
+            f"  {len(names):3d} joints, {one.frame_count:5d} frames: "
+            f"augmg {aug_t / aug_pairs * 1e9:7.1f} ns/pair so far"
+        )
     aug_ns, np_ns = aug_t / aug_pairs * 1e9, np_t / np_pairs * 1e9
-    print(f"augmg (MotionGraph.build, {os.cpu_count()} cores): {aug_ns:.2f} ns/pair "
-          f"over {aug_pairs:.3g} pairs")
+    print(
+        f"augmg (MotionGraph.build, {os.cpu_count()} cores): {aug_ns:.2f} ns/pair "
+        f"over {aug_pairs:.3g} pairs"
+    )
     print(f"numpy (vectorised, BLAS):  {np_ns:.2f} ns/pair over {np_pairs:.3g} pairs")
     frames = 5000 if args.quick else 20000
-    out = subprocess.run([sys.executable, __file__, "--scale-child", str(frames)],
-                         check=True, capture_output=True, text=True).stdout.split()
+    out = subprocess.run(
+        [sys.executable, __file__, "--scale-child", str(frames)],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.split()
     dt, pairs, peak, joints = float(out[0]), float(out[1]), float(out[2]), int(out[3])
-    print(f"scale: {frames} frames x {joints} joints: {dt:.1f} s, {dt / pairs * 1e9:.2f} ns/pair, "
-          f"peak memory {peak:.0f} MB")
+    print(
+        f"scale: {frames} frames x {joints} joints: {dt:.1f} s, {dt / pairs * 1e9:.2f} ns/pair, "
+        f"peak memory {peak:.0f} MB"
+    )
     print(f"speedup: {np_ns / aug_ns:.2f}")
 
 

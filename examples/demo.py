@@ -104,20 +104,25 @@ def main() -> None:
         motion = motion.looped(3)
     bvh = out / f"{args.clip}.bvh"
     motion.to_bvh(bvh)
-    print(f"data: {folder} ({motion.frame_count} frames at {motion.fps:.2f} fps, "
-          f"{len(motion.joint_names)} joints) -> {bvh}")
+    print(
+        f"data: {folder} ({motion.frame_count} frames at {motion.fps:.2f} fps, "
+        f"{len(motion.joint_names)} joints) -> {bvh}"
+    )
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     addon.register()
     try:
-        result = bpy.ops.augmg.import_mocap(filepath=str(bvh), update_scene_fps=True,
-                                            update_scene_duration=True)
+        result = bpy.ops.augmg.import_mocap(
+            filepath=str(bvh), update_scene_fps=True, update_scene_duration=True
+        )
         if result != {"FINISHED"}:
             raise SystemExit(f"import failed: {result}")
         arm = bpy.context.view_layer.objects.active
         action = arm.animation_data.action
-        print(f"imported: armature {arm.name!r}, {len(arm.data.bones)} bones, "
-              f"new Action {action.name!r} frames {tuple(int(v) for v in action.frame_range)}")
+        print(
+            f"imported: armature {arm.name!r}, {len(arm.data.bones)} bones, "
+            f"new Action {action.name!r} frames {tuple(int(v) for v in action.frame_range)}"
+        )
         mannequin(arm)
         floor = bpy.data.meshes.new("Floor")
         corners = [(-30, -30, 0), (30, -30, 0), (30, 30, 0), (-30, 30, 0)]

@@ -21,8 +21,8 @@ cargo fmt --all --check
 step "cargo clippy --workspace --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 
-step "cargo test --workspace --release"
-cargo test --workspace --release
+step "cargo test --workspace --profile ci"
+cargo test --workspace --profile ci
 
 lint_dirs=()
 for d in python addon tests bench examples scripts; do

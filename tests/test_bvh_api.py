@@ -74,8 +74,11 @@ def euler_matrix(axes: str, degrees: list[float]) -> np.ndarray:
     out = np.eye(3)
     for axis, d in zip(axes, degrees, strict=True):
         c, s = np.cos(np.radians(d)), np.sin(np.radians(d))
-        m = {"X": [[1, 0, 0], [0, c, -s], [0, s, c]], "Y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
-             "Z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis]
+        m = {
+            "X": [[1, 0, 0], [0, c, -s], [0, s, c]],
+            "Y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+            "Z": [[c, -s, 0], [s, c, 0], [0, 0, 1]],
+        }[axis]
         out = out @ np.array(m)
     return out
 
@@ -146,8 +149,16 @@ def test_resample_halves_and_keeps_duration() -> None:
         (SMALL[: SMALL.index("0 1 2")], 18, "no frames"),
         (SMALL.replace("Xrotation Yrotation\n", "Qrotation Yrotation\n"), 9, "unknown channel"),
     ],
-    ids=["cut-header", "cut-row", "channels-count", "non-numeric", "nan", "no-motion",
-         "zero-frames", "unknown-channel"],
+    ids=[
+        "cut-header",
+        "cut-row",
+        "channels-count",
+        "non-numeric",
+        "nan",
+        "no-motion",
+        "zero-frames",
+        "unknown-channel",
+    ],
 )
 def test_bad_input_names_file_and_line(tmp_path: Path, text: str, line: int, needle: str) -> None:
     path = tmp_path / "bad.bvh"
@@ -173,14 +184,28 @@ def test_missing_file_is_an_os_error(tmp_path: Path) -> None:
 def test_from_arrays_validates_and_round_trips() -> None:
     m = augmg.load_bvh(DATA / "mocap/cmu_cgspeed/01_01.bvh").slice(0, 50)
     copy = augmg.Motion.from_arrays(
-        m.joint_names, m.parents, m.offsets(), m.local_translations(), m.local_rotations(),
-        m.fps, name="copy", channels=m.channels(), end_sites=m.end_sites(),
+        m.joint_names,
+        m.parents,
+        m.offsets(),
+        m.local_translations(),
+        m.local_rotations(),
+        m.fps,
+        name="copy",
+        channels=m.channels(),
+        end_sites=m.end_sites(),
     )
     assert copy.name == "copy" and copy.end_sites() == m.end_sites()
     np.testing.assert_allclose(copy.world_positions(), m.world_positions(), atol=1e-12)
     with pytest.raises(ValueError, match="parent"):
-        augmg.Motion.from_arrays(["a"], [3], np.zeros((1, 3)), np.zeros((1, 1, 3)),
-                                 np.tile([1.0, 0, 0, 0], (1, 1, 1)), 30.0)
+        augmg.Motion.from_arrays(
+            ["a"],
+            [3],
+            np.zeros((1, 3)),
+            np.zeros((1, 1, 3)),
+            np.tile([1.0, 0, 0, 0], (1, 1, 1)),
+            30.0,
+        )
     with pytest.raises(ValueError, match="quaternion"):
-        augmg.Motion.from_arrays(["a"], [-1], np.zeros((1, 3)), np.zeros((1, 1, 3)),
-                                 np.zeros((1, 1, 4)), 30.0)
+        augmg.Motion.from_arrays(
+            ["a"], [-1], np.zeros((1, 3)), np.zeros((1, 1, 3)), np.zeros((1, 1, 4)), 30.0
+        )

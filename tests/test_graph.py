@@ -73,12 +73,18 @@ def test_distance_is_invariant_to_floor_moves_of_either_clip() -> None:
         t = turned.local_translations()
         t[:, 0, [0, 2]] += shift
         moved = augmg.Motion.from_arrays(
-            turned.joint_names, turned.parents, turned.offsets(), t, turned.local_rotations(),
-            turned.fps, channels=turned.channels(),
+            turned.joint_names,
+            turned.parents,
+            turned.offsets(),
+            t,
+            turned.local_rotations(),
+            turned.fps,
+            channels=turned.channels(),
         )
         np.testing.assert_allclose(augmg.distance_matrix(a, moved), d, rtol=1e-7, atol=1e-9)
-        np.testing.assert_allclose(augmg.distance_matrix(moved, a), augmg.distance_matrix(b, a),
-                                   rtol=1e-7, atol=1e-9)
+        np.testing.assert_allclose(
+            augmg.distance_matrix(moved, a), augmg.distance_matrix(b, a), rtol=1e-7, atol=1e-9
+        )
 
 
 def test_distance_matrix_refuses_large_inputs_and_bad_weights() -> None:
@@ -92,8 +98,12 @@ def test_distance_matrix_refuses_large_inputs_and_bad_weights() -> None:
 
 def graph() -> augmg.MotionGraph:
     clips = [clip("walk").looped(4), clip("run").looped(4), clip("jump"), clip("kick")]
-    return augmg.MotionGraph.build(clips, ["walk", "run", "jump", "kick"], threshold="60%",
-                                   pair_thresholds={("run", "jump"): "100%"})
+    return augmg.MotionGraph.build(
+        clips,
+        ["walk", "run", "jump", "kick"],
+        threshold="60%",
+        pair_thresholds={("run", "jump"): "100%"},
+    )
 
 
 def test_transitions_are_local_minima_under_threshold() -> None:
@@ -117,7 +127,11 @@ def test_walk_follows_labels_same_seed_same_walk(tmp_path: Path) -> None:
     assert w.motion.frame_count == 240 == len(w.labels)
     order = [label for label, start, end in w.segments if end - start >= 10]
     assert [x for n, x in enumerate(order) if n == 0 or order[n - 1] != x] == [
-        "walk", "run", "jump", "walk"]
+        "walk",
+        "run",
+        "jump",
+        "walk",
+    ]
     again = g.walk_detailed(["walk", "run", "jump", "walk"], [2, 2, 2, 2], seed=3)
     np.testing.assert_array_equal(again.motion.world_positions(), w.motion.world_positions())
     path = tmp_path / "g.augmg"

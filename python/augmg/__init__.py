@@ -10,19 +10,47 @@ import warnings
 
 from augmg._native import BvhError, Cancelled, Motion, Progress
 from augmg._native import load_bvh as _load_bvh
+from augmg.behaviour import BehaviourModel
 from augmg.datasets import load_deepmimic
 from augmg.graph import MotionGraph, Walk, distance_matrix
+from augmg.pose import (
+    Keypoints,
+    estimate_pose,
+    estimate_pose_in_video,
+    estimate_viewpoint,
+    load_keypoints,
+    match_pose,
+)
+from augmg.recognition import ActionRecognizer, Evaluation, Recognition
+from augmg.video import (  # noqa: F401
+    Video,
+    VideoError,
+    load_video,
+    video_backends,
+    video_frame_rgb,
+    video_frames_rgb,
+)
 
 __all__ = [
+    "ActionRecognizer",
+    "BehaviourModel",
     "BvhError",
     "Cancelled",
+    "Evaluation",
+    "Keypoints",
     "Motion",
     "MotionGraph",
     "Progress",
+    "Recognition",
     "Walk",
     "distance_matrix",
+    "estimate_pose",
+    "estimate_pose_in_video",
+    "estimate_viewpoint",
     "load_bvh",
     "load_deepmimic",
+    "load_keypoints",
+    "match_pose",
 ]
 __version__ = "0.1.0"
 

@@ -129,3 +129,387 @@ class MotionGraph:
     def save(self, path: str | PathLike[str]) -> None: ...
     @staticmethod
     def load(path: str | PathLike[str]) -> MotionGraph: ...
+
+# --- video (rust/augmg-py/src/video.rs) ---
+
+class VideoError(ValueError):
+    """A video or image sequence that cannot be decoded; the message names the file and frame."""
+
+def load_video(
+    path: str | PathLike[str],
+    size: tuple[int, int] | None = (160, 120),
+    fps: float | None = 20.0,
+    gray: bool = True,
+    fit: str = "letterbox",
+    sequence_fps: float = 25.0,
+    backend: str = "auto",
+) -> tuple[npt.NDArray[np.uint8], dict[str, Any]]:
+    """Frames (F, H, W) or (F, H, W, 3) uint8 and a dict of facts (fps, source, placement)."""
+
+def video_frames_rgb(
+    path: str | PathLike[str], indices: list[int], backend: str = "auto"
+) -> npt.NDArray[np.uint8]:
+    """Frames at native size as RGB, (K, H, W, 3) uint8."""
+
+def video_backends() -> dict[str, Any]:
+    """Which container decoders this build has."""
+
+# --- features (rust/augmg-py/src/features.rs) ---
+
+_U8 = npt.NDArray[np.uint8]
+_U32 = npt.NDArray[np.uint32]
+_F32 = npt.NDArray[np.float32]
+
+def silhouette(
+    a: _U8, b: _U8, threshold: int = 15, open_radius: int = 1, close_radius: int = 1
+) -> _U8:
+    """Binary silhouette (1 = moving) of two (H, W) frames by thresholded differencing."""
+
+def optical_flow(
+    a: _F32,
+    b: _F32,
+    levels: int = 3,
+    window_radius: int = 2,
+    iterations: int = 5,
+    regularization: float = 0.01,
+    presmooth: bool = True,
+) -> _F32:
+    """Dense flow (H, W, 2) as (dx, dy) from frame a to frame b (pyramidal Lucas-Kanade)."""
+
+def salient_points(
+    magnitude: _F32,
+    mask: _U8,
+    t: int = 0,
+    count: int = 10,
+    min_distance: float = 6.0,
+    min_magnitude: float = 0.25,
+) -> tuple[_U32, _F32]:
+    """Top-count masked pixels by magnitude, kept apart: points (N, 3) as (t, y, x), magnitudes."""
+
+def sift3d(
+    volume: _F32,
+    points: npt.NDArray[np.int64],
+    radius: int = 8,
+    sigma: float | None = None,
+    theta_bins: int = 8,
+    phi_bins: int = 4,
+    grid: int = 2,
+    reorient: bool = True,
+    clip: float | None = None,
+) -> _F32:
+    """3D SIFT descriptors (N, grid^3 * theta_bins * phi_bins) of (t, y, x) points in (T, H, W)."""
+
+def extract_features(
+    frames: _U8,
+    threshold: int = 15,
+    open_radius: int = 1,
+    close_radius: int = 1,
+    central_difference: bool = False,
+    flow_levels: int = 3,
+    flow_window_radius: int = 2,
+    flow_iterations: int = 5,
+    flow_regularization: float = 0.01,
+    count: int = 10,
+    min_distance: float = 6.0,
+    min_magnitude: float = 0.25,
+    radius: int = 8,
+    sigma: float | None = None,
+    theta_bins: int = 8,
+    phi_bins: int = 4,
+    grid: int = 2,
+    reorient: bool = True,
+    clip: float | None = None,
+) -> tuple[_U32, _F32, _F32]:
+    """Feature pass over (T, H, W) frames: points (N, 3) (t, y, x), descriptors, magnitudes."""
+
+def word_histograms(
+    frames: _U32, words: _U32, n_frames: int, vocab_size: int, window: int = 2
+) -> _F32:
+    """Word counts over frames n-window..n+window for every frame, (n_frames, vocab_size)."""
+
+class Vocabulary:
+    """A hierarchical k-means vocabulary tree; words are its leaves."""
+
+    @staticmethod
+    def train(
+        data: _F32,
+        branching: int = 10,
+        depth: int = 3,
+        seed: int = 0,
+        max_iter: int = 100,
+        tol: float = 1e-4,
+        n_init: int = 1,
+    ) -> Vocabulary: ...
+    def words(self, data: _F32) -> _U32:
+        """Word of each descriptor row, by descending the tree."""
+    def inertia(self, data: _F32) -> float:
+        """Sum of squared distances of descriptors to their words' centres."""
+    @property
+    def centers(self) -> _F32: ...
+    @property
+    def dim(self) -> int: ...
+    def __len__(self) -> int: ...
+    def to_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_bytes(data: bytes) -> Vocabulary: ...
+    def save(self, path: str | PathLike[str]) -> None: ...
+    @staticmethod
+    def load(path: str | PathLike[str]) -> Vocabulary: ...
+
+class WordGrouping:
+    """Related words from word co-occurrence; makes grouping histograms."""
+
+    @staticmethod
+    def fit(histograms: _F32, threshold: float = 0.8) -> WordGrouping: ...
+    def transform(self, histograms: _F32) -> _F32:
+        """Each word's count plus the counts of its related words."""
+    @property
+    def related(self) -> list[list[int]]: ...
+    @property
+    def threshold(self) -> float: ...
+    def to_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_bytes(data: bytes) -> WordGrouping: ...
+
+# --- learning (rust/augmg-py/src/learn.rs) ---
+
+def kmeans(
+    data: _F32, k: int, seed: int = 0, max_iter: int = 300, tol: float = 1e-4, n_init: int = 1
+) -> tuple[_F32, _U32, float, int]:
+    """Flat k-means: (centers, labels, inertia, iterations)."""
+
+def smooth_labels(labels: _U32, window: int = 6) -> _U32:
+    """Majority vote of per-frame labels over a window."""
+
+class Pca:
+    """Principal component analysis."""
+
+    @staticmethod
+    def fit(data: _F32, n_components: int | None = None, variance: float = 0.95) -> Pca: ...
+    def transform(self, data: _F32) -> _F32: ...
+    @property
+    def components(self) -> _F64: ...
+    @property
+    def explained_variance(self) -> _F64: ...
+    @property
+    def explained_variance_ratio(self) -> _F64: ...
+    @property
+    def mean(self) -> _F64: ...
+    def to_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_bytes(data: bytes) -> Pca: ...
+
+class Svm:
+    """Multi-class RBF SVM: 'ova_ovo' (thesis), 'ovo' (as scikit-learn SVC) or 'ova'."""
+
+    @staticmethod
+    def train(
+        x: _F32,
+        y: _U32,
+        c: float = 1.0,
+        gamma: float | str | None = None,
+        strategy: str = "ova_ovo",
+        tol: float = 1e-3,
+        cache_mb: int = 200,
+    ) -> Svm: ...
+    def predict(self, x: _F32) -> _U32: ...
+    def predict_scores(self, x: _F32) -> tuple[_U32, _F64]:
+        """Labels and (N, classes) scores: one-vs-all decision values (votes for 'ovo')."""
+    @property
+    def classes(self) -> list[int]: ...
+    @property
+    def gamma(self) -> float: ...
+    @property
+    def strategy(self) -> str: ...
+    @property
+    def support_vector_count(self) -> int: ...
+    def to_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_bytes(data: bytes) -> Svm: ...
+    def save(self, path: str | PathLike[str]) -> None: ...
+    @staticmethod
+    def load(path: str | PathLike[str]) -> Svm: ...
+
+# --- pose (rust/augmg-py/src/pose.rs) -------------------------------------------------------
+
+_Box = tuple[float, float, float, float]
+
+def pose_model_load(path: str | PathLike[str]) -> None:
+    """Loads and optimises a BlazePose landmark model once (cached per path)."""
+
+def pose_landmarks(
+    path: str | PathLike[str], crop: npt.NDArray[np.float32]
+) -> tuple[npt.NDArray[np.float32], float]:
+    """Identity (195,) and the person presence for a (256, 256, 3) RGB 0..1 crop."""
+
+def estimate_pose(
+    model: str | PathLike[str],
+    image: npt.NDArray[np.uint8],
+    box: _Box | None = None,
+    refine_passes: int = 2,
+    box_scale: float = 1.25,
+) -> dict[str, Any]:
+    """Keypoints dict plus crop, passes, chosen and box."""
+
+def motion_box(
+    prev: npt.NDArray[np.uint8],
+    cur: npt.NDArray[np.uint8],
+    next: npt.NDArray[np.uint8],
+    threshold: int = 12,
+    dilate: int = 3,
+    min_fraction: float = 0.0005,
+) -> _Box | None: ...
+def read_keypoints(
+    path: str | PathLike[str],
+    format: str | None = None,
+    image_size: tuple[int, int] | None = None,
+) -> list[dict[str, Any]]: ...
+def body_keypoints(
+    names: list[str],
+    xy: _F64,
+    scores: _F64,
+    format: str | None = None,
+    overrides: dict[str, str] | None = None,
+    z: _F64 | None = None,
+    presence: _F64 | None = None,
+) -> dict[str, Any]: ...
+def estimate_viewpoint(
+    names: list[str],
+    xy: _F64,
+    scores: _F64,
+    format: str | None = None,
+    z: _F64 | None = None,
+) -> dict[str, Any]: ...
+def body_positions(motion: Motion, mapping: dict[str, str] | None = None) -> tuple[list[str], _F64]:
+    """Body-model joint names and world positions (F, J, 3), end sites included."""
+
+def match_pose(
+    names: list[str],
+    xy: _F64,
+    scores: _F64,
+    clips: list[Motion],
+    viewpoint: str | None = None,
+    camera: _F64 | None = None,
+    top: int = 10,
+    format: str | None = None,
+    z: _F64 | None = None,
+    mapping: dict[str, str] | None = None,
+    length_weight: float = 0.25,
+) -> list[tuple[int, int, float]]:
+    """[(clip index, frame, cost)] of the best-matching projected mocap frames."""
+
+# --- behaviour model (rust/augmg-py/src/behaviour.rs) ---
+
+class Hmm:
+    """Discrete HMM: scaled forward-backward, Baum-Welch, log-space Viterbi, sampling."""
+
+    def __init__(self, startprob: _F64, transmat: _F64, emissionprob: _F64) -> None: ...
+    def fit(
+        self,
+        sequences: list[Any],
+        n_iter: int = 10,
+        tol: float = 1e-2,
+        params: str = "ste",
+    ) -> Hmm:
+        """Baum-Welch from this model over integer sequences; returns the fitted model."""
+    def log_likelihood(self, sequences: list[Any]) -> float: ...
+    def viterbi(self, sequence: Any) -> tuple[float, npt.NDArray[np.int64]]: ...
+    def posteriors(self, sequence: Any) -> _F64: ...
+    def sample(
+        self, n: int, seed: int = 0
+    ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]: ...
+    @property
+    def startprob(self) -> _F64: ...
+    @property
+    def transmat(self) -> _F64: ...
+    @property
+    def emissionprob(self) -> _F64: ...
+    @property
+    def history(self) -> list[float]: ...
+    @property
+    def converged(self) -> bool: ...
+
+class BehaviourModel:
+    """Explicit-duration HSMM over actions (see augmg.behaviour)."""
+
+    @staticmethod
+    def fit(
+        sequences: list[list[str]],
+        confusion: dict[str, dict[str, float]] | None = None,
+        fps: float = 20.0,
+        max_seconds: float = 10.0,
+        max_iter: int = 300,
+        tol: float = 1e-6,
+        labels: list[str] | None = None,
+    ) -> BehaviourModel: ...
+    @property
+    def labels(self) -> list[str]: ...
+    @property
+    def observed(self) -> list[str]: ...
+    @property
+    def fps(self) -> float: ...
+    @property
+    def plain(self) -> bool: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def history(self) -> list[float]: ...
+    def transition_matrix(self) -> _F64: ...
+    def start_probabilities(self) -> _F64: ...
+    def durations(self) -> _F64: ...
+    def mean_durations(self) -> _F64: ...
+    def emission_matrix(self) -> _F64: ...
+    def sample(
+        self, start: str | None = None, seconds: float = 30.0, seed: int = 0
+    ) -> list[tuple[str, int]]: ...
+    def decode(self, labels: list[str]) -> list[str]: ...
+    def log_likelihood(self, sequences: list[list[str]]) -> float: ...
+    def to_json(self) -> str: ...
+    @staticmethod
+    def from_json(text: str) -> BehaviourModel: ...
+    def save(self, path: str | PathLike[str]) -> None: ...
+    @staticmethod
+    def load(path: str | PathLike[str]) -> BehaviourModel: ...
+
+class ActionRecognizer:
+    """A trained frame-wise action recogniser (thesis ch. 4)."""
+
+    @staticmethod
+    def train(
+        videos: list[npt.NDArray[np.uint8]],
+        labels: list[list[str | None]],
+        params: dict[str, Any] | None = None,
+        progress: Progress | None = None,
+    ) -> ActionRecognizer: ...
+    def predict(
+        self, video: npt.NDArray[np.uint8]
+    ) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32], npt.NDArray[np.float64]]: ...
+    def evaluate(
+        self,
+        videos: list[npt.NDArray[np.uint8]],
+        labels: list[list[str | None]],
+        progress: Progress | None = None,
+    ) -> tuple[npt.NDArray[np.uint64], npt.NDArray[np.uint64]]: ...
+    def features(self, video: npt.NDArray[np.uint8]) -> npt.NDArray[np.float32]: ...
+    @property
+    def labels(self) -> list[str]: ...
+    @property
+    def fps(self) -> float: ...
+    @property
+    def size(self) -> tuple[int, int]: ...
+    @property
+    def vocabulary_size(self) -> int: ...
+    @property
+    def feature_dim(self) -> int: ...
+    @property
+    def support_vector_count(self) -> int: ...
+    @property
+    def grouping_pairs(self) -> int: ...
+    def to_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_bytes(data: bytes) -> ActionRecognizer: ...
+    def save(self, path: str) -> None: ...
+    @staticmethod
+    def load(path: str) -> ActionRecognizer: ...

@@ -101,10 +101,15 @@ class MotionGraph:
             for i, (clip, lab) in enumerate(zip(clips, labels, strict=True))
         ]
         native = _native.MotionGraph.build(
-            list(clips), per_frame, window, threshold, fps,
+            list(clips),
+            per_frame,
+            window,
+            threshold,
+            fps,
             None if weights is None else list(weights),
             None if pair_thresholds is None else dict(pair_thresholds),
-            min_self_gap, progress,
+            min_self_gap,
+            progress,
         )
         return cls(native)
 

@@ -1,9 +1,15 @@
 //! Thin Python bindings for `augmg-core`, exposed as `augmg._native`.
 
+mod behaviour;
 mod deepmimic;
 mod errors;
+mod features;
 mod graph;
+mod learn;
 mod motion;
+mod pose;
+mod recognition;
+mod video;
 
 use pyo3::prelude::*;
 
@@ -17,5 +23,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<motion::PyMotion>()?;
     m.add_function(wrap_pyfunction!(motion::load_bvh, m)?)?;
     m.add_function(wrap_pyfunction!(deepmimic::load_deepmimic, m)?)?;
+    video::register(m)?;
+    features::register(m)?;
+    learn::register(m)?;
+    behaviour::register(m)?;
+    pose::register(m)?;
+    recognition::register(m)?;
     Ok(())
 }

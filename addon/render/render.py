@@ -1,0 +1,309 @@
+"""``render_reference``: labelled mocap -> reference videos + per-frame labels (bpy).
+
+A throw-away scene holds the mannequin (capsules, see ``mannequin``) and a camera; a
+``frame_change_pre`` handler poses both from precomputed world matrices (no armature, no
+F-curves: nothing to evaluate per frame and no Action API that differs between Blender 4.2
+and 5.0), and Workbench renders the animation (Mesa EGL works headless in the bpy module;
+160x120 at about 100 frames/s without antialiasing, 50 with FXAA, measured here). Videos are
+MP4/H.264 written by Blender's own FFmpeg, or PNG sequences; each view also gets
+``<view>.json`` with the labels. The scene is removed afterwards, so it can run inside a
+user's session too.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Iterable, Sequence
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import bpy
+import numpy as np
+from mathutils import Matrix
+
+from .camera import parse_view, place_camera
+from .mannequin import build_mannequin
+from .performance import Performance, build_performance
+
+__all__ = ["render_reference"]
+
+SCENE_NAME = "AugMG reference render"
+
+
+def _set_media(settings: Any, video: bool) -> None:
+    if hasattr(settings, "media_type"):  # Blender 5.0 split images from movies
+        settings.media_type = "VIDEO" if video else "IMAGE"
+
+
+def _configure(scene: bpy.types.Scene, size: tuple[int, int], fps: float, aa: str) -> None:
+    r = scene.render
+    r.engine = "BLENDER_WORKBENCH"
+    r.resolution_x, r.resolution_y = int(size[0]), int(size[1])
+    r.resolution_percentage = 100
+    r.pixel_aspect_x = r.pixel_aspect_y = 1.0
+    frac = Fraction(fps).limit_denominator(1001)
+    r.fps, r.fps_base = frac.numerator, frac.numerator / fps
+    r.film_transparent = False
+    r.use_stamp = False
+    r.use_file_extension = True
+    scene.display.render_aa = aa
+    shading = scene.display.shading
+    shading.light = "STUDIO"
+    shading.color_type = "SINGLE"
+    shading.single_color = (0.8, 0.8, 0.8)
+    shading.show_shadows = False
+    shading.show_cavity = False
+    shading.show_object_outline = False
+    shading.show_specular_highlight = False
+    scene.view_settings.view_transform = "Standard"
+    scene.view_settings.look = "None"
+    world = bpy.data.worlds.new(SCENE_NAME)
+    world.color = (0.02, 0.02, 0.02)
+    scene.world = world
+
+
+def _movie_settings(scene: bpy.types.Scene, fps: float) -> None:
+    ims = scene.render.image_settings
+    _set_media(ims, True)
+    ims.file_format = "FFMPEG"
+    ims.color_mode = "RGB"
+    ff = scene.render.ffmpeg
+    ff.format = "MPEG4"
+    ff.codec = "H264"
+    ff.constant_rate_factor = "PERC_LOSSLESS"
+    ff.ffmpeg_preset = "REALTIME"
+    ff.gopsize = max(1, int(round(fps)))
+    ff.audio_codec = "NONE"
+
+
+def _png_settings(scene: bpy.types.Scene) -> None:
+    ims = scene.render.image_settings
+    _set_media(ims, False)
+    ims.file_format = "PNG"
+    ims.color_mode = "RGB"
+    ims.color_depth = "8"
+    ims.compression = 15
+
+
+def _labels_json(perf: Performance) -> dict[str, Any]:
+    return {
+        "fps": perf.fps,
+        "frames": perf.frame_count,
+        "labels": list(perf.labels),
+        "segments": [
+            {"start": s["start"], "end": s["end"], "label": s["label"]} for s in perf.label_segments
+        ],
+        "segment_end": "exclusive",
+        "clips": perf.clips,
+    }
+
+
+def render_reference(
+    clips: Iterable[Any] | Performance,
+    out_dir: str | os.PathLike[str],
+    views: Sequence[str | float] = ("front", "left", "right"),
+    size: tuple[int, int] = (160, 120),
+    fps: float = 20.0,
+    seed: int = 0,
+    *,
+    video_format: str = "mp4",
+    camera: str = "fit",
+    crossfade: int = 0,
+    height: float | None = None,
+    antialiasing: str = "FXAA",
+    elevation_deg: float = 0.0,
+    lens_mm: float = 35.0,
+    azimuth_jitter_deg: float = 0.0,
+    check_frames: int = 3,
+) -> dict[str, Any]:
+    """Render labelled clips from ``views`` into ``out_dir``; returns the manifest.
+
+    ``clips``: ``(source, label[, (start, end)])`` items (source a Motion, a BVH path or a
+    DeepMimic clip), performed in order (see ``performance``), or a built Performance.
+    ``views``: names (front, left, right, back) or azimuths in degrees. Writes, per view,
+    ``<view>.mp4`` (``video_format="mp4"``) or ``<view>/0000.png...`` (``"png"``), and
+    ``<view>.json`` with ``fps``, ``frames``, per-frame ``labels``, ``segments`` (end
+    exclusive), ``viewpoint``, ``azimuth_deg`` and the camera; ``check/<view>_<frame>.png``
+    holds ``check_frames`` stills per view, and ``manifest.json`` lists it all. ``seed``
+    drives ``azimuth_jitter_deg`` (a uniform offset per view; 0 = exact azimuths).
+    """
+    if video_format not in ("mp4", "png"):
+        raise ValueError(f"video_format must be 'mp4' or 'png', got {video_format!r}")
+    if video_format == "mp4" and (int(size[0]) % 2 or int(size[1]) % 2):
+        raise ValueError(f"H.264 needs an even frame size, got {size[0]}x{size[1]}")
+    if antialiasing not in ("OFF", "FXAA", "5", "8", "11", "16", "32"):
+        raise ValueError(f"antialiasing {antialiasing!r}: use OFF, FXAA, 5, 8, 11, 16 or 32")
+    perf = (
+        clips
+        if isinstance(clips, Performance)
+        else build_performance(clips, fps=fps, crossfade=crossfade, height=height)
+    )
+    fps = perf.fps
+    out = Path(os.fspath(out_dir)).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "check").mkdir(exist_ok=True)
+    rng = np.random.default_rng(seed)
+    parsed = [parse_view(v) for v in views]
+    if not parsed:
+        raise ValueError("no views to render")
+
+    scene = bpy.data.scenes.new(SCENE_NAME)
+    collection = bpy.data.collections.new(SCENE_NAME)
+    scene.collection.children.link(collection)
+    cam_data = bpy.data.cameras.new(SCENE_NAME)
+    cam = bpy.data.objects.new(SCENE_NAME + " camera", cam_data)
+    collection.objects.link(cam)
+    scene.camera = cam
+    handler = None
+    made: dict[str, Any] = {"views": []}
+    try:
+        _configure(scene, size, fps, antialiasing)
+        scene.frame_start, scene.frame_end = 0, perf.frame_count - 1
+        objects, matrices = build_mannequin(perf, collection)
+        inflate = max(s.radius for s in perf.segments)
+        state: dict[str, Any] = {"camera": None}
+        mats = [[Matrix(m.tolist()) for m in frame] for frame in matrices]
+
+        def pose(frame: int) -> None:
+            f = min(max(frame, 0), perf.frame_count - 1)
+            for ob, m in zip(objects, mats[f], strict=True):
+                ob.matrix_world = m
+            cm = state["camera"]
+            if cm is not None:
+                cam.matrix_world = cm[f]
+
+        def on_frame(sc: bpy.types.Scene, *_args: Any) -> None:
+            if sc.name == scene.name:
+                pose(sc.frame_current)
+
+        handler = on_frame
+        bpy.app.handlers.frame_change_pre.append(handler)
+        base = _labels_json(perf)
+        for name, azimuth in parsed:
+            if azimuth_jitter_deg > 0:
+                azimuth = float(azimuth + rng.uniform(-azimuth_jitter_deg, azimuth_jitter_deg))
+            path = place_camera(
+                perf.positions,
+                azimuth,
+                size,
+                mode=camera,
+                lens_mm=lens_mm,
+                elevation_deg=elevation_deg,
+                inflate=inflate,
+                fps=fps,
+            )
+            cam_data.lens = lens_mm
+            cam_data.sensor_width = path.sensor_mm
+            cam_data.sensor_fit = "HORIZONTAL"
+            cam_data.clip_start = 0.05
+            cam_data.clip_end = max(100.0, 4 * path.distance)
+            state["camera"] = [Matrix(m.tolist()) for m in path.matrices]
+
+            checks = (
+                sorted({int(round(x)) for x in np.linspace(0, perf.frame_count - 1, check_frames)})
+                if check_frames > 0
+                else []
+            )
+            # Stills go through one-frame animation renders: a still render re-runs the
+            # frame handlers with a stale frame after a movie render (measured, bpy 5.0).
+            _png_settings(scene)
+            check_files = []
+            for f in checks:
+                scene.frame_start = scene.frame_end = f
+                scene.render.filepath = str(out / "check" / f"{name}_####")
+                bpy.ops.render.render(animation=True, scene=scene.name)
+                check_files.append(f"check/{name}_{f:04d}.png")
+            scene.frame_start, scene.frame_end = 0, perf.frame_count - 1
+
+            if video_format == "mp4":
+                _movie_settings(scene, fps)
+                prefix = out / f".{name}_render_"
+                for old in out.glob(prefix.name + "*"):
+                    old.unlink()
+                scene.render.filepath = str(prefix)
+                video = f"{name}.mp4"
+            else:
+                frames_dir = out / name
+                frames_dir.mkdir(exist_ok=True)
+                for old in frames_dir.glob("*.png"):
+                    old.unlink()
+                scene.render.filepath = str(frames_dir / "####")
+                video = f"{name}/%04d.png"
+            scene.frame_set(0)
+            t0 = time.perf_counter()
+            bpy.ops.render.render(animation=True, scene=scene.name)
+            seconds = time.perf_counter() - t0
+            if video_format == "mp4":
+                produced = sorted(out.glob(prefix.name + "*"))
+                if len(produced) != 1:
+                    raise RuntimeError(f"expected one movie for view {name}, found {produced}")
+                produced[0].replace(out / video)
+            info = dict(base)
+            info.update(
+                {
+                    "viewpoint": name,
+                    "azimuth_deg": azimuth,
+                    "elevation_deg": elevation_deg,
+                    "video": video,
+                    "format": video_format,
+                    "size": [int(size[0]), int(size[1])],
+                    "camera": path.json(),
+                    "check_frames": check_files,
+                    "seed": int(seed),
+                    "engine": "BLENDER_WORKBENCH",
+                    "antialiasing": antialiasing,
+                    "blender": bpy.app.version_string,
+                    "render_seconds": round(seconds, 3),
+                    "render_frames_per_second": round(perf.frame_count / seconds, 2),
+                    "mannequin": {
+                        "height_m": round(perf.height, 4),
+                        "segments": len(perf.segments),
+                    },
+                }
+            )
+            labels_file = out / f"{name}.json"
+            labels_file.write_text(json.dumps(info, indent=1))
+            made["views"].append(
+                {
+                    "viewpoint": name,
+                    "azimuth_deg": azimuth,
+                    "video": video,
+                    "labels": labels_file.name,
+                    "render_frames_per_second": info["render_frames_per_second"],
+                }
+            )
+        made.update(
+            {
+                "frames": perf.frame_count,
+                "fps": fps,
+                "size": [int(size[0]), int(size[1])],
+                "format": video_format,
+                "seed": int(seed),
+                "clips": perf.clips,
+                "segments": base["segments"],
+            }
+        )
+        (out / "manifest.json").write_text(json.dumps(made, indent=1))
+        return made
+    finally:
+        if handler is not None and handler in bpy.app.handlers.frame_change_pre:
+            bpy.app.handlers.frame_change_pre.remove(handler)
+        _remove(scene, collection, cam)
+
+
+def _remove(scene: bpy.types.Scene, collection: bpy.types.Collection, cam: Any) -> None:
+    meshes = [ob.data for ob in collection.objects if ob.type == "MESH"]
+    cam_data = cam.data
+    world = scene.world
+    for ob in list(collection.objects):
+        bpy.data.objects.remove(ob, do_unlink=True)
+    for mesh in meshes:
+        bpy.data.meshes.remove(mesh)
+    bpy.data.cameras.remove(cam_data)
+    bpy.data.collections.remove(collection)
+    bpy.data.scenes.remove(scene)
+    if world is not None:
+        bpy.data.worlds.remove(world)

@@ -1,0 +1,101 @@
+"""``python -m augmg``: command-line entry points.
+
+- ``python -m augmg recognize train --video V --labels L [...] --model OUT [--set KEY=VALUE]``
+- ``python -m augmg recognize predict --model M VIDEO [--json OUT]``
+- ``python -m augmg recognize evaluate --model M --video V --labels L [...] [--png DIR]``
+- ``python -m augmg demo [--out DIR]`` (the full pipeline on the embedded default data)
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+
+def _setting(text: str) -> tuple[str, Any]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"{text!r}: use KEY=VALUE, e.g. points=10")
+    try:
+        parsed: Any = ast.literal_eval(value)
+    except (ValueError, SyntaxError):
+        parsed = value
+    return key.strip(), parsed
+
+
+def _pairs(p: argparse.ArgumentParser, args: argparse.Namespace) -> tuple[list[str], list[str]]:
+    if not args.video or len(args.video) != len(args.labels or []):
+        p.error("give --video and --labels once per video, in the same order")
+    return args.video, args.labels
+
+
+def _recognize(argv: list[str]) -> int:
+    from augmg.recognition import ActionRecognizer
+
+    p = argparse.ArgumentParser(prog="python -m augmg recognize")
+    sub = p.add_subparsers(dest="command", required=True)
+    t = sub.add_parser("train", help="train a recogniser on labelled videos")
+    t.add_argument("--video", action="append", help="video file or image sequence")
+    t.add_argument("--labels", action="append", help="labels JSON (per-frame or segments)")
+    t.add_argument("--model", required=True, type=Path, help="model file to write")
+    t.add_argument("--set", action="append", default=[], type=_setting, metavar="KEY=VALUE")
+    r = sub.add_parser("predict", help="recognise the actions of a video")
+    r.add_argument("--model", required=True, type=Path)
+    r.add_argument("video")
+    r.add_argument("--json", type=Path, help="write per-frame labels and segments here")
+    e = sub.add_parser("evaluate", help="confusion matrices on labelled videos")
+    e.add_argument("--model", required=True, type=Path)
+    e.add_argument("--video", action="append")
+    e.add_argument("--labels", action="append")
+    e.add_argument("--png", type=Path, help="directory for confusion_raw/smoothed.png")
+    e.add_argument("--json", type=Path, help="write the matrices and accuracies here")
+    args = p.parse_args(argv)
+
+    if args.command == "train":
+        videos, labels = _pairs(p, args)
+        model = ActionRecognizer.train(videos, labels, **dict(args.set))
+        model.save(args.model)
+        print(json.dumps(model.summary(), indent=1))
+    elif args.command == "predict":
+        model = ActionRecognizer.load(args.model)
+        rec = model.predict(args.video)
+        result = {"labels": rec.labels, "raw": rec.raw, "segments": rec.segments()}
+        if args.json:
+            args.json.write_text(json.dumps(result))
+        for s in rec.segments():
+            print(f"{s['start']:6d} {s['end']:6d} {s['label']}")
+    else:
+        videos, labels = _pairs(p, args)
+        model = ActionRecognizer.load(args.model)
+        ev = model.evaluate(videos, labels)
+        print("raw\n" + ev.table(smoothed=False) + "\n\nsmoothed\n" + ev.table(smoothed=True))
+        if args.png:
+            args.png.mkdir(parents=True, exist_ok=True)
+            ev.save_png(args.png / "confusion_raw.png", smoothed=False)
+            ev.save_png(args.png / "confusion_smoothed.png", smoothed=True)
+        if args.json:
+            args.json.write_text(json.dumps(ev.to_dict()))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    commands = {"recognize": _recognize}
+    try:
+        from augmg.demo import main as demo_main
+
+        commands["demo"] = demo_main
+    except ImportError:  # pragma: no cover - the demo module is optional at import time
+        pass
+    if not argv or argv[0] not in commands:
+        print(__doc__.strip(), file=sys.stderr)
+        return 2
+    return int(commands[argv[0]](argv[1:]) or 0)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

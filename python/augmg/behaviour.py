@@ -1,0 +1,251 @@
+"""Behaviour model: which action follows which, and for how long (thesis §4.4, DESIGN §4).
+
+Hidden states are actions and observations are recognised frame labels. The model is an
+explicit-duration hidden semi-Markov model: every action has its own distribution of segment
+lengths (non-parametric, one probability per length in frames, learned by EM), segments follow
+each other through an action-to-action transition matrix with a zero diagonal, and the
+emissions are the recogniser's confusion matrix ``{true: {observed: p}}`` (fixed, so EM learns
+only start, transition and duration probabilities and sees through frame errors). Without a
+confusion matrix the labels are taken as the truth: the transitions are then the counted label
+changes and the durations the run lengths.
+
+``Hmm`` is a plain discrete HMM (Baum-Welch, Viterbi, sampling) kept for parity checks against
+``hmmlearn``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from augmg import _native
+from augmg._native import Hmm
+
+__all__ = ["BehaviourModel", "Hmm", "count_transitions", "expand", "segments"]
+
+LabelSequences = Iterable[Sequence[str]]
+Confusion = Mapping[str, Mapping[str, float]]
+
+
+def _sequences(label_sequences: Any, what: str = "label_sequences") -> list[list[str]]:
+    if isinstance(label_sequences, str):
+        raise TypeError(f"{what} must be sequences of action names, not one str")
+    out: list[list[str]] = []
+    for k, seq in enumerate(label_sequences):
+        if isinstance(seq, str):
+            raise TypeError(
+                f"{what}[{k}] is a str; pass a list of sequences, e.g. [['jab', 'jab', 'kick']]"
+            )
+        labels = list(seq)
+        for t, x in enumerate(labels):
+            if not isinstance(x, str):
+                raise TypeError(f"{what}[{k}][{t}] is {type(x).__name__}, not str")
+        out.append([str(x) for x in labels])
+    return out
+
+
+def _confusion(confusion: Confusion | None) -> dict[str, dict[str, float]] | None:
+    if confusion is None:
+        return None
+    return {
+        str(true): {str(seen): float(p) for seen, p in row.items()}
+        for true, row in confusion.items()
+    }
+
+
+def segments(labels: Sequence[str]) -> list[tuple[str, int]]:
+    """Run-length encode per-frame labels: ``[(label, frames), ...]``."""
+    out: list[tuple[str, int]] = []
+    for x in labels:
+        if out and out[-1][0] == x:
+            out[-1] = (x, out[-1][1] + 1)
+        else:
+            out.append((x, 1))
+    return out
+
+
+def expand(segs: Iterable[tuple[str, int]]) -> list[str]:
+    """Per-frame labels from ``[(label, frames), ...]``."""
+    return [label for label, frames in segs for _ in range(int(frames))]
+
+
+def count_transitions(
+    label_sequences: LabelSequences, labels: Sequence[str] | None = None
+) -> np.ndarray:
+    """The naive estimate: counted label changes, rows normalised (zero rows stay zero).
+
+    ``labels`` fixes the matrix order (default: sorted names in the data).
+    """
+    seqs = _sequences(label_sequences)
+    names = list(labels) if labels is not None else sorted({x for s in seqs for x in s})
+    index = {x: i for i, x in enumerate(names)}
+    counts = np.zeros((len(names), len(names)))
+    for s in seqs:
+        for a, b in zip(s, s[1:], strict=False):
+            if a != b:
+                counts[index[a], index[b]] += 1
+    sums = counts.sum(axis=1, keepdims=True)
+    return np.divide(counts, sums, out=np.zeros_like(counts), where=sums > 0)
+
+
+class BehaviourModel:
+    """Action-level behaviour learned from per-frame labels; see the module docstring."""
+
+    def __init__(self, native: _native.BehaviourModel) -> None:
+        self._m = native
+
+    @classmethod
+    def fit(
+        cls,
+        label_sequences: LabelSequences,
+        confusion: Confusion | None = None,
+        fps: float = 20,
+        *,
+        labels: Sequence[str] | None = None,
+        max_seconds: float = 10.0,
+        max_iter: int = 300,
+        tol: float = 1e-6,
+    ) -> BehaviourModel:
+        """Learn from sequences of per-frame action names.
+
+        ``confusion`` is ``{true action: {observed label: probability}}``, measured on held-out
+        frames; each row is normalised to sum 1 (so raw counts work too) and every entry is
+        raised to at least 1e-6 (a confusion never seen in the held-out frames is unlikely, not
+        impossible). Its rows name the actions; its columns may add labels that are not
+        actions. ``None`` takes the labels as the truth. ``labels`` fixes the actions and their
+        order (default: sorted names). Durations are learned up to ``max_seconds`` (raised to
+        the longest run of one label). Raises ``ValueError`` for no or empty sequences, unknown
+        labels, fewer than two actions, a confusion row that is missing, negative or all zero.
+        """
+        native = _native.BehaviourModel.fit(
+            _sequences(label_sequences),
+            _confusion(confusion),
+            float(fps),
+            float(max_seconds),
+            int(max_iter),
+            float(tol),
+            None if labels is None else [str(x) for x in labels],
+        )
+        return cls(native)
+
+    @property
+    def labels(self) -> list[str]:
+        """Action names in matrix order."""
+        return self._m.labels
+
+    @property
+    def observed(self) -> list[str]:
+        """Observation labels: the actions, then any extra confusion columns."""
+        return self._m.observed
+
+    @property
+    def fps(self) -> float:
+        """Frames per second of the labels."""
+        return self._m.fps
+
+    @property
+    def plain(self) -> bool:
+        """Whether the model was fitted without a confusion matrix."""
+        return self._m.plain
+
+    @property
+    def iterations(self) -> int:
+        """EM iterations run."""
+        return self._m.iterations
+
+    @property
+    def converged(self) -> bool:
+        """Whether EM met its tolerance."""
+        return self._m.converged
+
+    @property
+    def history(self) -> list[float]:
+        """Training log-likelihood before each M-step."""
+        return self._m.history
+
+    def transition_matrix(self) -> np.ndarray:
+        """(A, A) action-to-action probabilities: zero diagonal, rows summing to 1.
+
+        An action never followed by another in the data gets the start probabilities of the
+        other actions (or a uniform row).
+        """
+        return self._m.transition_matrix()
+
+    def start_probabilities(self) -> np.ndarray:
+        """(A,) probability of each action starting a sequence."""
+        return self._m.start_probabilities()
+
+    def durations(self) -> np.ndarray:
+        """(A, D) duration probabilities: column ``d - 1`` is P(a segment lasts d frames)."""
+        return self._m.durations()
+
+    def mean_durations(self) -> dict[str, float]:
+        """Mean segment length of each action, in seconds."""
+        return {
+            a: float(f) / self.fps
+            for a, f in zip(self.labels, self._m.mean_durations(), strict=True)
+        }
+
+    def emission_matrix(self) -> np.ndarray:
+        """(A, M) emission probabilities; columns follow ``observed``."""
+        return self._m.emission_matrix()
+
+    def sample(
+        self, start: str | None = None, seconds: float = 30.0, seed: int = 0
+    ) -> list[tuple[str, int]]:
+        """``seconds`` of new behaviour as ``[(action, frames), ...]``.
+
+        The first action is ``start`` (or drawn from the start probabilities); each segment's
+        length comes from its action's duration distribution and the next action from the
+        transition matrix; the last segment is cut to fit. Same seed, same result.
+        """
+        return self._m.sample(start, float(seconds), int(seed))
+
+    def sample_labels(
+        self, start: str | None = None, seconds: float = 30.0, seed: int = 0
+    ) -> list[str]:
+        """Like :meth:`sample`, as one action name per frame."""
+        return expand(self.sample(start, seconds, seed))
+
+    def decode(self, labels: Sequence[str]) -> list[str]:
+        """The most likely action of every frame (semi-Markov Viterbi) of recognised labels.
+
+        Never fails on known labels: what the model holds impossible counts as probability
+        1e-12, so it is used only when nothing else explains the labels.
+        """
+        return self._m.decode(_sequences([labels], "labels")[0])
+
+    def log_likelihood(self, label_sequences: LabelSequences) -> float:
+        """Total log-likelihood of label sequences (``-inf`` if one is impossible)."""
+        return self._m.log_likelihood(_sequences(label_sequences))
+
+    def to_json(self) -> str:
+        """The model as versioned JSON text (``{"format": "augmg.behaviour", "version": 1}``)."""
+        return self._m.to_json()
+
+    @classmethod
+    def from_json(cls, text: str) -> BehaviourModel:
+        """A model from :meth:`to_json` text."""
+        return cls(_native.BehaviourModel.from_json(text))
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the model as versioned JSON."""
+        self._m.save(os.fspath(path))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> BehaviourModel:
+        """Read a model written by :meth:`save`."""
+        return cls(_native.BehaviourModel.load(os.fspath(path)))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, BehaviourModel) and self.to_json() == other.to_json()
+
+    def __hash__(self) -> int:
+        return hash(self.to_json())
+
+    def __repr__(self) -> str:
+        kind = "plain" if self.plain else "confusion"
+        return f"BehaviourModel({len(self.labels)} actions {self.labels}, {kind}, fps={self.fps})"

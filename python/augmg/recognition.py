@@ -1,0 +1,324 @@
+"""Frame-wise action recognition from video (thesis ch. 4, §6.1).
+
+Silhouettes by frame differencing, optical flow, the top salient points per frame, 3D SIFT
+descriptors, a hierarchical k-means vocabulary, word histograms over frames n-2..n+2, the word
+co-occurrence grouping histogram, PCA, RBF SVMs (one-vs-all, one-vs-one to break ties) and
+window smoothing, trained and applied as one :class:`ActionRecognizer`.
+
+Settings ``train`` takes (thesis values as defaults where it gives one):
+
+========================  ======================================================  ==========
+``fps``                   working frame rate videos are decoded at                20
+``size``                  working (width, height)                                 (160, 120)
+``points``                salient points per frame                                10
+``min_distance``          pixels between two points of a frame                    6
+``min_magnitude``         slowest flow (pixels/frame) a point may have            0.25
+``silhouette_threshold``  frame difference (0-255) that counts as motion          15
+``difference``            ``"previous"`` or ``"central"`` frame differencing      previous
+``flow_levels``           optical-flow pyramid levels                             3
+``flow_window``           Lucas-Kanade window radius                              2
+``sift_radius``           3D SIFT neighbourhood radius (voxels)                   8
+``sift_grid``             sub-histograms per axis (2 = 2x2x2)                     2
+``branching``/``depth``   vocabulary tree (10 x 3 levels = 1000 words)            10 / 3
+``kmeans_iter``           Lloyd iterations per tree node                          100
+``seed``                  seed of the vocabulary (the only random step)           0
+``vocabulary_sample``     descriptors (evenly subsampled) for the vocabulary      60000
+``histogram_window``      histogram over frames n-w..n+w                          2
+``grouping_threshold``    co-occurrence correlation relating two words; None      0.8
+                          skips the grouping histogram
+``pca``                   components: an int, or the variance fraction kept       0.95
+``svm_c``/``svm_gamma``   RBF SVM box constraint and width (float, "scale",       1 / scale
+                          "auto")
+``svm_strategy``          ``"ova_ovo"`` (thesis), ``"ovo"`` or ``"ova"``          ova_ovo
+``svm_sample``            labelled frames (evenly subsampled) for the SVMs        20000
+``smoothing_window``      majority-vote window over predicted labels              6
+========================  ======================================================  ==========
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from augmg import _native
+from augmg.video import Video, load_video
+
+__all__ = ["ActionRecognizer", "Evaluation", "Recognition", "read_labels"]
+
+VideoInput = Union[str, "os.PathLike[str]", Video, npt.NDArray[np.uint8]]
+LabelInput = Union[str, "os.PathLike[str]", Sequence[Any], Mapping[str, Any]]
+
+
+def _segments_to_frames(segments: Sequence[Mapping[str, Any]], frames: int) -> list[str | None]:
+    out: list[str | None] = [None] * frames
+    for k, s in enumerate(segments):
+        try:
+            start, end, label = int(s["start"]), int(s["end"]), str(s["label"])
+        except (KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"segment {k}: needs integer start, end and a label ({e})") from e
+        if not 0 <= start <= end:
+            raise ValueError(f"segment {k}: start {start} and end {end} (end exclusive)")
+        for f in range(start, min(end, frames)):
+            out[f] = label
+    return out
+
+
+def read_labels(labels: LabelInput, frames: int) -> list[str | None]:
+    """Per-frame action names (``None`` = unlabelled) for a video of ``frames`` frames.
+
+    ``labels`` is a list of names (one per frame), a list of segments
+    ``{"start": f, "end": f, "label": name}`` (end exclusive), a dict holding ``labels`` or
+    ``segments`` (the renderer's ``<view>.json``), or the path of such a JSON file. A label
+    list longer than the video is cut; a shorter one leaves the last frames unlabelled.
+    """
+    where = ""
+    if isinstance(labels, (str, os.PathLike)):
+        where = f"{os.fspath(labels)}: "
+        try:
+            labels = json.loads(Path(labels).read_text())
+        except (OSError, ValueError) as e:
+            raise ValueError(f"{where}cannot read labels: {e}") from e
+    try:
+        if isinstance(labels, Mapping):
+            if "labels" in labels:
+                labels = labels["labels"]
+            elif "segments" in labels:
+                return _segments_to_frames(labels["segments"], frames)
+            else:
+                raise ValueError("a labels dict needs 'labels' or 'segments'")
+        seq = list(labels)
+        if seq and all(isinstance(s, Mapping) for s in seq):
+            return _segments_to_frames(seq, frames)
+        for t, x in enumerate(seq):
+            if x is not None and not isinstance(x, str):
+                raise ValueError(f"frame {t}: label {x!r} is not a str or None")
+    except ValueError as e:
+        raise ValueError(f"{where}{e}") from e
+    out: list[str | None] = [None if x is None else str(x) for x in seq[:frames]]
+    return out + [None] * (frames - len(out))
+
+
+@dataclass(frozen=True)
+class Recognition:
+    """Per-frame results for one video."""
+
+    labels: list[str]
+    """Smoothed action of every frame."""
+    raw: list[str]
+    """The SVMs' action of every frame, before smoothing."""
+    scores: npt.NDArray[np.float64]
+    """(frames, actions) decision values, columns in ``ActionRecognizer.labels`` order."""
+
+    def segments(self) -> list[dict[str, Any]]:
+        """The smoothed labels as segments ``{"start", "end", "label"}`` (end exclusive)."""
+        out: list[dict[str, Any]] = []
+        for f, x in enumerate(self.labels):
+            if out and out[-1]["label"] == x:
+                out[-1]["end"] = f + 1
+            else:
+                out.append({"start": f, "end": f + 1, "label": x})
+        return out
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Confusion matrices (rows: true action, columns: recognised) over labelled frames."""
+
+    labels: list[str]
+    raw: npt.NDArray[np.int64]
+    smoothed: npt.NDArray[np.int64]
+
+    @staticmethod
+    def _accuracy(m: npt.NDArray[np.int64]) -> float:
+        total = int(m.sum())
+        return float(np.trace(m)) / total if total else 0.0
+
+    @property
+    def raw_accuracy(self) -> float:
+        return self._accuracy(self.raw)
+
+    @property
+    def smoothed_accuracy(self) -> float:
+        return self._accuracy(self.smoothed)
+
+    def confusion(self, smoothed: bool = True) -> dict[str, dict[str, float]]:
+        """``{true: {recognised: P(recognised | true)}}``, the form ``BehaviourModel`` takes."""
+        m = (self.smoothed if smoothed else self.raw).astype(np.float64)
+        out: dict[str, dict[str, float]] = {}
+        for i, t in enumerate(self.labels):
+            total = m[i].sum()
+            if total > 0:
+                out[t] = {p: float(m[i, j] / total) for j, p in enumerate(self.labels)}
+        return out
+
+    def table(self, smoothed: bool = True) -> str:
+        """The row-normalised matrix in percent as text (as the thesis's Table 2)."""
+        m = (self.smoothed if smoothed else self.raw).astype(np.float64)
+        rows = m.sum(axis=1, keepdims=True)
+        pct = np.divide(100.0 * m, rows, out=np.zeros_like(m), where=rows > 0)
+        w = max(8, *(len(x) for x in self.labels))
+        head = " " * w + "".join(f"{x[:w]:>{w + 1}}" for x in self.labels)
+        lines = [head]
+        for i, t in enumerate(self.labels):
+            lines.append(f"{t:<{w}}" + "".join(f"{v:>{w + 1}.1f}" for v in pct[i]))
+        acc = self.smoothed_accuracy if smoothed else self.raw_accuracy
+        lines.append(f"accuracy {100.0 * acc:.1f}% over {int(m.sum())} frames")
+        return "\n".join(lines)
+
+    def save_png(self, path: str | os.PathLike[str], smoothed: bool = True) -> Path:
+        """Writes the row-normalised matrix as a PNG (one cell per action pair, 48 px)."""
+        from augmg.images import confusion_png
+
+        m = self.smoothed if smoothed else self.raw
+        return confusion_png(m, self.labels, path)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "labels": list(self.labels),
+            "raw": self.raw.tolist(),
+            "smoothed": self.smoothed.tolist(),
+            "raw_accuracy": self.raw_accuracy,
+            "smoothed_accuracy": self.smoothed_accuracy,
+        }
+
+
+class ActionRecognizer:
+    """A trained recogniser; build one with :meth:`train` or :meth:`load`."""
+
+    def __init__(self, native: _native.ActionRecognizer) -> None:
+        self._native = native
+
+    # -- inputs ------------------------------------------------------------------------------
+    def _frames(self, video: VideoInput) -> npt.NDArray[np.uint8]:
+        return _gray_frames(video, self.size, self.fps)
+
+    # -- training ----------------------------------------------------------------------------
+    @classmethod
+    def train(
+        cls,
+        videos: Sequence[VideoInput],
+        labels: Sequence[LabelInput],
+        *,
+        size: tuple[int, int] = (160, 120),
+        progress: _native.Progress | None = None,
+        **params: Any,
+    ) -> ActionRecognizer:
+        """Trains on ``videos`` (paths, :class:`Video` objects or gray (F, H, W) uint8
+        arrays) with per-video ``labels`` (see :func:`read_labels`); ``params`` are the
+        settings in this module's table. ``progress.cancel()`` stops it with ``Cancelled``."""
+        if isinstance(videos, (str, os.PathLike)) or len(videos) != len(labels):
+            raise ValueError("give a list of videos and one labels entry per video")
+        fps = float(params.get("fps", 20.0))
+        frames = [_gray_frames(v, tuple(size), fps) for v in videos]
+        per_frame = [read_labels(lab, f.shape[0]) for lab, f in zip(labels, frames, strict=True)]
+        return cls(_native.ActionRecognizer.train(frames, per_frame, params, progress))
+
+    # -- use ---------------------------------------------------------------------------------
+    @property
+    def labels(self) -> list[str]:
+        """Action names, in score-column order."""
+        return list(self._native.labels)
+
+    @property
+    def fps(self) -> float:
+        return float(self._native.fps)
+
+    @property
+    def size(self) -> tuple[int, int]:
+        w, h = self._native.size
+        return int(w), int(h)
+
+    def summary(self) -> dict[str, Any]:
+        n = self._native
+        return {
+            "labels": self.labels,
+            "fps": self.fps,
+            "size": self.size,
+            "vocabulary_size": n.vocabulary_size,
+            "grouping_pairs": n.grouping_pairs,
+            "feature_dim": n.feature_dim,
+            "support_vectors": n.support_vector_count,
+        }
+
+    def predict(self, video: VideoInput) -> Recognition:
+        """Per-frame actions (smoothed and raw) and scores of one video."""
+        raw, smoothed, scores = self._native.predict(self._frames(video))
+        names = self.labels
+        return Recognition(
+            labels=[names[i] for i in smoothed],
+            raw=[names[i] for i in raw],
+            scores=scores,
+        )
+
+    def evaluate(
+        self,
+        videos: Sequence[VideoInput],
+        labels: Sequence[LabelInput],
+        *,
+        progress: _native.Progress | None = None,
+    ) -> Evaluation:
+        """Raw and smoothed confusion matrices and accuracies over labelled videos."""
+        if len(videos) != len(labels):
+            raise ValueError(f"{len(videos)} videos but {len(labels)} labels entries")
+        frames = [self._frames(v) for v in videos]
+        per_frame = [read_labels(lab, f.shape[0]) for lab, f in zip(labels, frames, strict=True)]
+        raw, smoothed = self._native.evaluate(frames, per_frame, progress)
+        return Evaluation(self.labels, raw.astype(np.int64), smoothed.astype(np.int64))
+
+    def features(self, video: VideoInput) -> npt.NDArray[np.float32]:
+        """The (frames, feature_dim) PCA features the SVMs see."""
+        return self._native.features(self._frames(video))
+
+    # -- files -------------------------------------------------------------------------------
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Writes the model (versioned binary)."""
+        self._native.save(os.fspath(path))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> ActionRecognizer:
+        """Reads a model written by :meth:`save`."""
+        return cls(_native.ActionRecognizer.load(os.fspath(path)))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, ActionRecognizer) and self._native == other._native
+
+    def __hash__(self) -> int:
+        return id(self)
+
+    def __repr__(self) -> str:
+        s = self.summary()
+        return (
+            f"ActionRecognizer({', '.join(s['labels'])}; {s['vocabulary_size']} words, "
+            f"{s['feature_dim']} PCA dims, {s['support_vectors']} support vectors)"
+        )
+
+
+def _gray_frames(video: VideoInput, size: tuple[int, int], fps: float) -> npt.NDArray[np.uint8]:
+    if isinstance(video, (str, os.PathLike)):
+        video = load_video(video, size=size, fps=fps, gray=True)
+    if isinstance(video, Video):
+        if not video.gray:
+            raise ValueError(f"{video.source.path}: decode with gray=True for recognition")
+        if abs(video.fps - fps) > 1e-6:
+            raise ValueError(
+                f"{video.source.path}: decoded at {video.fps:g} fps, the recogniser uses {fps:g}"
+            )
+        video = video.frames
+    a = np.asarray(video)
+    if a.dtype != np.uint8 or a.ndim != 3:
+        raise ValueError(
+            f"a video array must be gray uint8 (frames, height, width), got {a.dtype} {a.shape}"
+        )
+    if (a.shape[2], a.shape[1]) != tuple(size):
+        raise ValueError(
+            f"video frames are {a.shape[2]}x{a.shape[1]}, the recogniser works at "
+            f"{size[0]}x{size[1]}"
+        )
+    return np.ascontiguousarray(a)

@@ -1,0 +1,78 @@
+//! Feature extraction speed at 160x120 (issue goal: >= 100 frames/s on 2 cores), per stage and
+//! for the whole pass, on a synthetic figure swinging an arm.
+
+use augmg_core::features::flow::optical_flow;
+use augmg_core::features::{
+    extract, ExtractParams, FlowParams, GrayVideo, Sift3d, Sift3dParams, Volume,
+};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use std::hint::black_box;
+
+const W: usize = 160;
+const H: usize = 120;
+
+fn video(frames: usize) -> Vec<u8> {
+    let mut out = Vec::with_capacity(W * H * frames);
+    for t in 0..frames {
+        let a = 0.15 * t as f32;
+        let (sx, sy) = (80.0f32, 50.0f32);
+        let (ex, ey) = (sx + 35.0 * a.cos(), sy + 35.0 * a.sin());
+        for y in 0..H {
+            for x in 0..W {
+                let (px, py) = (x as f32, y as f32);
+                let (dx, dy) = (ex - sx, ey - sy);
+                let u = (((px - sx) * dx + (py - sy) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+                let d = (px - sx - u * dx).hypot(py - sy - u * dy);
+                let body = (70.0..90.0).contains(&px) && (40.0..100.0).contains(&py);
+                let bg = 60.0 + 20.0 * ((px * 0.3).sin() * (py * 0.2).cos());
+                out.push(if d < 4.0 {
+                    210
+                } else if body {
+                    150
+                } else {
+                    bg as u8
+                });
+            }
+        }
+    }
+    out
+}
+
+fn bench(c: &mut Criterion) {
+    let frames = 40;
+    let data = video(frames);
+    let v = GrayVideo::new(&data, W, H).unwrap();
+    let params = ExtractParams::default();
+    let mut g = c.benchmark_group("features_160x120");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(frames as u64));
+    g.bench_function("extract (frames/s)", |b| {
+        b.iter(|| black_box(extract(&v, &params).unwrap()))
+    });
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("optical_flow (pairs/s)", |b| {
+        b.iter(|| {
+            black_box(optical_flow(
+                v.frame(10),
+                v.frame(9),
+                W,
+                H,
+                &FlowParams::default(),
+            ))
+        })
+    });
+    let sift = Sift3d::new(Sift3dParams::default()).unwrap();
+    let vol = Volume::new(&data, W, H, frames).unwrap();
+    g.throughput(Throughput::Elements(10));
+    g.bench_function("sift3d x10 (descriptors/s)", |b| {
+        b.iter(|| {
+            for i in 0..10 {
+                black_box(sift.describe(&vol, 70 + i, 50, 20));
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,30 @@
+//! Behaviour model (thesis §4.4, DESIGN §4): which action follows which and for how long.
+//!
+//! - [`Hmm`]: a plain discrete HMM (scaled forward-backward, Baum-Welch over several
+//!   sequences, log-space Viterbi, sampling), checked against `hmmlearn`'s `CategoricalHMM`.
+//! - [`Hsmm`]: an explicit-duration hidden semi-Markov model: per-state non-parametric
+//!   duration distributions, zero-diagonal transitions, fixed emissions, EM and Viterbi.
+//! - [`BehaviourModel`]: actions as hidden states, recognised frame labels as observations,
+//!   emissions from the recogniser's confusion matrix; fit, sample, decode, save and load.
+//!
+//! Numerical floors (all documented where defined): scaled forward values below
+//! [`prob::FLUSH`] (1e-250) become zero; segment lengths whose expected count is below
+//! [`DURATION_FLOOR`] (1e-6 segments) are dropped after each M-step; confusion entries are
+//! raised to [`EMISSION_FLOOR`] (1e-6); decoding treats zero probabilities as
+//! [`DECODE_FLOOR`] (1e-12).
+
+#![allow(clippy::needless_range_loop)] // HMM recursions read as the maths: index loops over states.
+mod error;
+mod hmm;
+mod hsmm;
+mod model;
+mod persist;
+pub mod prob;
+
+pub use error::BehaviourError;
+pub use hmm::{Hmm, HmmFit, HmmFitOptions, Learn};
+pub use hsmm::{Counts, Hsmm, HsmmFit, HsmmFitOptions, DURATION_FLOOR};
+pub use model::{
+    BehaviourModel, Confusion, FitOptions, FitSummary, DECODE_FLOOR, EMISSION_FLOOR, FORMAT,
+    FORMAT_VERSION,
+};

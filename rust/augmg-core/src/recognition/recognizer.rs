@@ -1,0 +1,358 @@
+//! [`ActionRecognizer`]: the trained pipeline from gray frames to per-frame action labels.
+
+use super::{Confusion, RecognitionError, RecognizerParams};
+use crate::features::{
+    extract, frame_histograms, ExtractParams, GrayVideo, Vocabulary, WordGrouping,
+};
+use crate::learn::{persist, smooth_labels, Pca, Svm};
+use crate::progress::Progress;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// Format version of saved recognisers.
+pub const RECOGNIZER_VERSION: u32 = 1;
+
+/// The labels a recogniser gives one video.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recognition {
+    /// Class index (into [`ActionRecognizer::labels`]) of every frame, straight from the SVMs.
+    pub raw: Vec<u32>,
+    /// The same after window smoothing.
+    pub smoothed: Vec<u32>,
+    /// `frames x labels`: the one-vs-all decision values (one-vs-one votes for that scheme).
+    pub scores: Vec<f64>,
+}
+
+/// A trained recogniser: vocabulary, grouping, PCA and SVMs with the settings that feed them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionRecognizer {
+    /// Action names; class index i is `labels[i]` (sorted).
+    pub labels: Vec<String>,
+    /// Frame rate of the training videos; videos to recognise should be decoded at it too.
+    pub fps: f64,
+    /// Frame size (width, height) of the training videos; every input must have it.
+    pub size: (usize, usize),
+    extract: ExtractParams,
+    histogram_window: usize,
+    smoothing_window: usize,
+    vocabulary: Vocabulary,
+    grouping: WordGrouping,
+    pca: Pca,
+    svm: Svm,
+}
+
+/// Evenly spaced indices: `k` of `0..n` (all of them when `k >= n`).
+fn even_subsample(n: usize, k: usize) -> Vec<usize> {
+    if k >= n {
+        return (0..n).collect();
+    }
+    (0..k).map(|i| i * n / k).collect()
+}
+
+fn check_cancel(progress: &Progress) -> Result<(), RecognitionError> {
+    if progress.is_cancelled() {
+        Err(RecognitionError::Cancelled)
+    } else {
+        Ok(())
+    }
+}
+
+impl ActionRecognizer {
+    /// Trains on `videos` with per-frame action names (`None`: frame not used for the SVMs).
+    ///
+    /// `progress` gets one unit per video extracted, per video encoded and per model fitted;
+    /// cancelling stops at the next unit with [`RecognitionError::Cancelled`].
+    pub fn train(
+        videos: &[GrayVideo<'_>],
+        labels: &[Vec<Option<String>>],
+        params: &RecognizerParams,
+        progress: &Progress,
+    ) -> Result<Self, RecognitionError> {
+        if videos.is_empty() {
+            return Err(RecognitionError::Invalid("no training videos".into()));
+        }
+        if videos.len() != labels.len() {
+            return Err(RecognitionError::Invalid(format!(
+                "{} videos but {} label lists",
+                videos.len(),
+                labels.len()
+            )));
+        }
+        for (i, (v, l)) in videos.iter().zip(labels).enumerate() {
+            if v.len() != l.len() {
+                return Err(RecognitionError::Invalid(format!(
+                    "video {i}: {} labels for {} frames",
+                    l.len(),
+                    v.len()
+                )));
+            }
+        }
+        let size = (videos[0].width(), videos[0].height());
+        if let Some(i) = videos.iter().position(|v| (v.width(), v.height()) != size) {
+            return Err(RecognitionError::Invalid(format!(
+                "video {i} is {}x{} but video 0 is {}x{}: decode all at one working size",
+                videos[i].width(),
+                videos[i].height(),
+                size.0,
+                size.1
+            )));
+        }
+        let names: Vec<String> = labels
+            .iter()
+            .flatten()
+            .flatten()
+            .cloned()
+            .collect::<BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        if names.len() < 2 {
+            return Err(RecognitionError::Invalid(format!(
+                "training needs at least 2 actions, found {names:?}"
+            )));
+        }
+        progress.add_total(2 * videos.len() as u64 + 3);
+
+        let mut keypoints = Vec::with_capacity(videos.len());
+        for v in videos {
+            check_cancel(progress)?;
+            keypoints.push(extract(v, &params.extract)?);
+            progress.advance(1);
+        }
+        let dim = keypoints[0].dim;
+        let total: usize = keypoints.iter().map(|k| k.points.len()).sum();
+        if total == 0 {
+            return Err(RecognitionError::Invalid(
+                "no salient points in the training videos (nothing moves)".into(),
+            ));
+        }
+        let picks = even_subsample(total, params.vocabulary_sample);
+        let mut sample = Vec::with_capacity(picks.len() * dim);
+        let mut want = picks.iter().peekable();
+        let rows = keypoints
+            .iter()
+            .flat_map(|k| k.descriptors.chunks_exact(dim));
+        for (i, row) in rows.enumerate() {
+            if want.peek() == Some(&&i) {
+                sample.extend_from_slice(row);
+                want.next();
+            }
+        }
+        check_cancel(progress)?;
+        let vocabulary = Vocabulary::train(&sample, dim, &params.vocabulary)?;
+        progress.advance(1);
+
+        let k = vocabulary.len();
+        let mut histograms = Vec::new();
+        for (v, kp) in videos.iter().zip(&keypoints) {
+            check_cancel(progress)?;
+            let words = vocabulary.words(&kp.descriptors)?;
+            histograms.extend(frame_histograms(
+                &kp.frames(),
+                &words,
+                v.len(),
+                k,
+                params.histogram_window,
+            )?);
+            progress.advance(1);
+        }
+        let grouping = match &params.grouping {
+            Some(g) => WordGrouping::fit(&histograms, k, g)?,
+            None => WordGrouping::identity(k),
+        };
+        let grouped = grouping.transform(&histograms)?;
+        drop(histograms);
+
+        let class_of = |name: &String| names.binary_search(name).unwrap() as u32;
+        let labelled: Vec<(usize, u32)> = labels
+            .iter()
+            .flatten()
+            .enumerate()
+            .filter_map(|(row, l)| l.as_ref().map(|n| (row, class_of(n))))
+            .collect();
+        let chosen: Vec<(usize, u32)> = even_subsample(labelled.len(), params.svm_sample)
+            .into_iter()
+            .map(|i| labelled[i])
+            .collect();
+        let mut x = Vec::with_capacity(chosen.len() * k);
+        for &(row, _) in &chosen {
+            x.extend_from_slice(&grouped[row * k..(row + 1) * k]);
+        }
+        let y: Vec<u32> = chosen.iter().map(|&(_, c)| c).collect();
+        check_cancel(progress)?;
+        let pca = Pca::fit(&x, k, params.pca)?;
+        let features = pca.transform(&x)?;
+        progress.advance(1);
+        check_cancel(progress)?;
+        let svm = Svm::train(&features, pca.n_components(), &y, &params.svm)?;
+        progress.advance(1);
+        Ok(Self {
+            labels: names,
+            fps: params.fps,
+            size,
+            extract: params.extract.clone(),
+            histogram_window: params.histogram_window,
+            smoothing_window: params.smoothing_window,
+            vocabulary,
+            grouping,
+            pca,
+            svm,
+        })
+    }
+
+    /// Number of vocabulary words.
+    pub fn vocabulary_size(&self) -> usize {
+        self.vocabulary.len()
+    }
+
+    /// Principal components the SVMs see.
+    pub fn feature_dim(&self) -> usize {
+        self.pca.n_components()
+    }
+
+    /// Support vectors over all machines.
+    pub fn support_vector_count(&self) -> usize {
+        self.svm.support_vector_count()
+    }
+
+    /// Related word pairs of the grouping histogram.
+    pub fn grouping_pairs(&self) -> usize {
+        self.grouping.pair_count()
+    }
+
+    /// Per-frame PCA features of a video (`frames x feature_dim`).
+    pub fn features(&self, video: &GrayVideo<'_>) -> Result<Vec<f32>, RecognitionError> {
+        if (video.width(), video.height()) != self.size {
+            return Err(RecognitionError::Invalid(format!(
+                "video is {}x{} but the recogniser was trained at {}x{}",
+                video.width(),
+                video.height(),
+                self.size.0,
+                self.size.1
+            )));
+        }
+        let kp = extract(video, &self.extract)?;
+        let words = self.vocabulary.words(&kp.descriptors)?;
+        let h = frame_histograms(
+            &kp.frames(),
+            &words,
+            video.len(),
+            self.vocabulary.len(),
+            self.histogram_window,
+        )?;
+        Ok(self.pca.transform(&self.grouping.transform(&h)?)?)
+    }
+
+    /// Recognises every frame of `video`.
+    pub fn predict(&self, video: &GrayVideo<'_>) -> Result<Recognition, RecognitionError> {
+        if video.is_empty() {
+            return Ok(Recognition {
+                raw: Vec::new(),
+                smoothed: Vec::new(),
+                scores: Vec::new(),
+            });
+        }
+        let x = self.features(video)?;
+        let p = self.svm.predict_scores(&x)?;
+        // The SVM's classes are the class indices seen in training, ascending.
+        let a = self.labels.len();
+        let m = self.svm.classes.len();
+        let mut scores = vec![f64::NEG_INFINITY; video.len() * a];
+        for (row, s) in scores.chunks_exact_mut(a).zip(p.scores.chunks_exact(m)) {
+            for (&c, &v) in self.svm.classes.iter().zip(s) {
+                row[c as usize] = v;
+            }
+        }
+        let smoothed = smooth_labels(&p.labels, self.smoothing_window);
+        Ok(Recognition {
+            raw: p.labels,
+            smoothed,
+            scores,
+        })
+    }
+
+    /// Raw and smoothed confusion matrices over labelled videos (`None` frames are skipped);
+    /// one unit of `progress` per video.
+    pub fn evaluate(
+        &self,
+        videos: &[GrayVideo<'_>],
+        labels: &[Vec<Option<String>>],
+        progress: &Progress,
+    ) -> Result<(Confusion, Confusion), RecognitionError> {
+        if videos.len() != labels.len() {
+            return Err(RecognitionError::Invalid(format!(
+                "{} videos but {} label lists",
+                videos.len(),
+                labels.len()
+            )));
+        }
+        progress.add_total(videos.len() as u64);
+        let a = self.labels.len();
+        let (mut raw, mut smoothed) =
+            (Confusion::tally(a, &[], &[]), Confusion::tally(a, &[], &[]));
+        for (i, (v, l)) in videos.iter().zip(labels).enumerate() {
+            check_cancel(progress)?;
+            if v.len() != l.len() {
+                return Err(RecognitionError::Invalid(format!(
+                    "video {i}: {} labels for {} frames",
+                    l.len(),
+                    v.len()
+                )));
+            }
+            let truth: Vec<Option<u32>> = l
+                .iter()
+                .map(|n| {
+                    n.as_ref()
+                        .map(|n| match self.labels.binary_search(n) {
+                            Ok(c) => Ok(c as u32),
+                            Err(_) => Err(RecognitionError::Invalid(format!(
+                                "video {i}: action {n:?} is not one the recogniser knows ({:?})",
+                                self.labels
+                            ))),
+                        })
+                        .transpose()
+                })
+                .collect::<Result<_, _>>()?;
+            let r = self.predict(v)?;
+            raw.add(&Confusion::tally(a, &truth, &r.raw));
+            smoothed.add(&Confusion::tally(a, &truth, &r.smoothed));
+            progress.advance(1);
+        }
+        Ok((raw, smoothed))
+    }
+
+    /// The recogniser as versioned bytes.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        persist::encode("action-recognizer", RECOGNIZER_VERSION, self)
+    }
+
+    /// A recogniser from [`ActionRecognizer::to_bytes`] output.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, RecognitionError> {
+        Ok(persist::decode(
+            "action-recognizer",
+            RECOGNIZER_VERSION,
+            bytes,
+        )?)
+    }
+
+    /// Writes the recogniser to `path`.
+    pub fn save(&self, path: &Path) -> Result<(), RecognitionError> {
+        Ok(persist::save(path, &self.to_bytes())?)
+    }
+
+    /// Reads a recogniser written by [`ActionRecognizer::save`].
+    pub fn load(path: &Path) -> Result<Self, RecognitionError> {
+        Self::from_bytes(&persist::load(path)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::even_subsample;
+
+    #[test]
+    fn subsample_is_even_and_complete_when_small() {
+        assert_eq!(even_subsample(3, 5), vec![0, 1, 2]);
+        assert_eq!(even_subsample(10, 5), vec![0, 2, 4, 6, 8]);
+    }
+}

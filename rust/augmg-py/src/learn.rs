@@ -1,0 +1,321 @@
+//! Learning stages as thin numpy functions and classes: k-means, PCA, RBF SVMs, label smoothing.
+
+use std::path::PathBuf;
+
+use augmg_core::learn::{
+    self, persist, Components, Gamma, KMeansParams, Pca, Strategy, Svm, SvmParams,
+};
+use numpy::ndarray::Array1;
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+
+use crate::features::{detached, matrix, values};
+
+/// Flat k-means (greedy k-means++ and Lloyd, scikit-learn's rules) of data (N, D) float32:
+/// returns (centers (k, D), labels (N,), inertia, iterations).
+#[pyfunction]
+#[pyo3(signature = (data, k, seed=0, max_iter=300, tol=1e-4, n_init=1))]
+#[allow(clippy::type_complexity)]
+pub fn kmeans<'py>(
+    py: Python<'py>,
+    data: PyReadonlyArray2<'py, f32>,
+    k: usize,
+    seed: u64,
+    max_iter: usize,
+    tol: f64,
+    n_init: usize,
+) -> PyResult<(
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray1<u32>>,
+    f64,
+    usize,
+)> {
+    let dim = data.shape()[1];
+    let v = values(&data);
+    let d = &*v;
+    let params = KMeansParams {
+        k,
+        max_iter,
+        tol,
+        n_init,
+        seed,
+    };
+    let fit = detached(py, || learn::kmeans(d, dim, &params))?;
+    let k = fit.k();
+    Ok((
+        matrix(py, k, dim, fit.centers),
+        Array1::from(fit.labels).into_pyarray(py),
+        fit.inertia,
+        fit.iterations,
+    ))
+}
+
+/// Majority vote of per-frame labels over a window (thesis default 6 frames).
+#[pyfunction]
+#[pyo3(signature = (labels, window=learn::DEFAULT_SMOOTHING_WINDOW))]
+pub fn smooth_labels<'py>(
+    py: Python<'py>,
+    labels: PyReadonlyArray1<'py, u32>,
+    window: usize,
+) -> Bound<'py, PyArray1<u32>> {
+    let v = values(&labels);
+    Array1::from(learn::smooth_labels(&v, window)).into_pyarray(py)
+}
+
+/// Principal component analysis (fit on (N, D) float32).
+#[pyclass(name = "Pca", module = "augmg._native", frozen)]
+pub struct PyPca {
+    inner: Pca,
+}
+
+#[pymethods]
+impl PyPca {
+    /// Fits: keep `n_components` axes, or else the fewest explaining more than `variance`.
+    #[staticmethod]
+    #[pyo3(signature = (data, n_components=None, variance=0.95))]
+    fn fit(
+        py: Python<'_>,
+        data: PyReadonlyArray2<'_, f32>,
+        n_components: Option<usize>,
+        variance: f64,
+    ) -> PyResult<Self> {
+        let dim = data.shape()[1];
+        let v = values(&data);
+        let d = &*v;
+        let keep = match n_components {
+            Some(c) => Components::Count(c),
+            None => Components::Variance(variance),
+        };
+        let inner = detached(py, || Pca::fit(d, dim, keep))?;
+        Ok(Self { inner })
+    }
+
+    /// Projects rows (N, D) onto the components: (N, m) float32.
+    fn transform<'py>(
+        &self,
+        py: Python<'py>,
+        data: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = data.shape()[0];
+        let v = values(&data);
+        let d = &*v;
+        let out = detached(py, || self.inner.transform(d))?;
+        Ok(matrix(py, n, self.inner.n_components(), out))
+    }
+
+    /// Principal axes (m, D), by decreasing variance.
+    #[getter]
+    fn components<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        matrix(
+            py,
+            self.inner.n_components(),
+            self.inner.dim,
+            self.inner.components.clone(),
+        )
+    }
+
+    /// Variance along each axis.
+    #[getter]
+    fn explained_variance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Array1::from(self.inner.explained_variance.clone()).into_pyarray(py)
+    }
+
+    /// Fraction of the total variance along each axis.
+    #[getter]
+    fn explained_variance_ratio<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Array1::from(self.inner.explained_variance_ratio.clone()).into_pyarray(py)
+    }
+
+    /// Per-feature training mean.
+    #[getter]
+    fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Array1::from(self.inner.mean.clone()).into_pyarray(py)
+    }
+
+    /// The model as versioned bytes.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.to_bytes())
+    }
+
+    /// A model from `to_bytes` output.
+    #[staticmethod]
+    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
+        let inner = detached(py, || Pca::from_bytes(data))?;
+        Ok(Self { inner })
+    }
+}
+
+/// `gamma` given as a float, "scale" or "auto".
+pub(crate) fn parse_gamma(g: &Bound<'_, PyAny>) -> PyResult<Gamma> {
+    if let Ok(s) = g.extract::<String>() {
+        match s.as_str() {
+            "scale" => Ok(Gamma::Scale),
+            "auto" => Ok(Gamma::Auto),
+            _ => Err(PyValueError::new_err(format!(
+                "gamma {s:?}: a float, 'scale' or 'auto'"
+            ))),
+        }
+    } else {
+        Ok(Gamma::Value(g.extract::<f64>()?))
+    }
+}
+
+/// A multi-class scheme by name.
+pub(crate) fn parse_strategy(s: &str) -> PyResult<Strategy> {
+    match s {
+        "ova_ovo" => Ok(Strategy::OneVsAllOneVsOne),
+        "ovo" => Ok(Strategy::OneVsOne),
+        "ova" => Ok(Strategy::OneVsAll),
+        _ => Err(PyValueError::new_err(format!(
+            "unknown strategy {s:?}: use 'ova_ovo' (thesis), 'ovo' or 'ova'"
+        ))),
+    }
+}
+
+fn strategy_name(s: Strategy) -> &'static str {
+    match s {
+        Strategy::OneVsAllOneVsOne => "ova_ovo",
+        Strategy::OneVsOne => "ovo",
+        Strategy::OneVsAll => "ova",
+    }
+}
+
+/// A multi-class RBF SVM (thesis: one-vs-all, one-vs-one breaks ties).
+#[pyclass(name = "Svm", module = "augmg._native", frozen)]
+pub struct PySvm {
+    inner: Svm,
+}
+
+#[pymethods]
+impl PySvm {
+    /// Trains on features (N, D) float32 and labels (N,) uint32. `gamma` is a float, "scale" or
+    /// "auto"; `strategy` is "ova_ovo" (thesis), "ovo" (as scikit-learn SVC) or "ova".
+    #[staticmethod]
+    #[pyo3(signature = (x, y, c=1.0, gamma=None, strategy="ova_ovo", tol=1e-3, cache_mb=200))]
+    #[allow(clippy::too_many_arguments)]
+    fn train(
+        py: Python<'_>,
+        x: PyReadonlyArray2<'_, f32>,
+        y: PyReadonlyArray1<'_, u32>,
+        c: f64,
+        gamma: Option<Bound<'_, PyAny>>,
+        strategy: &str,
+        tol: f64,
+        cache_mb: usize,
+    ) -> PyResult<Self> {
+        let gamma = gamma
+            .map(|g| parse_gamma(&g))
+            .transpose()?
+            .unwrap_or(Gamma::Scale);
+        let params = SvmParams {
+            c,
+            gamma,
+            tol,
+            cache_mb,
+            strategy: parse_strategy(strategy)?,
+        };
+        let dim = x.shape()[1];
+        let (vx, vy) = (values(&x), values(&y));
+        let (rx, ry) = (&*vx, &*vy);
+        let inner = detached(py, || Svm::train(rx, dim, ry, &params))?;
+        Ok(Self { inner })
+    }
+
+    /// Predicted labels (N,) of features (N, D).
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray1<u32>>> {
+        let v = values(&x);
+        let d = &*v;
+        let labels = detached(py, || self.inner.predict(d))?;
+        Ok(Array1::from(labels).into_pyarray(py))
+    }
+
+    /// Labels (N,) and scores (N, classes): one-vs-all decision values (votes for "ovo").
+    #[allow(clippy::type_complexity)]
+    fn predict_scores<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray2<f64>>)> {
+        let n = x.shape()[0];
+        let v = values(&x);
+        let d = &*v;
+        let p = detached(py, || self.inner.predict_scores(d))?;
+        let k = self.inner.classes.len();
+        Ok((
+            Array1::from(p.labels).into_pyarray(py),
+            matrix(py, n, k, p.scores),
+        ))
+    }
+
+    /// Class labels, ascending (score columns follow this order).
+    #[getter]
+    fn classes(&self) -> Vec<u32> {
+        self.inner.classes.clone()
+    }
+
+    /// The RBF width used.
+    #[getter]
+    fn gamma(&self) -> f64 {
+        self.inner.gamma
+    }
+
+    /// The multi-class strategy.
+    #[getter]
+    fn strategy(&self) -> &'static str {
+        strategy_name(self.inner.strategy)
+    }
+
+    /// Number of distinct support vectors over all machines.
+    #[getter]
+    fn support_vector_count(&self) -> usize {
+        self.inner.support_vector_count()
+    }
+
+    /// The model as versioned bytes.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
+        PyBytes::new(py, &self.inner.to_bytes())
+    }
+
+    /// A model from `to_bytes` output.
+    #[staticmethod]
+    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
+        let inner = detached(py, || Svm::from_bytes(data))?;
+        Ok(Self { inner })
+    }
+
+    /// Writes the model to a file.
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        detached(py, || persist::save(&path, &self.inner.to_bytes()))
+    }
+
+    /// Reads a model file.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let inner = detached(py, || {
+            let b = persist::load(&path)?;
+            Svm::from_bytes(&b)
+        })?;
+        Ok(Self { inner })
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+}
+
+/// Registers the learning functions and classes on the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(kmeans, m)?)?;
+    m.add_function(wrap_pyfunction!(smooth_labels, m)?)?;
+    m.add_class::<PyPca>()?;
+    m.add_class::<PySvm>()?;
+    Ok(())
+}

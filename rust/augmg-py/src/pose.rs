@@ -1,0 +1,413 @@
+//! 2D pose as thin numpy functions: the landmark network, person crops, motion boxes, keypoint
+//! files, the body-model mapping, the viewpoint rules and mocap body positions.
+//!
+//! Keypoints cross the boundary as dicts of numpy arrays (the Python `Keypoints` class wraps
+//! them). Work runs without the GIL; core errors become `ValueError` (`OSError` for files) and a
+//! panic a `RuntimeError`.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use augmg_core::pose::{
+    self, BBox, KeypointFormat, Keypoints, LandmarkModel, MotionBoxParams, PoseError, PoseOptions,
+    RgbImage, SkeletonBodyMap, INPUT_SIZE,
+};
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::{
+    IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::motion::PyMotion;
+
+/// Runs `work` without the GIL; errors become `ValueError`/`OSError`, panics `RuntimeError`.
+fn detached<T, F>(py: Python<'_>, work: F) -> PyResult<T>
+where
+    T: Send,
+    F: FnOnce() -> Result<T, PoseError> + Send,
+{
+    let outcome = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
+    match outcome {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e @ PoseError::Io { .. })) => Err(PyOSError::new_err(e.to_string())),
+        Ok(Err(e)) => Err(PyValueError::new_err(e.to_string())),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in augmg core: {what}"
+            )))
+        }
+    }
+}
+
+/// C-order values of an array (copied when not contiguous).
+fn values<T, D>(a: &numpy::PyReadonlyArray<'_, T, D>) -> Vec<T>
+where
+    T: numpy::Element + Copy,
+    D: numpy::ndarray::Dimension,
+{
+    match a.as_slice() {
+        Ok(s) => s.to_vec(),
+        Err(_) => a.as_array().iter().copied().collect(),
+    }
+}
+
+fn parse_format(name: Option<&str>) -> PyResult<Option<KeypointFormat>> {
+    name.map(|n| {
+        KeypointFormat::parse(n).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "unknown keypoint format {n:?}: use 'openpose25', 'openpose18', 'coco17', \
+                 'mediapipe33', 'body' or 'named'"
+            ))
+        })
+    })
+    .transpose()
+}
+
+/// A core `Keypoints` as a dict of numpy arrays and plain values.
+fn kp_dict<'py>(py: Python<'py>, kp: &Keypoints) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let n = kp.len();
+    d.set_item("names", kp.names.clone())?;
+    let xy: Vec<f64> = kp.xy.iter().flatten().copied().collect();
+    d.set_item(
+        "xy",
+        Array2::from_shape_vec((n, 2), xy)
+            .expect("n x 2")
+            .into_pyarray(py),
+    )?;
+    d.set_item("scores", Array1::from(kp.scores.clone()).into_pyarray(py))?;
+    d.set_item("format", kp.format.name())?;
+    d.set_item("frame", kp.frame)?;
+    d.set_item("image_size", kp.image_size)?;
+    d.set_item(
+        "z",
+        kp.z.as_ref()
+            .map(|z| Array1::from(z.clone()).into_pyarray(py)),
+    )?;
+    d.set_item(
+        "presence",
+        kp.presence
+            .as_ref()
+            .map(|p| Array1::from(p.clone()).into_pyarray(py)),
+    )?;
+    d.set_item("person_score", kp.person_score)?;
+    Ok(d)
+}
+
+/// A core `Keypoints` from arrays.
+fn kp_from(
+    names: Vec<String>,
+    xy: &PyReadonlyArray2<'_, f64>,
+    scores: &PyReadonlyArray1<'_, f64>,
+    format: Option<&str>,
+    z: Option<&PyReadonlyArray1<'_, f64>>,
+) -> PyResult<Keypoints> {
+    let n = names.len();
+    if xy.shape() != [n, 2] || scores.shape() != [n] {
+        return Err(PyValueError::new_err(format!(
+            "keypoints: {n} names need xy of shape ({n}, 2) and scores of shape ({n},), got {:?} and {:?}",
+            xy.shape(),
+            scores.shape()
+        )));
+    }
+    let flat = values(xy);
+    let xy: Vec<[f64; 2]> = flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+    let format = parse_format(format)?.unwrap_or(KeypointFormat::Named);
+    let mut kp = Keypoints::new(names, xy, values(scores), format);
+    if let Some(z) = z {
+        if z.shape() != [n] {
+            return Err(PyValueError::new_err(format!(
+                "keypoints: z must have shape ({n},), got {:?}",
+                z.shape()
+            )));
+        }
+        kp.z = Some(values(z));
+    }
+    Ok(kp)
+}
+
+/// Loads (once per path) and optimises a BlazePose landmark model; later calls are cached.
+#[pyfunction]
+pub fn pose_model_load(py: Python<'_>, path: PathBuf) -> PyResult<()> {
+    detached(py, || LandmarkModel::load(&path).map(|_| ()))
+}
+
+/// Runs the landmark network on a 256x256x3 float32 crop (RGB 0..1): returns
+/// (Identity as (195,) float32, person presence).
+#[pyfunction]
+pub fn pose_landmarks<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    crop: numpy::PyReadonlyArrayDyn<'py, f32>,
+) -> PyResult<(Bound<'py, PyAny>, f32)> {
+    let shape = crop.shape().to_vec();
+    let ok = matches!(shape.as_slice(), [1, a, b, 3] | [a, b, 3] if *a == INPUT_SIZE && *b == INPUT_SIZE);
+    if !ok {
+        return Err(PyValueError::new_err(format!(
+            "crop must be (256, 256, 3) or (1, 256, 256, 3) float32, got {shape:?}"
+        )));
+    }
+    let input = values(&crop);
+    let out = detached(py, || LandmarkModel::load(&path)?.run(&input))?;
+    Ok((
+        Array1::from(out.raw).into_pyarray(py).into_any(),
+        out.person,
+    ))
+}
+
+/// Estimates the 2D pose in an RGB uint8 image (H, W, 3) around `box` (x0, y0, x1, y1), or
+/// the whole image: a keypoints dict plus `crop` (cx, cy, side, angle), `passes` (one
+/// (crop, person score) per pass) and `chosen` (the pass used).
+#[pyfunction]
+#[pyo3(signature = (model, image, r#box=None, refine_passes=2, box_scale=1.25))]
+pub fn estimate_pose<'py>(
+    py: Python<'py>,
+    model: PathBuf,
+    image: PyReadonlyArray3<'py, u8>,
+    r#box: Option<(f64, f64, f64, f64)>,
+    refine_passes: usize,
+    box_scale: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let shape = image.shape().to_vec();
+    if shape[2] != 3 {
+        return Err(PyValueError::new_err(format!(
+            "image must be (H, W, 3) uint8 RGB, got shape {shape:?}"
+        )));
+    }
+    let data = values(&image);
+    let bbox = r#box.map(|(x0, y0, x1, y1)| BBox { x0, y0, x1, y1 });
+    let opts = PoseOptions {
+        box_scale,
+        refine_passes,
+        ..PoseOptions::default()
+    };
+    let est = detached(py, || {
+        let m = LandmarkModel::load(&model)?;
+        let img = RgbImage {
+            data: &data,
+            width: shape[1],
+            height: shape[0],
+        };
+        pose::estimate_pose(&m, &img, bbox, &opts)
+    })?;
+    let d = kp_dict(py, &est.keypoints)?;
+    let rect = |r: &pose::CropRect| (r.cx, r.cy, r.side, r.angle);
+    d.set_item("crop", rect(&est.passes[est.chosen].rect))?;
+    let passes: Vec<((f64, f64, f64, f64), f32)> = est
+        .passes
+        .iter()
+        .map(|p| (rect(&p.rect), p.output.person))
+        .collect();
+    d.set_item("passes", passes)?;
+    d.set_item("chosen", est.chosen)?;
+    d.set_item("box", r#box)?;
+    Ok(d)
+}
+
+/// The bounding box (x0, y0, x1, y1) of the largest moving region of gray frame `cur`
+/// (double difference against `prev` and `next`), or None when nothing moves.
+#[pyfunction]
+#[pyo3(signature = (prev, cur, next, threshold=12, dilate=3, min_fraction=0.0005))]
+pub fn motion_box<'py>(
+    py: Python<'py>,
+    prev: PyReadonlyArray2<'py, u8>,
+    cur: PyReadonlyArray2<'py, u8>,
+    next: PyReadonlyArray2<'py, u8>,
+    threshold: u8,
+    dilate: usize,
+    min_fraction: f64,
+) -> PyResult<Option<(f64, f64, f64, f64)>> {
+    let shape = cur.shape().to_vec();
+    if prev.shape() != shape.as_slice() || next.shape() != shape.as_slice() {
+        return Err(PyValueError::new_err(format!(
+            "frames differ in shape: {:?}, {:?}, {:?}",
+            prev.shape(),
+            shape,
+            next.shape()
+        )));
+    }
+    let (a, b, c) = (values(&prev), values(&cur), values(&next));
+    let params = MotionBoxParams {
+        threshold,
+        dilate,
+        min_fraction,
+    };
+    let b = detached(py, || {
+        Ok(pose::motion_box(&a, &b, &c, shape[1], shape[0], &params))
+    })?;
+    Ok(b.map(|b| (b.x0, b.y0, b.x1, b.y1)))
+}
+
+/// Reads keypoint JSON (a file or a directory of them): a list of keypoints dicts.
+#[pyfunction]
+#[pyo3(signature = (path, format=None, image_size=None))]
+pub fn read_keypoints<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    format: Option<&str>,
+    image_size: Option<(u32, u32)>,
+) -> PyResult<Bound<'py, PyList>> {
+    let format = parse_format(format)?;
+    let all = detached(py, || pose::read_keypoints(&path, format, image_size))?;
+    let list = PyList::empty(py);
+    for kp in &all {
+        list.append(kp_dict(py, kp)?)?;
+    }
+    Ok(list)
+}
+
+/// Maps keypoints onto the 10-part body model; `overrides` maps body names to source names.
+#[pyfunction]
+#[pyo3(signature = (names, xy, scores, format=None, overrides=None, z=None, presence=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn body_keypoints<'py>(
+    py: Python<'py>,
+    names: Vec<String>,
+    xy: PyReadonlyArray2<'py, f64>,
+    scores: PyReadonlyArray1<'py, f64>,
+    format: Option<&str>,
+    overrides: Option<HashMap<String, String>>,
+    z: Option<PyReadonlyArray1<'py, f64>>,
+    presence: Option<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
+    if let Some(p) = presence {
+        if p.shape() != [kp.len()] {
+            return Err(PyValueError::new_err(
+                "presence must have one value per name",
+            ));
+        }
+        kp.presence = Some(values(&p));
+    }
+    let body = kp.body_with(&overrides.unwrap_or_default());
+    kp_dict(py, &body)
+}
+
+/// Estimates the viewpoint of keypoints: a dict with `viewpoint` ('front', 'back', 'left',
+/// 'right'), `yaw` (degrees, 0 front, +90 left), `cos`, `sin` and `has_side_cue`.
+#[pyfunction]
+#[pyo3(signature = (names, xy, scores, format=None, z=None))]
+pub fn estimate_viewpoint<'py>(
+    py: Python<'py>,
+    names: Vec<String>,
+    xy: PyReadonlyArray2<'py, f64>,
+    scores: PyReadonlyArray1<'py, f64>,
+    format: Option<&str>,
+    z: Option<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
+    let e = detached(py, || pose::estimate_viewpoint(&kp))?;
+    let d = PyDict::new(py);
+    d.set_item("viewpoint", e.viewpoint.name())?;
+    d.set_item("yaw", e.yaw)?;
+    d.set_item("cos", e.cos)?;
+    d.set_item("sin", e.sin)?;
+    d.set_item("has_side_cue", e.has_side_cue)?;
+    Ok(d)
+}
+
+/// Body-model joint names of a motion's skeleton and their world positions (F, J, 3),
+/// end sites included; `mapping` maps body names to skeleton joint names.
+#[pyfunction]
+#[pyo3(signature = (motion, mapping=None))]
+pub fn body_positions<'py>(
+    py: Python<'py>,
+    motion: PyRef<'py, PyMotion>,
+    mapping: Option<HashMap<String, String>>,
+) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
+    let m = &motion.inner;
+    let (names, pos) = detached(py, || {
+        let map = SkeletonBodyMap::new(m.skeleton(), &mapping.unwrap_or_default())?;
+        Ok((map.names.clone(), map.positions(m)))
+    })?;
+    let (f, j) = (m.frame_count(), names.len());
+    let flat: Vec<f64> = pos.iter().flat_map(|p| p.to_array()).collect();
+    let arr = Array3::from_shape_vec((f, j, 3), flat).expect("F x J x 3");
+    Ok((names, arr.into_pyarray(py).into_any()))
+}
+
+/// The `top` best mocap frames for a 2D pose: `[(clip index, frame, cost)]`, lowest cost
+/// first. `camera` (3x4) projects every frame as it stands; else the frames are seen from
+/// `viewpoint` (estimated from the pose when `None`) relative to each frame's facing.
+#[pyfunction]
+#[pyo3(signature = (names, xy, scores, clips, viewpoint=None, camera=None, top=10, format=None, z=None, mapping=None, length_weight=0.25))]
+#[allow(clippy::too_many_arguments)]
+pub fn match_pose<'py>(
+    py: Python<'py>,
+    names: Vec<String>,
+    xy: PyReadonlyArray2<'py, f64>,
+    scores: PyReadonlyArray1<'py, f64>,
+    clips: Vec<PyRef<'py, PyMotion>>,
+    viewpoint: Option<&str>,
+    camera: Option<PyReadonlyArray2<'py, f64>>,
+    top: usize,
+    format: Option<&str>,
+    z: Option<PyReadonlyArray1<'py, f64>>,
+    mapping: Option<HashMap<String, String>>,
+    length_weight: f64,
+) -> PyResult<Vec<(usize, usize, f64)>> {
+    let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
+    let view = match (&camera, viewpoint) {
+        (Some(c), _) => {
+            if c.shape() != [3, 4] {
+                return Err(PyValueError::new_err(format!(
+                    "camera must be a 3x4 projection matrix, got shape {:?}",
+                    c.shape()
+                )));
+            }
+            let v = values(c);
+            let mut p = [[0.0; 4]; 3];
+            for (i, row) in p.iter_mut().enumerate() {
+                row.copy_from_slice(&v[i * 4..i * 4 + 4]);
+            }
+            Some(pose::MatchView::Camera(pose::Camera { p }))
+        }
+        (None, Some(name)) => Some(pose::MatchView::Viewpoint(
+            pose::Viewpoint::parse(name).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "unknown viewpoint {name:?}: use 'front', 'back', 'left' or 'right'"
+                ))
+            })?,
+        )),
+        (None, None) => None,
+    };
+    let motions: Vec<&augmg_core::motion::Motion> = clips.iter().map(|c| &c.inner).collect();
+    let overrides = mapping.unwrap_or_default();
+    let opts = pose::MatchOptions {
+        length_weight,
+        ..pose::MatchOptions::default()
+    };
+    let found = detached(py, || {
+        let view = match view {
+            Some(v) => v,
+            None => pose::MatchView::Viewpoint(pose::estimate_viewpoint(&kp)?.viewpoint),
+        };
+        let prepared = motions
+            .iter()
+            .map(|m| pose::MatchClip::new(m, &overrides))
+            .collect::<Result<Vec<_>, _>>()?;
+        pose::match_pose(&kp, &prepared, view, top, &opts)
+    })?;
+    Ok(found.iter().map(|c| (c.clip, c.frame, c.cost)).collect())
+}
+
+/// Adds the pose functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(pose_model_load, m)?)?;
+    m.add_function(wrap_pyfunction!(pose_landmarks, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate_pose, m)?)?;
+    m.add_function(wrap_pyfunction!(motion_box, m)?)?;
+    m.add_function(wrap_pyfunction!(read_keypoints, m)?)?;
+    m.add_function(wrap_pyfunction!(body_keypoints, m)?)?;
+    m.add_function(wrap_pyfunction!(estimate_viewpoint, m)?)?;
+    m.add_function(wrap_pyfunction!(body_positions, m)?)?;
+    m.add_function(wrap_pyfunction!(match_pose, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,193 @@
+//! `load_video`, `video_frames_rgb`, `video_backends`: video input as numpy arrays.
+//!
+//! Decoding runs without the GIL; Rust errors become `VideoError` (a `ValueError`) whose
+//! message names the file and frame, and a panic becomes a `VideoError` too.
+
+use std::path::PathBuf;
+
+use augmg_core::video::{self, Backend, DecodeOptions, Fit, SourceKind, VideoError as CoreError};
+use numpy::ndarray::{Array1, Array3, Array4};
+use numpy::IntoPyArray;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+pyo3::create_exception!(
+    _native,
+    VideoError,
+    PyValueError,
+    "A video or image sequence that cannot be decoded; the message names the file and frame."
+);
+
+fn to_py(err: CoreError) -> PyErr {
+    VideoError::new_err(err.to_string())
+}
+
+/// Runs `work` without the GIL; errors and panics become `VideoError`.
+fn detached<T: Send>(
+    py: Python<'_>,
+    path: &std::path::Path,
+    work: impl FnOnce() -> Result<T, CoreError> + Send,
+) -> PyResult<T> {
+    let outcome = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
+    match outcome {
+        Ok(result) => result.map_err(to_py),
+        Err(_) => Err(VideoError::new_err(format!(
+            "{}: internal error in augmg core while decoding",
+            path.display()
+        ))),
+    }
+}
+
+fn parse_backend(name: &str) -> PyResult<Backend> {
+    Backend::parse(name).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "unknown video backend {name:?}: use 'auto', 'native' or 'cli'"
+        ))
+    })
+}
+
+/// Decodes a video file, image directory or printf pattern into
+/// `(frames, info)`: frames (F, H, W) or (F, H, W, 3) uint8 and a dict of facts.
+#[pyfunction]
+#[pyo3(signature = (path, size=Some((160, 120)), fps=Some(20.0), gray=true, fit="letterbox", sequence_fps=25.0, backend="auto"))]
+#[allow(clippy::too_many_arguments)]
+pub fn load_video<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    size: Option<(u32, u32)>,
+    fps: Option<f64>,
+    gray: bool,
+    fit: &str,
+    sequence_fps: f64,
+    backend: &str,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    let fit = Fit::parse(fit).ok_or_else(|| {
+        PyValueError::new_err(format!("unknown fit {fit:?}: use 'letterbox' or 'stretch'"))
+    })?;
+    let opts = DecodeOptions {
+        size,
+        fps,
+        gray,
+        fit,
+        sequence_fps,
+        backend: parse_backend(backend)?,
+    };
+    let v = detached(py, &path, || video::load_video(&path, &opts))?;
+    let (n, h, w, c) = (
+        v.frame_count(),
+        v.height as usize,
+        v.width as usize,
+        v.channels as usize,
+    );
+    let frames = if c == 1 {
+        Array3::from_shape_vec((n, h, w), v.frames)
+            .expect("shape matches")
+            .into_pyarray(py)
+            .into_any()
+    } else {
+        Array4::from_shape_vec((n, h, w, c), v.frames)
+            .expect("shape matches")
+            .into_pyarray(py)
+            .into_any()
+    };
+    let info = PyDict::new(py);
+    info.set_item("fps", v.fps)?;
+    let indices: Vec<i64> = v.source_indices.iter().map(|&i| i as i64).collect();
+    info.set_item("source_indices", Array1::from(indices).into_pyarray(py))?;
+    info.set_item(
+        "source_times",
+        Array1::from(v.source_times).into_pyarray(py),
+    )?;
+    let p = v.placement;
+    let place = PyDict::new(py);
+    place.set_item("scale_x", p.scale_x)?;
+    place.set_item("scale_y", p.scale_y)?;
+    place.set_item("offset_x", p.offset_x)?;
+    place.set_item("offset_y", p.offset_y)?;
+    place.set_item("content_width", p.content_width)?;
+    place.set_item("content_height", p.content_height)?;
+    info.set_item("placement", place)?;
+    let s = v.source;
+    let src = PyDict::new(py);
+    src.set_item("path", s.path)?;
+    src.set_item(
+        "kind",
+        match s.kind {
+            SourceKind::Container => "container",
+            SourceKind::ImageSequence => "image_sequence",
+        },
+    )?;
+    src.set_item("codec", s.codec)?;
+    src.set_item("width", s.width)?;
+    src.set_item("height", s.height)?;
+    src.set_item("fps", s.fps)?;
+    src.set_item("frame_count", s.frame_count)?;
+    src.set_item("duration", s.duration)?;
+    src.set_item("backend", s.backend)?;
+    info.set_item("source", src)?;
+    Ok((frames, info))
+}
+
+/// Frames `indices` (display order) at native size as RGB, stacked (K, H, W, 3) uint8;
+/// the file is decoded once, up to the largest index.
+#[pyfunction]
+#[pyo3(signature = (path, indices, backend="auto"))]
+pub fn video_frames_rgb<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    indices: Vec<usize>,
+    backend: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let backend = parse_backend(backend)?;
+    let frames = detached(py, &path, || video::frames_rgb(&path, &indices, backend))?;
+    let (h, w) = frames
+        .first()
+        .map(|f| (f.height as usize, f.width as usize))
+        .unwrap_or((0, 0));
+    let k = frames.len();
+    let mut flat = Vec::with_capacity(k * h * w * 3);
+    for f in &frames {
+        if (f.height as usize, f.width as usize) != (h, w) {
+            return Err(VideoError::new_err(format!(
+                "{}: frames differ in size ({}x{} vs {w}x{h}); ask for them one by one",
+                path.display(),
+                f.width,
+                f.height
+            )));
+        }
+        flat.extend_from_slice(&f.data);
+    }
+    Ok(Array4::from_shape_vec((k, h, w, 3), flat)
+        .expect("shape matches")
+        .into_pyarray(py)
+        .into_any())
+}
+
+/// Which container decoders this build has: `{"native": bool, "cli": bool, "default": str}`.
+#[pyfunction]
+pub fn video_backends(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("native", video::has_native_ffmpeg())?;
+    d.set_item("cli", py.detach(video::cli::available))?;
+    d.set_item(
+        "default",
+        match video::default_backend() {
+            Backend::Native => "native",
+            _ => "cli",
+        },
+    )?;
+    let (ffmpeg, ffprobe) = video::cli::programs();
+    d.set_item("ffmpeg", ffmpeg)?;
+    d.set_item("ffprobe", ffprobe)?;
+    Ok(d)
+}
+
+/// Registers the video functions and `VideoError` on the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("VideoError", m.py().get_type::<VideoError>())?;
+    m.add_function(wrap_pyfunction!(load_video, m)?)?;
+    m.add_function(wrap_pyfunction!(video_frames_rgb, m)?)?;
+    m.add_function(wrap_pyfunction!(video_backends, m)?)?;
+    Ok(())
+}
