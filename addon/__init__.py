@@ -11,6 +11,10 @@ if "bpy" in locals():  # "Reload Scripts"
         importlib.reload(_mod)
     for _mod in (markers, histogram_image, graph_store, graph_props, graph_ops, graph_panel):  # noqa: F821
         importlib.reload(_mod)
+    for _mod in (style_props, style_ops, style_panel):  # noqa: F821
+        importlib.reload(_mod)
+    for _mod in (video_props, video_ops, video_panel):  # noqa: F821
+        importlib.reload(_mod)
 
 import bpy
 
@@ -29,6 +33,12 @@ from . import (
     panels,
     props,
     space,
+    style_ops,
+    style_panel,
+    style_props,
+    video_ops,
+    video_panel,
+    video_props,
 )
 from .action_io import action_to_motion, apply_motion
 from .importer import import_mocap
@@ -52,7 +62,13 @@ __all__ = [
     "props",
     "register",
     "space",
+    "style_ops",
+    "style_panel",
+    "style_props",
     "unregister",
+    "video_ops",
+    "video_panel",
+    "video_props",
 ]
 
 _classes = (
@@ -62,6 +78,12 @@ _classes = (
     + graph_props.classes
     + graph_ops.classes
     + graph_panel.classes
+    + style_props.classes
+    + style_ops.classes
+    + style_panel.classes
+    + video_props.classes
+    + video_ops.classes
+    + video_panel.classes
 )
 
 
@@ -71,11 +93,19 @@ def register():
     props.register_properties()
     graph_props.register_properties()
     graph_store.register()
+    style_props.register_properties()
+    style_ops.register()
+    video_props.register_properties()
+    video_ops.register()
     bpy.types.TOPBAR_MT_file_import.append(operators.menu_import)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(operators.menu_import)
+    video_ops.unregister()
+    video_props.unregister_properties()
+    style_ops.unregister()
+    style_props.unregister_properties()
     graph_store.unregister()
     graph_props.unregister_properties()
     props.unregister_properties()

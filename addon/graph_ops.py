@@ -681,54 +681,22 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
         except Exception as err:
             return _fail(self, err)
 
-        motion = walk.motion
-        graph_fps = float(motion.fps)
-        time_scale = 1.0
-        new_fps = None
-        if self.update_scene_fps:
-            new_fps = graph_fps
-        elif self.use_fps_scale and not importer.same_fps(graph_fps, importer.scene_fps(scene)):
-            fps = importer.scene_fps(scene)
-            motion = motion.resample(fps)
-            time_scale = fps / graph_fps
-
-        adt = obj.animation_data
-        had_adt = adt is not None
-        old_action = adt.action if adt is not None else None
-        old_slot = adt.action_slot if adt is not None else None
         name = "Walk " + "-".join(_collapse(labels))
-        made_markers = []
         try:
-            action = action_io.apply_motion(
+            action, motion = write_walk(
+                scene,
                 obj,
-                motion,
+                walk,
+                name,
                 frame_start=self.frame_start,
-                name=name,
-                axis_forward=DEFAULT_AXIS_FORWARD,
-                axis_up=DEFAULT_AXIS_UP,
+                use_fps_scale=self.use_fps_scale,
+                update_scene_fps=self.update_scene_fps,
+                update_scene_duration=self.update_scene_duration,
             )
         except Exception as err:
-            self._restore(obj, had_adt, old_action, old_slot)
             return _fail(self, err)
-        try:
-            named = markers.segment_frames(walk.segments, self.frame_start, time_scale)
-            made_markers = markers.add_markers(scene, named)
-        except Exception as err:
-            markers.remove_markers(scene, made_markers)
-            self._restore(obj, had_adt, old_action, old_slot)
-            bpy.data.actions.remove(action)
-            return _fail(self, err)
-
-        if old_action is not None and old_action.users == 0 and not old_action.use_fake_user:
-            old_action.use_fake_user = True  # keep the replaced Action in the file
         action["augmg_walk_sequence"] = self.sequence
         action["augmg_walk_seed"] = int(self.seed)
-        if new_fps is not None:
-            importer.set_scene_fps(scene, new_fps)
-        if self.update_scene_duration:
-            last = self.frame_start + int(motion.frame_count) - 1
-            if scene.frame_end < last:
-                scene.frame_end = last
         got = [seg[0] for seg in walk.segments]
         if got != _collapse(labels):
             self.report({"WARNING"}, f"The walk plays {', '.join(got)}")
@@ -750,6 +718,67 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
         adt.action = action
         if action is not None and slot is not None:
             adt.action_slot = slot
+
+
+def write_walk(
+    scene,
+    obj,
+    walk,
+    name,
+    frame_start=1,
+    use_fps_scale=False,
+    update_scene_fps=False,
+    update_scene_duration=False,
+):
+    """Write ``walk`` (an ``augmg.Walk``) onto armature ``obj`` as a new Action with a
+    timeline marker per segment, (the Walk operator's and the Style section's writer).
+
+    Returns (Action, motion written); on failure the armature, the Actions and the markers
+    are as before and the error propagates."""
+    motion = walk.motion
+    graph_fps = float(motion.fps)
+    time_scale = 1.0
+    new_fps = None
+    if update_scene_fps:
+        new_fps = graph_fps
+    elif use_fps_scale and not importer.same_fps(graph_fps, importer.scene_fps(scene)):
+        fps = importer.scene_fps(scene)
+        motion = motion.resample(fps)
+        time_scale = fps / graph_fps
+
+    restore = AUGMG_OT_graph_walk._restore
+    adt = obj.animation_data
+    had_adt = adt is not None
+    old_action = adt.action if adt is not None else None
+    old_slot = adt.action_slot if adt is not None else None
+    try:
+        action = action_io.apply_motion(
+            obj,
+            motion,
+            frame_start=frame_start,
+            name=name,
+            axis_forward=DEFAULT_AXIS_FORWARD,
+            axis_up=DEFAULT_AXIS_UP,
+        )
+    except BaseException:
+        restore(obj, had_adt, old_action, old_slot)
+        raise
+    try:
+        markers.add_markers(scene, markers.segment_frames(walk.segments, frame_start, time_scale))
+    except BaseException:  # add_markers removed its own markers
+        restore(obj, had_adt, old_action, old_slot)
+        bpy.data.actions.remove(action)
+        raise
+
+    if old_action is not None and old_action.users == 0 and not old_action.use_fake_user:
+        old_action.use_fake_user = True  # keep the replaced Action in the file
+    if new_fps is not None:
+        importer.set_scene_fps(scene, new_fps)
+    if update_scene_duration:
+        last = frame_start + int(motion.frame_count) - 1
+        if scene.frame_end < last:
+            scene.frame_end = last
+    return action, motion
 
 
 classes = (

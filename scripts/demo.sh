@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Sets up (scripts/setup.sh), then runs the demo; arguments go to examples/demo.py.
+# Sets up (scripts/setup.sh), then runs the full demo (python -m augmg demo; arguments go to it).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 bash scripts/setup.sh
-exec .venv/bin/python examples/demo.py "$@"
+exec .venv/bin/python -m augmg demo "$@"

@@ -45,10 +45,15 @@ elif ((rc)); then
   exit "$rc"
 fi
 
-step "examples: demo (check frames) and graph walk, headless"
+step "main job: python -m augmg demo (the README's scripts/demo.sh), headless"
 out="$(mktemp -d)"
+.venv/bin/python -m augmg demo --out "$out/full"
+ls "$out"/full/demo.blend "$out"/full/check/check_*.png >/dev/null
+
+step "examples: import demo, graph walk, style, headless"
 .venv/bin/python examples/demo.py --out "$out/demo"
 .venv/bin/python examples/graph_walk.py --out "$out/walk.blend"
+.venv/bin/python examples/style_generate.py --out "$out/style"
 ls "$out"/demo/check_*.png >/dev/null
 rm -rf "$out"
 

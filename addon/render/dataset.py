@@ -8,7 +8,10 @@ clips to a readable length, and the renderer joins them into one continuous take
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import contextlib
+import os
+import sys
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -89,6 +92,24 @@ def performance_clips(
     return out
 
 
+@contextlib.contextmanager
+def _quiet_stdout(enabled: bool) -> Iterator[None]:
+    """Points file descriptor 1 at /dev/null (C code writes there, not to sys.stdout)."""
+    if not enabled:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(devnull)
+        os.close(saved)
+
+
 def uniform_chain(actions: Sequence[str]) -> dict[str, dict[str, float]]:
     """Every other action equally likely next (no action follows itself)."""
     return {a: {b: 1.0 for b in actions if b != a} for a in actions}
@@ -104,20 +125,22 @@ def render_performance(
     seed: int = 0,
     variant: int = 0,
     views: Sequence[str | float] = ("front", "left", "right"),
+    quiet: bool = False,
     **render_options: Any,
 ) -> dict[str, Any]:
     """Renders ``count`` actions sampled from ``chain`` (default: uniform) as one labelled
     performance from ``views``, with a camera that follows the performer, 4 blended frames
     between clips and a random +-10 degree azimuth offset per view (``seed``); returns the
-    renderer's manifest with the action sequence under ``"actions"``."""
+    renderer's manifest with the action sequence under ``"actions"``. ``quiet`` silences
+    Blender's per-frame log lines (its C code writes them to the process's stdout)."""
     from .render import render_reference
 
     chain = chain or uniform_chain(list(library))
     actions = chain_actions(chain, start or sorted(chain)[seed % len(chain)], count, seed)
     options: dict[str, Any] = {"camera": "track", "crossfade": 4, "azimuth_jitter_deg": 10.0}
     options.update(render_options)
-    manifest = render_reference(
-        performance_clips(actions, library, variant), out_dir, views=views, seed=seed, **options
-    )
+    clips = performance_clips(actions, library, variant)
+    with _quiet_stdout(quiet):
+        manifest = render_reference(clips, out_dir, views=views, seed=seed, **options)
     manifest["actions"] = actions
     return manifest

@@ -84,13 +84,9 @@ def _recognize(argv: list[str]) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    commands = {"recognize": _recognize}
-    try:
-        from augmg.demo import main as demo_main
+    from augmg.demo import main as demo
 
-        commands["demo"] = demo_main
-    except ImportError:  # pragma: no cover - the demo module is optional at import time
-        pass
+    commands = {"recognize": _recognize, "demo": demo}
     if not argv or argv[0] not in commands:
         print(__doc__.strip(), file=sys.stderr)
         return 2

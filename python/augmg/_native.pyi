@@ -260,7 +260,7 @@ class WordGrouping:
     """Related words from word co-occurrence; makes grouping histograms."""
 
     @staticmethod
-    def fit(histograms: _F32, threshold: float = 0.8) -> WordGrouping: ...
+    def fit(histograms: _F32, threshold: float = 0.9) -> WordGrouping: ...
     def transform(self, histograms: _F32) -> _F32:
         """Each word's count plus the counts of its related words."""
     @property

@@ -24,7 +24,7 @@ Settings ``train`` takes (thesis values as defaults where it gives one):
 ``seed``                  seed of the vocabulary (the only random step)           0
 ``vocabulary_sample``     descriptors (evenly subsampled) for the vocabulary      60000
 ``histogram_window``      histogram over frames n-w..n+w                          2
-``grouping_threshold``    co-occurrence correlation relating two words; None      0.8
+``grouping_threshold``    co-occurrence correlation relating two words; None      0.9
                           skips the grouping histogram
 ``pca``                   components: an int, or the variance fraction kept       0.95
 ``svm_c``/``svm_gamma``   RBF SVM box constraint and width (float, "scale",       1 / scale

@@ -514,7 +514,7 @@ pub struct PyWordGrouping {
 impl PyWordGrouping {
     /// Learns related words from window histograms (N, K) float32.
     #[staticmethod]
-    #[pyo3(signature = (histograms, threshold=0.8))]
+    #[pyo3(signature = (histograms, threshold=0.9))]
     fn fit(
         py: Python<'_>,
         histograms: PyReadonlyArray2<'_, f32>,

@@ -7,7 +7,9 @@
 //! i's contextual distribution over the other words. Two words are related when the Pearson
 //! correlation of their rows exceeds a threshold. The grouping histogram adds, for every word,
 //! the counts of its related words to its own: g_i = h_i + sum_{j related to i} h_j. It keeps the
-//! vocabulary's length; PCA then reduces it. The thesis gives no threshold; 0.8 is our default.
+//! vocabulary's length; PCA then reduces it. The thesis gives no threshold; 0.9 is our default
+//! (on the rendered six-action set: 0.8 relates ~700 word pairs and costs 5 points of
+//! accuracy, 0.9 relates ~40 and matches no grouping).
 
 use super::FeatureError;
 use crate::learn::persist;
@@ -70,7 +72,7 @@ pub struct GroupingParams {
 
 impl Default for GroupingParams {
     fn default() -> Self {
-        Self { threshold: 0.8 }
+        Self { threshold: 0.9 }
     }
 }
 

@@ -1,0 +1,260 @@
+"""``python -m augmg demo``: the whole AugMG pipeline on the embedded default data.
+
+1. Render labelled reference performances of six DeepMimic actions with the add-on's
+   mannequin renderer: a training take (3 views), a held-out take (3 views, another walk
+   clip) and the *reference performance*: actions drawn from a known Markov chain, front view.
+2. Train the action recogniser on the training take; its confusion on the held-out take
+   becomes the behaviour model's emission matrix.
+3. Recognise the reference performance, learn the behaviour (explicit-duration HMM with
+   confusion emissions) from the recognised labels, and compare its transition matrix with
+   the chain and with the transitions the performance really contains.
+4. Sample 30 s of new behaviour, realise it with a motion graph over the same clips, and
+   write it onto an armature as a new Action with one timeline marker per action; save a
+   .blend and Workbench check frames; print and save the report (``report.json``).
+
+The rendering and .blend steps run in Blender's Python (the ``bpy`` module) through the
+add-on, loaded from the repository checkout (``--addon``, default ``./addon``); everything
+else is the ``augmg`` package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: The known chain the reference performance is drawn from (zero diagonal, rows sum to 1).
+DEFAULT_CHAIN: dict[str, dict[str, float]] = {
+    "walk": {"run": 0.5, "jump": 0.2, "punch": 0.2, "kick": 0.1},
+    "run": {"walk": 0.4, "jump": 0.4, "spinkick": 0.2},
+    "jump": {"walk": 0.5, "run": 0.3, "kick": 0.2},
+    "punch": {"kick": 0.5, "walk": 0.3, "spinkick": 0.2},
+    "kick": {"punch": 0.5, "walk": 0.3, "run": 0.2},
+    "spinkick": {"walk": 0.6, "punch": 0.4},
+}
+
+
+def chain_matrix(chain: Mapping[str, Mapping[str, float]], labels: Sequence[str]) -> np.ndarray:
+    """The chain as an (A, A) matrix in ``labels`` order, rows normalised."""
+    m = np.array([[float(chain.get(a, {}).get(b, 0.0)) for b in labels] for a in labels])
+    rows = m.sum(axis=1, keepdims=True)
+    return np.divide(m, rows, out=np.zeros_like(m), where=rows > 0)
+
+
+def empirical_matrix(actions: Sequence[str], labels: Sequence[str]) -> np.ndarray:
+    """Counted action-to-action changes of a sequence of segments, rows normalised."""
+    idx = {a: i for i, a in enumerate(labels)}
+    m = np.zeros((len(labels), len(labels)))
+    for a, b in zip(actions, actions[1:], strict=False):
+        if a != b:
+            m[idx[a], idx[b]] += 1
+    rows = m.sum(axis=1, keepdims=True)
+    return np.divide(m, rows, out=np.zeros_like(m), where=rows > 0)
+
+
+def tv_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Total variation distance between matching rows."""
+    return 0.5 * np.abs(np.asarray(a) - np.asarray(b)).sum(axis=1)
+
+
+def _matrix_text(m: np.ndarray, labels: Sequence[str]) -> str:
+    w = max(9, *(len(x) + 1 for x in labels))
+    lines = [" " * w + "".join(f"{x:>{w}}" for x in labels)]
+    lines += [
+        f"{a:<{w}}" + "".join(f"{v:>{w}.2f}" for v in row) for a, row in zip(labels, m, strict=True)
+    ]
+    return "\n".join(lines)
+
+
+def _load_addon(path: Path) -> Any:
+    """The add-on package (bpy) from a checkout: ``path`` is its folder (``.../addon``)."""
+    path = path.resolve()
+    if not (path / "__init__.py").is_file() or not (path / "render").is_dir():
+        raise SystemExit(
+            f"{path}: not the AugMG add-on folder; run from the repository root or pass --addon"
+        )
+    sys.path.insert(0, str(path.parent))
+    return importlib.import_module(path.name)
+
+
+def _step(report: dict[str, Any], name: str, t0: float) -> None:
+    report.setdefault("seconds", {})[name] = round(time.perf_counter() - t0, 1)
+    print(f"[{time.strftime('%H:%M:%S')}] {name}: {report['seconds'][name]} s", flush=True)
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Runs the demo; returns the report (also written to ``out/report.json``)."""
+    import augmg
+    from augmg.behaviour import BehaviourModel
+
+    addon = _load_addon(args.addon)
+    dataset = importlib.import_module(f"{addon.__name__}.render.dataset")
+    demo_scene = importlib.import_module(f"{addon.__name__}.demo_scene")
+    out: Path = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    report: dict[str, Any] = {"seed": args.seed}
+    start = time.perf_counter()
+
+    t = time.perf_counter()
+    library = dataset.load_library()
+    views = ("front", "left", "right")
+    takes = {
+        "train": dict(count=24, seed=1, variant=0, views=views),
+        "heldout": dict(count=12, seed=2, variant=1, views=views),
+        "reference": dict(
+            count=args.actions, seed=args.seed + 3, variant=1, views=("front",), chain=DEFAULT_CHAIN
+        ),
+    }
+    manifests = {}
+    for name, options in takes.items():
+        folder = out / "video" / name
+        manifest_path = folder / "manifest.json"
+        if manifest_path.is_file() and not args.rerender:
+            manifests[name] = json.loads(manifest_path.read_text())
+            continue
+        manifests[name] = dataset.render_performance(
+            folder, library, int(options.pop("count")), check_frames=1, quiet=True, **options
+        )
+        manifest_path.write_text(json.dumps(manifests[name]))
+    _step(report, "render reference videos", t)
+
+    def pairs(name: str) -> tuple[list[Path], list[Path]]:
+        folder = out / "video" / name
+        names = takes[name]["views"]
+        return [folder / f"{v}.mp4" for v in names], [folder / f"{v}.json" for v in names]
+
+    t = time.perf_counter()
+    model = augmg.ActionRecognizer.train(*pairs("train"))
+    model.save(out / "recognizer.augmg")
+    heldout = model.evaluate(*pairs("heldout"))
+    confusion = heldout.confusion(smoothed=True)
+    heldout.save_png(out / "confusion_heldout.png")
+    report["recognizer"] = model.summary()
+    report["heldout"] = heldout.to_dict()
+    _step(report, "train recogniser + held-out confusion", t)
+
+    t = time.perf_counter()
+    (ref_video,), (ref_labels,) = pairs("reference")
+    truth = json.loads(ref_labels.read_text())["labels"]
+    rec = model.predict(ref_video)
+    reference_eval = model.evaluate([ref_video], [ref_labels])
+    report["reference"] = reference_eval.to_dict()
+    _step(report, "recognise the reference performance", t)
+
+    t = time.perf_counter()
+    behaviour = BehaviourModel.fit([rec.labels], confusion, fps=20)
+    behaviour.save(out / "behaviour.json")
+    labels = behaviour.labels
+    learned = behaviour.transition_matrix()
+    actions = manifests["reference"]["actions"]
+    empirical = empirical_matrix(actions, labels)
+    true_chain = chain_matrix(DEFAULT_CHAIN, labels)
+    counted = empirical_matrix([s["label"] for s in rec.segments()], labels)
+    report["behaviour"] = {
+        "labels": labels,
+        "transitions_in_performance": len(actions) - 1,
+        "chain": true_chain.tolist(),
+        "performance": empirical.tolist(),
+        "learned": learned.tolist(),
+        "counted_from_recognised": counted.tolist(),
+        "tv_learned_vs_performance": tv_rows(learned, empirical).tolist(),
+        "tv_learned_vs_chain": tv_rows(learned, true_chain).tolist(),
+        "tv_counted_vs_performance": tv_rows(counted, empirical).tolist(),
+        "frame_accuracy_decoded": float(
+            np.mean([a == b for a, b in zip(behaviour.decode(rec.labels), truth, strict=True)])
+        ),
+    }
+    _step(report, "learn the behaviour", t)
+
+    t = time.perf_counter()
+    first = rec.labels[0]
+    segments = behaviour.sample(first, args.seconds, seed=args.seed)
+    long_run = behaviour.sample(first, 20000.0, seed=args.seed + 1)
+    report["behaviour"]["tv_long_sample_vs_learned"] = tv_rows(
+        empirical_matrix([a for a, _ in long_run], labels), learned
+    ).tolist()
+    clips = [dataset.performance_clips([a], library)[0].source for a in library]
+    clip_labels = [[a] * m.frame_count for a, m in zip(library, clips, strict=True)]
+    graph = augmg.MotionGraph.build(clips, clip_labels, threshold="75%")
+    walk = graph.walk_detailed([a for a, _ in segments], [f / 20.0 for _, f in segments], seed=0)
+    bvh = out / "generated.bvh"
+    walk.motion.to_bvh(bvh)
+    report["generated"] = {
+        "sampled": [[a, int(f)] for a, f in segments],
+        "walk_segments": [[a, int(s), int(e)] for a, s, e in walk.segments],
+        "frames": walk.motion.frame_count,
+        "fps": walk.motion.fps,
+        "graph": graph.summary(),
+    }
+    _step(report, "generate 30 s of new motion", t)
+
+    t = time.perf_counter()
+    written = demo_scene.write_demo_scene(
+        addon, bvh, walk.segments, out / "demo.blend", out / "check", frames=args.check_frames
+    )
+    report["blend"] = written
+    _step(report, "write .blend and check frames", t)
+
+    report["seconds"]["total"] = round(time.perf_counter() - start, 1)
+    (out / "report.json").write_text(json.dumps(report, indent=1))
+    _print_report(report)
+    return report
+
+
+def _print_report(r: dict[str, Any]) -> None:
+    b = r["behaviour"]
+    labels = b["labels"]
+    print("\n==== AugMG demo report ====")
+    print(
+        f"recogniser: {r['recognizer']['vocabulary_size']} words, "
+        f"{r['recognizer']['feature_dim']} PCA dims; held-out accuracy raw "
+        f"{100 * r['heldout']['raw_accuracy']:.1f}%, smoothed "
+        f"{100 * r['heldout']['smoothed_accuracy']:.1f}%; reference performance smoothed "
+        f"{100 * r['reference']['smoothed_accuracy']:.1f}%"
+    )
+    print(f"reference performance: {b['transitions_in_performance']} transitions")
+    print("true chain:\n" + _matrix_text(np.array(b["chain"]), labels))
+    print(
+        "transitions the performance contains:\n" + _matrix_text(np.array(b["performance"]), labels)
+    )
+    print("learned from the recognised video:\n" + _matrix_text(np.array(b["learned"]), labels))
+    fmt = lambda v: " ".join(f"{x:.3f}" for x in v)  # noqa: E731
+    print(f"TV per row, learned vs performance: {fmt(b['tv_learned_vs_performance'])}")
+    print(f"TV per row, learned vs chain:       {fmt(b['tv_learned_vs_chain'])}")
+    print(
+        f"TV per row, counting recognised segments vs performance: "
+        f"{fmt(b['tv_counted_vs_performance'])}"
+    )
+    print(f"TV per row, long generated sequence vs learned: {fmt(b['tv_long_sample_vs_learned'])}")
+    g = r["generated"]
+    print(f"generated: {len(g['sampled'])} actions, {g['frames']} frames at {g['fps']:g} fps")
+    print(
+        f"blend: {r['blend']['blend']} (Action {r['blend']['action']!r}, "
+        f"{r['blend']['markers']} markers); check frames: {len(r['blend']['check_frames'])}"
+    )
+    print("seconds: " + ", ".join(f"{k} {v}" for k, v in r["seconds"].items()))
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """The demo's command-line options."""
+    p = argparse.ArgumentParser(prog="python -m augmg demo", description=__doc__.splitlines()[0])
+    p.add_argument("--out", type=Path, default=Path("out") / "demo", help="output folder")
+    p.add_argument("--addon", type=Path, default=Path("addon"), help="the add-on folder")
+    p.add_argument("--actions", type=int, default=150, help="actions in the reference take")
+    p.add_argument("--seconds", type=float, default=30.0, help="length of the new motion")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--check-frames", type=int, default=4)
+    p.add_argument("--rerender", action="store_true", help="render again even if cached")
+    return p.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    run(parse_args(argv))
+    return 0

@@ -1,0 +1,60 @@
+"""The end-to-end demo (issue 5): rendered video from a known chain -> recognised labels ->
+behaviour model -> 30 s of new motion on an armature (a shorter reference take than the
+README's run, to keep the test quick)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import bpy
+import numpy as np
+import pytest
+from augmg import demo
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    out = tmp_path_factory.mktemp("demo")
+    return demo.run(
+        demo.parse_args(["--out", str(out), "--addon", str(REPO / "addon"), "--actions", "40"])
+    )
+
+
+def test_demo_report_and_outputs(report: dict) -> None:
+    b = report["behaviour"]
+    labels = b["labels"]
+    assert labels == ["jump", "kick", "punch", "run", "spinkick", "walk"]
+    for key in ("chain", "performance", "learned", "counted_from_recognised"):
+        m = np.array(b[key])
+        assert m.shape == (6, 6) and np.allclose(np.diag(m), 0)
+    learned = np.array(b["learned"])
+    assert np.allclose(learned.sum(axis=1), 1)
+    # The performance holds exactly the sampled chain's transitions.
+    assert b["transitions_in_performance"] == 39
+    # A long generated sequence reproduces the learned matrix (acceptance 4, second half).
+    assert max(b["tv_long_sample_vs_learned"]) <= 0.1
+    assert report["heldout"]["smoothed_accuracy"] >= 0.6
+    blend = Path(report["blend"]["blend"])
+    assert blend.is_file() and len(report["blend"]["check_frames"]) == 4
+    assert all(Path(p).is_file() for p in report["blend"]["check_frames"])
+    saved = json.loads((blend.parent / "report.json").read_text())
+    assert saved["behaviour"]["learned"] == b["learned"]
+
+
+def test_demo_blend_holds_the_generated_action(report: dict) -> None:
+    g = report["generated"]
+    bpy.ops.wm.open_mainfile(filepath=report["blend"]["blend"])
+    try:
+        action = bpy.data.actions[report["blend"]["action"]]
+        arm = bpy.data.objects[report["blend"]["armature"]]
+        assert arm.animation_data.action == action
+        names = [m.name for m in sorted(bpy.context.scene.timeline_markers, key=lambda m: m.frame)]
+        assert names == [a for a, _, _ in g["walk_segments"]]
+        assert len(names) == report["blend"]["markers"]
+        start, end = action.frame_range
+        assert end - start + 1 >= g["frames"] - 1
+    finally:
+        bpy.ops.wm.read_factory_settings(use_empty=True)
