@@ -178,7 +178,7 @@ class StyleJob:
             if not self.progress.cancelled:
                 self.result = self.work()
         except augmg.Cancelled:
-            pass
+            self.result = None  # cancelled: nothing to apply, the scene stays as it was
         except Exception as err:  # the native ValueErrors
             self.error = err
         self.seconds = time.perf_counter() - self._t0

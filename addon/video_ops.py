@@ -820,6 +820,8 @@ class AUGMG_OT_video_clear_recognised(bpy.types.Operator):
 
 
 class _JobOperator:
+    """Shared modal/background driver of a job; subclasses set ``_prepare``."""
+
     bl_options = {"REGISTER", "UNDO"}
 
     _job = None
@@ -828,7 +830,8 @@ class _JobOperator:
 
     @staticmethod
     def _prepare(scene):
-        raise NotImplementedError
+        """The subclass's job for ``scene`` (not started); raises ValueError on bad input."""
+        raise TypeError("a _JobOperator subclass must set _prepare")
 
     def execute(self, context):
         try:

@@ -17,6 +17,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from ui_recorder import Recorder, draw, operators_in
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
@@ -150,74 +151,6 @@ def assert_follows(addon, bpy, obj, motion, frame_start, frames, scale=1.0):
 
 # --------------------------------------------------------------------------------------------
 # UI: a recording layout (panels cannot draw without a window)
-
-
-class Recorder:
-    """A stand-in for ``bpy.types.UILayout`` that checks and records what a panel draws."""
-
-    def __init__(self, icons, log):
-        self.icons, self.log = icons, log
-        self.use_property_split = self.use_property_decorate = self.alert = False
-        self.alignment = "EXPAND"
-
-    def _child(self, *args, **kwargs):
-        return Recorder(self.icons, self.log)
-
-    column = row = box = split = _child
-
-    def separator(self, **kwargs):
-        pass
-
-    def prop(self, data, name, text=None, icon="NONE", **kwargs):
-        assert name in data.bl_rna.properties.keys(), name
-        assert icon in self.icons, icon
-        self.log.append(("prop", name))
-
-    def label(self, text="", icon="NONE"):
-        assert icon in self.icons, icon
-        self.log.append(("label", text))
-
-    def operator(self, idname, text="", icon="NONE"):
-        assert icon in self.icons, icon
-        import bpy
-
-        module, name = idname.split(".")
-        assert hasattr(getattr(bpy.ops, module), name), idname
-        props = SimpleNamespace()
-        self.log.append(("operator", idname, props))
-        return props
-
-    def template_list(self, listtype, list_id, data, prop, active_data, active_prop, **kw):
-        import bpy
-
-        assert hasattr(bpy.types, listtype), listtype
-        assert (
-            prop in data.bl_rna.properties.keys()
-            and active_prop in active_data.bl_rna.properties.keys()
-        )
-        self.log.append(("list", listtype, prop))
-
-    def template_icon(self, icon_value=0, scale=1.0):
-        self.log.append(("icon", icon_value, scale))
-
-    def icon(self, data):
-        self.log.append(("icon_of", data.name))
-        return 0
-
-    def progress(self, factor=0.0, type="BAR", text=""):
-        assert 0.0 <= factor <= 1.0
-        self.log.append(("progress", factor, text))
-
-
-def draw(bpy, panel, context):
-    icons = bpy.types.UILayout.bl_rna.functions["prop"].parameters["icon"].enum_items.keys()
-    log = []
-    panel.draw(SimpleNamespace(layout=Recorder(set(icons), log)), context)
-    return log
-
-
-def operators_in(log):
-    return [e[1] for e in log if e[0] == "operator"]
 
 
 # --------------------------------------------------------------------------------------------

@@ -19,6 +19,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
+from ui_recorder import Recorder, draw, icons, labels_in, operators_in
 
 REPO = Path(__file__).resolve().parents[1]
 PREFIX = "augmg:"
@@ -187,74 +188,6 @@ def unchanged(bpy, match, call):
 # UI: a recording layout (panels cannot draw without a window)
 
 
-class Recorder:
-    """A stand-in for ``bpy.types.UILayout`` that checks and records what a panel draws."""
-
-    def __init__(self, icons, log):
-        self.icons, self.log = icons, log
-        self.use_property_split = self.use_property_decorate = self.alert = False
-        self.alignment = "EXPAND"
-
-    def _child(self, *args, **kwargs):
-        return Recorder(self.icons, self.log)
-
-    column = row = box = split = _child
-
-    def separator(self, **kwargs):
-        pass
-
-    def prop(self, data, name, text=None, icon="NONE", **kwargs):
-        assert name in data.bl_rna.properties.keys(), name
-        assert icon in self.icons, icon
-        self.log.append(("prop", name))
-
-    def label(self, text="", icon="NONE"):
-        assert icon in self.icons, icon
-        self.log.append(("label", text))
-
-    def operator(self, idname, text="", icon="NONE"):
-        assert icon in self.icons, icon
-        import bpy
-
-        module, name = idname.split(".")
-        assert hasattr(getattr(bpy.ops, module), name), idname
-        props = SimpleNamespace()
-        self.log.append(("operator", idname, props))
-        return props
-
-    def template_list(self, listtype, list_id, data, prop, active_data, active_prop, **kw):
-        import bpy
-
-        assert hasattr(bpy.types, listtype), listtype
-        assert (
-            prop in data.bl_rna.properties.keys()
-            and active_prop in active_data.bl_rna.properties.keys()
-        )
-        self.log.append(("list", listtype, prop))
-
-    def progress(self, factor=0.0, type="BAR", text=""):
-        assert 0.0 <= factor <= 1.0
-        self.log.append(("progress", factor, text))
-
-
-def _icons(bpy):
-    return set(bpy.types.UILayout.bl_rna.functions["prop"].parameters["icon"].enum_items.keys())
-
-
-def draw(bpy, panel, context):
-    log = []
-    panel.draw(SimpleNamespace(layout=Recorder(_icons(bpy), log)), context)
-    return log
-
-
-def operators_in(log):
-    return [e[1] for e in log if e[0] == "operator"]
-
-
-def labels_in(log):
-    return [e[1] for e in log if e[0] == "label"]
-
-
 PANELS = {
     "VIEW_3D": (
         "AUGMG_PT_reference_video",
@@ -342,7 +275,7 @@ def test_panels_draw_in_both_editors(blank, addon, reference):
     row_log = []
     for layout_type in ("DEFAULT", "GRID"):
         bpy.types.AUGMG_UL_video_clips.draw_item(
-            SimpleNamespace(layout_type=layout_type), ctx, Recorder(_icons(bpy), row_log), s,
+            SimpleNamespace(layout_type=layout_type), ctx, Recorder(icons(bpy), row_log), s,
             s.clips[0], 0, s, "clip_index", 0,
         )  # fmt: skip
     assert ("label", clip.name) in row_log and ("prop", "use_train") in row_log
