@@ -9,7 +9,7 @@ if "bpy" in locals():  # "Reload Scripts"
 
     for _mod in (maths, space, armature_build, action_io, importer, operators, props, panels):  # noqa: F821
         importlib.reload(_mod)
-    for _mod in (markers, histogram_image, graph_store, graph_props, graph_ops, graph_panel):  # noqa: F821
+    for _mod in (markers, histogram_image, store, jobs, graph_props, graph_ops, graph_panel):  # noqa: F821
         importlib.reload(_mod)
     for _mod in (style_props, style_ops, style_panel):  # noqa: F821
         importlib.reload(_mod)
@@ -24,15 +24,16 @@ from . import (
     graph_ops,
     graph_panel,
     graph_props,
-    graph_store,
     histogram_image,
     importer,
+    jobs,
     markers,
     maths,
     operators,
     panels,
     props,
     space,
+    store,
     style_ops,
     style_panel,
     style_props,
@@ -51,10 +52,10 @@ __all__ = [
     "graph_ops",
     "graph_panel",
     "graph_props",
-    "graph_store",
     "histogram_image",
     "import_mocap",
     "importer",
+    "jobs",
     "markers",
     "maths",
     "operators",
@@ -62,6 +63,7 @@ __all__ = [
     "props",
     "register",
     "space",
+    "store",
     "style_ops",
     "style_panel",
     "style_props",
@@ -92,21 +94,19 @@ def register():
         bpy.utils.register_class(cls)
     props.register_properties()
     graph_props.register_properties()
-    graph_store.register()
+    jobs.register()
+    store.register()
     style_props.register_properties()
-    style_ops.register()
     video_props.register_properties()
-    video_ops.register()
     bpy.types.TOPBAR_MT_file_import.append(operators.menu_import)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(operators.menu_import)
-    video_ops.unregister()
     video_props.unregister_properties()
-    style_ops.unregister()
     style_props.unregister_properties()
-    graph_store.unregister()
+    jobs.unregister()
+    store.unregister()
     graph_props.unregister_properties()
     props.unregister_properties()
     for cls in reversed(_classes):

@@ -389,6 +389,41 @@ def _sample(fc, frames, integer_frames):
     return np.fromiter((fc.evaluate(f) for f in frames), dtype=np.float64, count=len(frames))
 
 
+def _pose_curves(obj, action, names):
+    """Per bone of ``names``: {property: its F-curves of ``action`` on ``obj`` (None where
+    one is missing)}; and every curve found. Raises when there is none."""
+    _ensure_pose(obj)
+    channelbag = channelbag_for_slot(action, _action_slot(obj, action))
+    curves = {}
+    if channelbag is not None:
+        curves = {(fc.data_path, fc.array_index): fc for fc in channelbag.fcurves}
+    per_bone = []
+    for bname in names:
+        found = {}
+        for prop, n in (
+            ("location", 3),
+            ("rotation_quaternion", 4),
+            ("rotation_euler", 3),
+            ("rotation_axis_angle", 4),
+        ):
+            fcs = [curves.get((bone_data_path(bname, prop), i)) for i in range(n)]
+            if any(fc is not None for fc in fcs):
+                found[prop] = fcs
+        per_bone.append(found)
+    used = [fc for found in per_bone for fcs in found.values() for fc in fcs if fc is not None]
+    if not used:
+        raise ValueError(f"action {action.name!r} has no pose bone curves for {obj.name!r}")
+    return per_bone, used
+
+
+def key_range(obj, action):
+    """(first, last) Blender frame of the keys :func:`action_to_motion` samples: Motion frame
+    ``i`` (at the Action's own frame rate) is Blender frame ``first + i``."""
+    _, used = _pose_curves(obj, action, _bones_parent_first(obj.data)[0])
+    first, last = _curve_frames(used)
+    return round(first, 4), round(last, 4)
+
+
 def action_to_motion(
     obj, action=None, fps=None, *, axis_forward=None, axis_up=None, global_scale=None
 ):
@@ -406,33 +441,10 @@ def action_to_motion(
         action = obj.animation_data.action if obj.animation_data else None
     if action is None:
         raise ValueError(f"armature {obj.name!r} has no action")
-    _ensure_pose(obj)
-    slot = _action_slot(obj, action)
-    channelbag = channelbag_for_slot(action, slot)
-    curves = {}
-    if channelbag is not None:
-        curves = {(fc.data_path, fc.array_index): fc for fc in channelbag.fcurves}
-
     arm = obj.data
     names, parents = _bones_parent_first(arm)
     rest_rot, heads = rest_data(arm, names)
-
-    per_bone = []
-    for bname in names:
-        found = {}
-        for prop, n in (
-            ("location", 3),
-            ("rotation_quaternion", 4),
-            ("rotation_euler", 3),
-            ("rotation_axis_angle", 4),
-        ):
-            fcs = [curves.get((bone_data_path(bname, prop), i)) for i in range(n)]
-            if any(fc is not None for fc in fcs):
-                found[prop] = fcs
-        per_bone.append(found)
-    used = [fc for found in per_bone for fcs in found.values() for fc in fcs if fc is not None]
-    if not used:
-        raise ValueError(f"action {action.name!r} has no pose bone curves for {obj.name!r}")
+    per_bone, used = _pose_curves(obj, action, names)
 
     scene = bpy.context.scene
     scene_fps = scene.render.fps / scene.render.fps_base

@@ -3,6 +3,12 @@ progress and cancel, or synchronously in background mode and from scripts), save
 save its histogram, and generate a walk onto the active armature as a new Action with
 timeline markers per segment.
 
+Labels: a clip has one label, or an Action clip takes one per frame from markers (its pose
+markers, or the scene's timeline markers over its keyed frames), each named by its label or
+``augmg:<label>``: a marker labels the frames from its own until the next one, frames before
+the first have the clip's label. Labels are per Action frame; the build resamples them with
+the clip to the graph's frame rate.
+
 Axes: the graph works in BVH axes (Y up, -Z forward). Action clips are read back into those
 axes with the armature's scale, and walks are written with them, as the importer does.
 """
@@ -19,17 +25,14 @@ from bpy.props import (
 )
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import action_io, graph_store, histogram_image, importer, markers
+from . import action_io, histogram_image, importer, jobs, markers
+from .jobs import fail
 from .space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP
+from .store import graphs
 
 #: File name extension of saved graphs (any name works for loading).
 GRAPH_EXT = ".mgraph"
 DEEPMIMIC_EXTS = (".txt", ".json")
-
-
-def _fail(op, err):
-    op.report({"ERROR"}, str(err) or type(err).__name__)
-    return {"CANCELLED"}
 
 
 def _settings(context):
@@ -39,13 +42,6 @@ def _settings(context):
 def _active_armature(context):
     obj = context.active_object
     return obj if obj is not None and obj.type == "ARMATURE" else None
-
-
-def _tag_redraw(context):
-    screen = getattr(context, "screen", None)
-    for area in screen.areas if screen is not None else ():
-        if area.type == "VIEW_3D":
-            area.tag_redraw()
 
 
 # --------------------------------------------------------------------------------------------
@@ -117,9 +113,72 @@ def clip_label(item):
     return item.label.strip() or clip_name(item)
 
 
-def load_clip(item, index=0):
-    """The clip item's Motion in graph axes (BVH: Y up), looped as it says."""
+def marker_labels(marks, first, count, default, where="clip"):
+    """One label per Motion frame (Blender frames ``first + i``, ``i < count``) from
+    ``marks``, (marker name, frame) pairs: a marker labels the frames from its own until the
+    next marker (markers past the last frame label none); frames before the first marker get
+    ``default``. Names are labels, or ``augmg:<label>``. Raises ValueError (starting with
+    ``where``) on a marker without a name and on two labels at one frame."""
+    starts = []  # (frame, label), by frame
+    for name, frame in sorted(marks, key=lambda m: m[1]):
+        label = markers.label_of(name)
+        if not label:
+            raise ValueError(
+                f"{where}: the marker at frame {frame} has no name; name it by the label it "
+                "starts (or augmg:<label>)"
+            )
+        if starts and starts[-1][0] == frame and starts[-1][1] != label:
+            raise ValueError(
+                f"{where}: markers {starts[-1][1]!r} and {label!r} are both at frame {frame}: "
+                "keep one of them"
+            )
+        starts.append((frame, label))
+    out, k, current = [], 0, default
+    for i in range(count):
+        while k < len(starts) and starts[k][0] <= first + i + 1e-4:
+            current = starts[k][1]
+            k += 1
+        out.append(current)
+    return out
+
+
+def action_labels(item, motion, scene, where):
+    """Per-frame labels of Action clip ``item`` (read as ``motion``, not looped) from the
+    markers its label source names."""
+    action, obj = item.action, item.armature
+    first, last = action_io.key_range(obj, action)
+    where = f"{where} (Action {action.name!r})"
+    if item.label_source == "POSE_MARKERS":
+        marks = [(m.name, int(m.frame)) for m in action.pose_markers]
+        if not marks:
+            raise ValueError(
+                f"{where}: the Action has no pose markers; add them in the Action Editor "
+                "(Marker > Add Marker with Show Pose Markers on), or use the clip's Label"
+            )
+        where += ", pose markers"
+    else:
+        marks = [(m.name, int(m.frame)) for m in scene.timeline_markers]
+        marks = [m for m in marks if first <= m[1] <= last]
+        if not marks:
+            raise ValueError(
+                f"{where}: no timeline marker lies within its keyed frames {first:g}..{last:g}"
+            )
+        where += ", scene markers"
+    return marker_labels(marks, first, motion.frame_count, clip_label(item), where)
+
+
+def _looped_labels(labels, cycles):
+    """``labels`` of a clip's frames for the clip looped ``cycles`` times (``Motion.looped``:
+    the last frame of each cycle is the first of the next)."""
+    period = labels[:-1]
+    return period * cycles + labels[-1:]
+
+
+def load_clip(item, index, scene):
+    """(Motion in graph axes (BVH: Y up), looped as the item says; its labels: one for the
+    whole clip, or one per frame for an Action clip labelled by markers)."""
     where = f"clip {index + 1}"
+    labels = clip_label(item)
     if item.kind == "ACTION":
         if item.action is None:
             raise ValueError(f"{where}: choose an Action")
@@ -141,9 +200,15 @@ def load_clip(item, index=0):
             motion = importer.load_motion(path)
     if motion.frame_count < 2:
         raise ValueError(f"{where} ({clip_name(item)}): fewer than 2 frames")
+    if item.kind == "ACTION" and item.label_source != "LABEL":
+        labels = action_labels(item, motion, scene, where)
+    elif not labels:
+        raise ValueError(f"{where}: give it a label")
     if item.loop_cycles > 1:
         motion = motion.looped(item.loop_cycles)
-    return motion
+        if not isinstance(labels, str):
+            labels = _looped_labels(labels, item.loop_cycles)
+    return motion, labels
 
 
 def build_options(settings):
@@ -165,7 +230,7 @@ def build_options(settings):
 
 
 def prepare_build(scene):
-    """A :class:`graph_store.BuildJob` for the scene's clips and settings (not started).
+    """A :class:`BuildJob` for the scene's clips and settings (not started).
 
     Reads every clip now (Blender data is only read here, on the main thread); raises
     ValueError (or the loaders' errors) on bad input."""
@@ -174,16 +239,14 @@ def prepare_build(scene):
         raise ValueError("the clip list is empty: add Actions or mocap files first")
     clips, labels = [], []
     for k, item in enumerate(settings.clips):
-        clips.append(load_clip(item, k))
-        label = clip_label(item)
-        if not label:
-            raise ValueError(f"clip {k + 1}: give it a label")
-        labels.append(label)
+        motion, clip_labels = load_clip(item, k, scene)
+        clips.append(motion)
+        labels.append(clip_labels)
     options = build_options(settings)
-    save_path = graph_store.graph_file(scene)
+    save_path = graphs.file(scene)
     if save_path and not os.path.isdir(os.path.dirname(save_path)):
         raise ValueError(f"graph file {save_path}: its folder does not exist")
-    return graph_store.BuildJob(clips, labels, save_path=save_path, **options)
+    return BuildJob(clips, labels, save_path=save_path, **options)
 
 
 def show_graph(scene, graph):
@@ -196,7 +259,7 @@ def show_graph(scene, graph):
     threshold = float(summary.get("threshold", float("nan")))
     rgba = histogram_image.render(edges, all_counts, minima, threshold)
     settings.histogram = histogram_image.store_image(rgba, settings.histogram)
-    settings.graph_key = graph_store.put(graph)
+    settings.graph_key = graphs.put(graph)
     for name in (
         "nodes",
         "edges",
@@ -214,35 +277,52 @@ def show_graph(scene, graph):
     return summary
 
 
-def finish_build(op, scene, job):
-    """Apply a finished job to ``scene`` (only a success changes it); operator result."""
-    if job.cancelled:
-        op.report({"WARNING"}, "Motion graph build cancelled; nothing changed")
-        return {"CANCELLED"}
-    if job.error is not None:
-        return _fail(op, job.error)
-    try:
-        summary = show_graph(scene, job.graph)
-    except Exception as err:
-        return _fail(op, err)
-    settings = scene.augmg_graph
-    settings.status = f"Built in {job.seconds:.2f} s" + (
-        f", saved to {job.save_path}" if job.save_path else ""
-    )
-    if summary.get("nodes", 0) == 0:
-        op.report(
-            {"WARNING"},
-            "The graph is empty: raise the threshold, loop cyclic clips or add clips",
+class BuildJob(jobs.Job):
+    """``MotionGraph.build`` on prepared clips; ``graph`` is the result. When ``save_path``
+    is given the graph is saved there too (a failed save is an error)."""
+
+    section = "graph"
+    what = "Motion graph build"
+    title = "Building"
+
+    def __init__(self, clips, labels, save_path="", **options):
+        super().__init__()
+        self.clips, self.labels, self.options, self.save_path = clips, labels, options, save_path
+        self.graph = None
+
+    def work(self):
+        graph = action_io._native().MotionGraph.build(
+            self.clips, self.labels, progress=self.progress, **self.options
         )
-    else:
-        op.report(
-            {"INFO"},
-            f"Motion graph: {summary['nodes']} nodes, {summary['edges']} edges, "
-            f"{summary['transitions']} transitions",
+        self.check()
+        if self.save_path:
+            graph.save(self.save_path)
+        self.graph = graph
+
+    def finish(self, op, scene):
+        summary = show_graph(scene, self.graph)
+        scene.augmg_graph.status = f"Built in {self.seconds:.2f} s" + (
+            f", saved to {self.save_path}" if self.save_path else ""
         )
-    for note in summary.get("notes", ()):
-        op.report({"INFO"}, str(note))
-    return {"FINISHED"}
+        if summary.get("nodes", 0) == 0:
+            op.report(
+                {"WARNING"},
+                "The graph is empty: raise the threshold, loop cyclic clips or add clips",
+            )
+        else:
+            op.report(
+                {"INFO"},
+                f"Motion graph: {summary['nodes']} nodes, {summary['edges']} edges, "
+                f"{summary['transitions']} transitions",
+            )
+        for note in summary.get("notes", ()):
+            op.report({"INFO"}, str(note))
+        return {"FINISHED"}
+
+
+def job_for(scene):
+    """The motion graph build running for ``scene`` (None when there is none)."""
+    return jobs.running(scene, BuildJob.section)
 
 
 # --------------------------------------------------------------------------------------------
@@ -271,7 +351,7 @@ class AUGMG_OT_graph_clip_add_action(bpy.types.Operator):
     def execute(self, context):
         obj = _active_armature(context)
         if obj is None or obj.animation_data is None or obj.animation_data.action is None:
-            return _fail(self, "the active object is not an armature with an Action")
+            return fail(self, "the active object is not an armature with an Action")
         settings = _settings(context)
         item = settings.clips.add()
         item.kind = "ACTION"
@@ -307,10 +387,10 @@ class AUGMG_OT_graph_clip_add_files(bpy.types.Operator, ImportHelper):
         elif self.filepath:
             paths = [self.filepath]
         else:
-            return _fail(self, "choose one or more files")
+            return fail(self, "choose one or more files")
         missing = [p for p in paths if not os.path.isfile(bpy.path.abspath(p))]
         if missing:
-            return _fail(self, f"no file {missing[0]}")
+            return fail(self, f"no file {missing[0]}")
         settings = _settings(context)
         for path in paths:
             item = settings.clips.add()
@@ -331,7 +411,7 @@ def _has_active(settings, items, index):
 def _remove_active(op, settings, items, index, what):
     """Remove the active item of a list property and keep the index inside the list."""
     if not _has_active(settings, items, index):
-        return _fail(op, f"no {what} is selected")
+        return fail(op, f"no {what} is selected")
     collection = getattr(settings, items)
     collection.remove(getattr(settings, index))
     setattr(settings, index, min(getattr(settings, index), len(collection) - 1))
@@ -397,7 +477,7 @@ class AUGMG_OT_graph_pair_remove(bpy.types.Operator):
 # Build
 
 
-class AUGMG_OT_graph_build(bpy.types.Operator):
+class AUGMG_OT_graph_build(jobs.JobOperator, bpy.types.Operator):
     """Build the motion graph from the clip list"""
 
     bl_idname = "augmg.graph_build"
@@ -406,93 +486,22 @@ class AUGMG_OT_graph_build(bpy.types.Operator):
         "Build the motion graph from the clip list (in the background: Esc or Cancel stops "
         "it and leaves the scene as it was); shows its counts and distance histogram"
     )
-    bl_options = {"REGISTER", "UNDO"}
 
-    _job = None
-    _timer = None
-    _scene_uid = 0
+    section = BuildJob.section
+    busy_message = "A motion graph build is running"
 
-    @classmethod
-    def poll(cls, context):
-        if graph_store.job_for(context.scene) is not None:
-            cls.poll_message_set("A motion graph build is running")
-            return False
-        return True
-
-    def execute(self, context):
-        try:
-            job = prepare_build(context.scene)
-        except Exception as err:
-            return _fail(self, err)
-        job.run()
-        return finish_build(self, context.scene, job)
-
-    def invoke(self, context, event):
-        if bpy.app.background:  # no modal timers without a window (DESIGN.md §5)
-            return self.execute(context)
-        try:
-            job = prepare_build(context.scene)
-        except Exception as err:
-            return _fail(self, err)
-        self._job = job
-        self._scene_uid = context.scene.session_uid
-        graph_store.add_job(context.scene, job)
-        wm = context.window_manager
-        self._timer = wm.event_timer_add(0.1, window=context.window)
-        wm.progress_begin(0, 1)
-        wm.modal_handler_add(self)
-        job.start()
-        _tag_redraw(context)
-        return {"RUNNING_MODAL"}
-
-    def _end(self, context):
-        wm = context.window_manager
-        if self._timer is not None:
-            wm.event_timer_remove(self._timer)
-            self._timer = None
-        wm.progress_end()
-        graph_store.remove_job(self._job)
-        _tag_redraw(context)
-
-    def modal(self, context, event):
-        job = self._job
-        if event.type == "ESC" and event.value == "PRESS":
-            job.cancel()
-        if not job.done:
-            if event.type == "TIMER":
-                context.window_manager.progress_update(job.fraction)
-                _tag_redraw(context)
-            return {"PASS_THROUGH"}
-        self._end(context)
-        scene = graph_store.scene_of(self._scene_uid)
-        if scene is None:
-            return _fail(self, "the scene was removed while the graph was being built")
-        return finish_build(self, scene, job)
-
-    def cancel(self, context):
-        if self._job is not None:
-            self._job.cancel()
-            self._end(context)
+    def prepare(self, context):
+        return prepare_build(context.scene)
 
 
-class AUGMG_OT_graph_build_cancel(bpy.types.Operator):
+class AUGMG_OT_graph_build_cancel(jobs.CancelOperator, bpy.types.Operator):
     """Stop the motion graph build running for this scene"""
 
     bl_idname = "augmg.graph_build_cancel"
     bl_label = "Cancel Build"
     bl_description = "Stop the motion graph build running for this scene (nothing changes)"
-    bl_options = {"REGISTER"}
 
-    @classmethod
-    def poll(cls, context):
-        return graph_store.job_for(context.scene) is not None
-
-    def execute(self, context):
-        job = graph_store.job_for(context.scene)
-        if job is None:
-            return _fail(self, "no motion graph build is running")
-        job.cancel()
-        return {"FINISHED"}
+    section = BuildJob.section
 
 
 # --------------------------------------------------------------------------------------------
@@ -515,16 +524,16 @@ class AUGMG_OT_graph_save(bpy.types.Operator, ExportHelper):
 
     @classmethod
     def poll(cls, context):
-        return graph_store.in_memory(context.scene) is not None
+        return graphs.in_memory(context.scene) is not None
 
     def execute(self, context):
-        graph = graph_store.in_memory(context.scene)
+        graph = graphs.in_memory(context.scene)
         if graph is None:
-            return _fail(self, "the scene has no motion graph in memory; build one first")
+            return fail(self, "the scene has no motion graph in memory; build one first")
         try:
             graph.save(self.filepath)
         except Exception as err:
-            return _fail(self, err)
+            return fail(self, err)
         s = _settings(context)
         s.graph_path = self.filepath
         s.status = f"Saved to {self.filepath}"
@@ -549,12 +558,12 @@ class AUGMG_OT_graph_load(bpy.types.Operator, ImportHelper):
     def execute(self, context):
         path = os.path.abspath(bpy.path.abspath(self.filepath))
         if not os.path.isfile(path):
-            return _fail(self, f"no file {path}")
+            return fail(self, f"no file {path}")
         try:
-            graph = graph_store.load_file(path)
+            graph = graphs.load_file(path)
             show_graph(context.scene, graph)
         except Exception as err:
-            return _fail(self, err)
+            return fail(self, err)
         s = _settings(context)
         s.graph_path = self.filepath
         s.status = f"Loaded {path}"
@@ -580,11 +589,11 @@ class AUGMG_OT_graph_save_histogram(bpy.types.Operator, ExportHelper):
     def execute(self, context):
         image = _settings(context).histogram
         if image is None:
-            return _fail(self, "there is no histogram image; build a graph first")
+            return fail(self, "there is no histogram image; build a graph first")
         try:
             histogram_image.write_png(self.filepath, histogram_image.image_rgba(image))
         except Exception as err:
-            return _fail(self, err)
+            return fail(self, err)
         self.report({"INFO"}, f"Wrote {self.filepath}")
         return {"FINISHED"}
 
@@ -660,7 +669,7 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
         if _active_armature(context) is None:
             cls.poll_message_set("Make an armature active")
             return False
-        if not graph_store.available(context.scene):
+        if not graphs.available(context.scene):
             cls.poll_message_set("Build or load a motion graph first")
             return False
         return True
@@ -668,18 +677,18 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
     def execute(self, context):
         obj = _active_armature(context)
         if obj is None:
-            return _fail(self, "the active object is not an armature")
+            return fail(self, "the active object is not an armature")
         scene = context.scene
         try:
             items = parse_sequence(self.sequence)
-            graph = graph_store.get(scene)
+            graph = graphs.get(scene)
             if graph is None:
                 raise ValueError("the scene has no motion graph; build or load one first")
             labels = [x for x, _ in items]
             check_labels(graph, labels)
             walk = graph.walk_detailed(labels, [s for _, s in items], seed=self.seed)
         except Exception as err:
-            return _fail(self, err)
+            return fail(self, err)
 
         name = "Walk " + "-".join(_collapse(labels))
         try:
@@ -694,7 +703,7 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
                 update_scene_duration=self.update_scene_duration,
             )
         except Exception as err:
-            return _fail(self, err)
+            return fail(self, err)
         action["augmg_walk_sequence"] = self.sequence
         action["augmg_walk_seed"] = int(self.seed)
         got = [seg[0] for seg in walk.segments]

@@ -3,7 +3,7 @@ graph's counts and histogram, and walks onto the active armature."""
 
 import bpy
 
-from . import graph_store
+from . import jobs
 from .graph_ops import (
     AUGMG_OT_graph_build,
     AUGMG_OT_graph_build_cancel,
@@ -17,8 +17,10 @@ from .graph_ops import (
     AUGMG_OT_graph_save_histogram,
     AUGMG_OT_graph_walk,
     clip_name,
+    job_for,
 )
 from .graph_props import WALK_SETTINGS
+from .store import graphs
 
 
 class AUGMG_UL_graph_clips(bpy.types.UIList):
@@ -35,6 +37,8 @@ class AUGMG_UL_graph_clips(bpy.types.UIList):
         split = layout.split(factor=0.5)
         split.label(text=clip_name(item) or "(choose a source)", icon=kind_icon)
         row = split.row(align=True)
+        if item.kind == "ACTION" and item.label_source != "LABEL":
+            row.label(text="", icon="MARKER_HLT")
         row.prop(item, "label", text="", emboss=False)
         if item.loop_cycles > 1:
             row.label(text=f"x{item.loop_cycles}")
@@ -85,6 +89,7 @@ class AUGMG_PT_motion_graph(_GraphPanel, bpy.types.Panel):
             if item.kind == "ACTION":
                 box.prop(item, "action")
                 box.prop(item, "armature")
+                box.prop(item, "label_source")
             else:
                 box.prop(item, "filepath")
             box.prop(item, "label")
@@ -96,13 +101,9 @@ class AUGMG_PT_motion_graph(_GraphPanel, bpy.types.Panel):
         col.prop(s, "threshold")
         col.prop(s, "graph_path")
 
-        job = graph_store.job_for(context.scene)
+        job = job_for(context.scene)
         if job is not None:
-            row = layout.row(align=True)
-            row.progress(
-                factor=job.fraction, type="BAR", text=f"Building {100 * job.fraction:.0f}%"
-            )
-            row.operator(AUGMG_OT_graph_build_cancel.bl_idname, text="", icon="CANCEL")
+            jobs.draw_progress(layout, job, AUGMG_OT_graph_build_cancel.bl_idname)
         else:
             layout.operator(AUGMG_OT_graph_build.bl_idname, text="Build Graph", icon="GRAPH")
         if s.status:
@@ -136,7 +137,7 @@ class AUGMG_PT_motion_graph_result(_GraphPanel, bpy.types.Panel):
         layout = self.layout
         scene = context.scene
         s = scene.augmg_graph
-        graph = graph_store.in_memory(scene)
+        graph = graphs.in_memory(scene)
         if s.graph_key or graph is not None:
             col = layout.column(align=True)
             col.label(text=f"Nodes {s.nodes}, edges {s.edges}, transitions {s.transitions}")
@@ -156,7 +157,7 @@ class AUGMG_PT_motion_graph_result(_GraphPanel, bpy.types.Panel):
             if graph is None:
                 layout.label(
                     text="Not in memory: loaded from the graph file when needed"
-                    if graph_store.available(scene)
+                    if graphs.available(scene)
                     else "Not in memory and no graph file: build again",
                     icon="INFO",
                 )

@@ -1,5 +1,5 @@
 """Scene settings of the sidebar's Motion Graph section: clips, build options, walk options,
-and the summary of the last graph built (the graph itself lives in :mod:`graph_store`)."""
+and the summary of the last graph built (the graph itself lives in :data:`store.graphs`)."""
 
 import bpy
 from bpy.props import (
@@ -15,6 +15,26 @@ from bpy.props import (
 CLIP_KINDS = (
     ("ACTION", "Action", "An Action in this file, read on the armature it animates", "ACTION", 0),
     ("FILE", "File", "A BVH file (.bvh) or a DeepMimic motion file (.txt/.json)", "FILE", 1),
+)
+
+LABEL_SOURCES = (
+    ("LABEL", "Label", "Every frame of the clip has its label", 0),
+    (
+        "POSE_MARKERS",
+        "Action Markers",
+        "The Action's pose markers: each labels the frames from its own until the next one "
+        "(named by the label, or augmg:<label>); frames before the first have the clip's "
+        "label, markers after the Action's last key are ignored",
+        1,
+    ),
+    (
+        "SCENE_MARKERS",
+        "Scene Markers",
+        "The timeline markers within the Action's keyed frames (as Generate Walk and "
+        "Recognise write them): each labels the frames from its own until the next one; "
+        "frames before the first have the clip's label",
+        2,
+    ),
 )
 
 #: Settings copied one to one onto ``augmg.graph_walk`` when the panel's button runs it.
@@ -52,7 +72,16 @@ class AUGMG_PG_graph_clip(bpy.types.PropertyGroup):
     )
     label: StringProperty(
         name="Label",
-        description="Action label of every frame of the clip (empty: the clip's name)",
+        description=(
+            "Action label of every frame of the clip (empty: the clip's name); with markers, "
+            "of the frames before the first marker"
+        ),
+    )
+    label_source: EnumProperty(
+        name="Labels",
+        items=LABEL_SOURCES,
+        default="LABEL",
+        description="Where an Action clip's per-frame labels come from",
     )
     loop_cycles: IntProperty(
         name="Loop Cycles",

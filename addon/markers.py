@@ -1,5 +1,16 @@
 """Timeline markers for the labelled segments of a walk (scene data: only ever add new ones,
-and remove only those this code added)."""
+and remove only those this code added), and the labels that markers name."""
+
+#: Name prefix of the markers the Reference Video section writes ("augmg:walk").
+PREFIX = "augmg:"
+
+
+def label_of(name):
+    """The label a marker names: its name, or ``<label>`` of ``augmg:<label>`` (stripped)."""
+    name = name.strip()
+    if name.startswith(PREFIX):
+        name = name[len(PREFIX) :].strip()
+    return name
 
 
 def segment_frames(segments, frame_start=1, time_scale=1.0):

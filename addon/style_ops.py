@@ -16,28 +16,18 @@ not labelled.
 
 import json
 import os
-import threading
-import time
 
 import bpy
-from bpy.app.handlers import persistent
 from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import graph_store, importer, style_props
-from .graph_ops import (
-    _active_armature,
-    _collapse,
-    _fail,
-    _tag_redraw,
-    check_labels,
-    write_walk,
-)
+from . import importer, jobs, style_props
+from .graph_ops import _active_armature, _collapse, check_labels, write_walk
+from .jobs import fail
+from .store import graphs
 
 #: File name extension of saved behaviour models (versioned JSON; any name loads).
 MODEL_EXT = ".json"
-
-_jobs = {}  # scene session_uid -> StyleJob
 
 
 def _native():
@@ -153,191 +143,34 @@ def load_confusion(path):
 # Jobs
 
 
-class StyleJob:
-    """``work()`` on data read from the scene, in a thread (``start``) or now (``run``).
+class StyleJob(jobs.Job):
+    """``compute()`` on data read from the scene (no bpy data); ``result`` is what it returns
+    and ``apply(op, scene, job)`` puts it in the scene on the main thread."""
 
-    ``work`` touches no bpy data; ``finish(op, scene, job)`` applies the result on the main
-    thread (see :func:`apply_job`). Cancelling at any time before that discards the result.
-    ``progress`` is an ``augmg.Progress`` (its ``cancelled`` is the job's)."""
+    section = "style"
 
-    def __init__(self, what, work, finish, **info):
-        self.what, self.work, self.finish, self.info = what, work, finish, info
-        self.progress = _native().Progress()
+    def __init__(self, what, compute, apply, **info):
+        super().__init__()
+        self.what = self.title = what
+        self.info = info
+        self._compute, self._apply = compute, apply
         self.result = None
-        self.error = None
-        self.seconds = 0.0
-        self._ran = False
-        self._t0 = None
-        self._thread = None
 
-    def run(self):
-        """Work in the calling thread."""
-        augmg = _native()
-        self._t0 = time.perf_counter()
-        try:
-            if not self.progress.cancelled:
-                self.result = self.work()
-        except augmg.Cancelled:
-            self.result = None  # cancelled: nothing to apply, the scene stays as it was
-        except Exception as err:  # the native ValueErrors
-            self.error = err
-        self.seconds = time.perf_counter() - self._t0
-        self._ran = True
+    def work(self):
+        self.result = self._compute()
 
-    def start(self):
-        """Work in a background thread (the native calls release the GIL)."""
-        self._t0 = time.perf_counter()
-        self._thread = threading.Thread(target=self.run, name="augmg-style", daemon=True)
-        self._thread.start()
-
-    @property
-    def done(self):
-        return self._thread is None or not self._thread.is_alive()
-
-    @property
-    def cancelled(self):
-        return bool(self.progress.cancelled)
-
-    @property
-    def fraction(self):
-        return 1.0 if self._ran else float(self.progress.fraction)
-
-    @property
-    def elapsed(self):
-        return self.seconds if self._ran else time.perf_counter() - (self._t0 or 0.0)
-
-    def cancel(self):
-        """Stop: the job then ends with ``cancelled`` set and changes nothing."""
-        self.progress.cancel()
-
-    def join(self, timeout=None):
-        if self._thread is not None:
-            self._thread.join(timeout)
+    def finish(self, op, scene):
+        return self._apply(op, scene, self)
 
 
 def job_for(scene):
     """The style job running for ``scene`` (None when there is none)."""
-    return _jobs.get(scene.session_uid)
+    return jobs.running(scene, StyleJob.section)
 
 
-def add_job(scene, job):
-    _jobs[scene.session_uid] = job
-
-
-def remove_job(job):
-    for uid in [u for u, j in _jobs.items() if j is job]:
-        del _jobs[uid]
-
-
-def cancel_all(wait=5.0):
-    """Cancel every running style job and wait (up to ``wait`` seconds each) for it."""
-    jobs = list(_jobs.values())
-    _jobs.clear()
-    for job in jobs:
-        job.cancel()
-    for job in jobs:
-        job.join(wait)
-
-
-def apply_job(op, scene, job):
-    """Apply a finished job to ``scene`` (only a success changes it); operator result."""
-    if job.cancelled:
-        op.report({"WARNING"}, f"{job.what} cancelled; nothing changed")
-        return {"CANCELLED"}
-    if job.error is not None:
-        return _fail(op, job.error)
-    try:
-        return job.finish(op, scene, job)
-    except Exception as err:
-        return _fail(op, err)
-
-
-@persistent
-def on_load_pre(*_args):
-    """``bpy.app.handlers.load_pre``: another file replaces this one's scenes."""
-    cancel_all()
-
-
-def register():
-    if on_load_pre not in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.append(on_load_pre)
-
-
-def unregister():
-    if on_load_pre in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.remove(on_load_pre)
-    cancel_all()
-
-
-class _JobOperator:
-    """execute (synchronous), invoke (thread + modal, Esc cancels), modal and cancel of an
-    operator whose ``prepare(context)`` returns a :class:`StyleJob`."""
-
-    _job = None
-    _timer = None
-    _scene_uid = 0
-
-    @classmethod
-    def _idle(cls, context):
-        if job_for(context.scene) is not None:
-            cls.poll_message_set("A style job is running for this scene")
-            return False
-        return True
-
-    def execute(self, context):
-        try:
-            job = self.prepare(context)
-        except Exception as err:
-            return _fail(self, err)
-        job.run()
-        return apply_job(self, context.scene, job)
-
-    def invoke(self, context, event):
-        if bpy.app.background:  # no modal timers without a window (DESIGN.md §5)
-            return self.execute(context)
-        try:
-            job = self.prepare(context)
-        except Exception as err:
-            return _fail(self, err)
-        self._job = job
-        self._scene_uid = context.scene.session_uid
-        add_job(context.scene, job)
-        wm = context.window_manager
-        self._timer = wm.event_timer_add(0.1, window=context.window)
-        wm.progress_begin(0, 1)
-        wm.modal_handler_add(self)
-        job.start()
-        _tag_redraw(context)
-        return {"RUNNING_MODAL"}
-
-    def _end(self, context):
-        wm = context.window_manager
-        if self._timer is not None:
-            wm.event_timer_remove(self._timer)
-            self._timer = None
-        wm.progress_end()
-        remove_job(self._job)
-        _tag_redraw(context)
-
-    def modal(self, context, event):
-        job = self._job
-        if event.type == "ESC" and event.value == "PRESS":
-            job.cancel()
-        if not job.done:
-            if event.type == "TIMER":
-                context.window_manager.progress_update(job.fraction)
-                _tag_redraw(context)
-            return {"PASS_THROUGH"}
-        self._end(context)
-        scene = graph_store.scene_of(self._scene_uid)
-        if scene is None:
-            return _fail(self, f"the scene was removed while {job.what.lower()} ran")
-        return apply_job(self, scene, job)
-
-    def cancel(self, context):
-        if self._job is not None:
-            self._job.cancel()
-            self._end(context)
+class _JobOperator(jobs.JobOperator):
+    section = StyleJob.section
+    busy_message = "A style job is running for this scene"
 
 
 # --------------------------------------------------------------------------------------------
@@ -356,12 +189,12 @@ def prepare_learn(scene, source=None, confusion_path=None):
     fps = importer.scene_fps(scene)
     max_seconds = float(s.max_seconds)
 
-    def work():
+    def compute():
         return _native().BehaviourModel.fit([labels], confusion, fps=fps, max_seconds=max_seconds)
 
     return StyleJob(
         "Style learning",
-        work,
+        compute,
         finish_learn,
         segments=len(segs),
         frames=len(labels),
@@ -399,11 +232,6 @@ class AUGMG_OT_style_learn(_JobOperator, bpy.types.Operator):
         "(each named by its action, or augmg:<action>, where the action starts; the scene's "
         "end frame ends the last); in the background, Esc or Cancel stops it"
     )
-    bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return cls._idle(context)
 
     def prepare(self, context):
         return prepare_learn(context.scene)
@@ -433,7 +261,7 @@ def prepare_generate(context, start, seconds, seed, **options):
         raise ValueError(f"unknown start action {start!r}; the style has {', '.join(model.labels)}")
     if not seconds > 0:
         raise ValueError("the length must be a positive number of seconds")
-    graph = graph_store.get(scene)
+    graph = graphs.get(scene)
     if graph is None:
         raise ValueError(
             "the scene has no motion graph: build or load one in the Motion Graph section"
@@ -446,12 +274,12 @@ def prepare_generate(context, start, seconds, seed, **options):
     except ValueError as err:
         raise ValueError(f"the style's actions must be motion graph labels: {err}") from None
 
-    def work():
+    def compute():
         return graph.walk_detailed(labels, durations, seed=int(seed))
 
     return StyleJob(
         "Style generation",
-        work,
+        compute,
         finish_generate,
         armature=obj.session_uid,
         plan=plan,
@@ -502,7 +330,6 @@ class AUGMG_OT_style_generate(_JobOperator, bpy.types.Operator):
         "changed), with a timeline marker at the start of every segment; in the background, "
         "Esc or Cancel stops it"
     )
-    bl_options = {"REGISTER", "UNDO"}
 
     seconds: FloatProperty(
         name="Length",
@@ -540,7 +367,7 @@ class AUGMG_OT_style_generate(_JobOperator, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if not cls._idle(context):
+        if not cls.idle(context):
             return False
         if _active_armature(context) is None:
             cls.poll_message_set("Make an armature active")
@@ -548,7 +375,7 @@ class AUGMG_OT_style_generate(_JobOperator, bpy.types.Operator):
         if not _settings(context).model_json:
             cls.poll_message_set("Learn or load a style first")
             return False
-        if not graph_store.available(context.scene):
+        if not graphs.available(context.scene):
             cls.poll_message_set("Build or load a motion graph first")
             return False
         return True
@@ -566,7 +393,7 @@ class AUGMG_OT_style_generate(_JobOperator, bpy.types.Operator):
         )
 
 
-class AUGMG_OT_style_cancel(bpy.types.Operator):
+class AUGMG_OT_style_cancel(jobs.CancelOperator, bpy.types.Operator):
     """Stop the style learning or generation running for this scene"""
 
     bl_idname = "augmg.style_cancel"
@@ -574,18 +401,8 @@ class AUGMG_OT_style_cancel(bpy.types.Operator):
     bl_description = (
         "Stop the style learning or generation running for this scene (nothing changes)"
     )
-    bl_options = {"REGISTER"}
 
-    @classmethod
-    def poll(cls, context):
-        return job_for(context.scene) is not None
-
-    def execute(self, context):
-        job = job_for(context.scene)
-        if job is None:
-            return _fail(self, "no style job is running")
-        job.cancel()
-        return {"FINISHED"}
+    section = StyleJob.section
 
 
 # --------------------------------------------------------------------------------------------
@@ -614,7 +431,7 @@ class AUGMG_OT_style_save(bpy.types.Operator, ExportHelper):
                 raise ValueError("the scene has no style; learn or load one first")
             model.save(self.filepath)
         except Exception as err:
-            return _fail(self, err)
+            return fail(self, err)
         self.report({"INFO"}, f"Wrote {self.filepath}")
         return {"FINISHED"}
 
@@ -637,11 +454,11 @@ class AUGMG_OT_style_load(bpy.types.Operator, ImportHelper):
     def execute(self, context):
         path = os.path.abspath(bpy.path.abspath(self.filepath))
         if not os.path.isfile(path):
-            return _fail(self, f"no file {path}")
+            return fail(self, f"no file {path}")
         try:
             model = _native().BehaviourModel.load(path)
         except Exception as err:
-            return _fail(self, f"{path}: {err}")
+            return fail(self, f"{path}: {err}")
         s = _settings(context)
         style_props.store_model(s, model)
         s.segments = s.frames = 0

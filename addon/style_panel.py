@@ -4,7 +4,8 @@ in that style through the motion graph onto the active armature."""
 
 import bpy
 
-from . import graph_store, style_ops, style_props
+from . import jobs, style_ops, style_props
+from .store import graphs
 from .style_ops import (
     AUGMG_OT_style_cancel,
     AUGMG_OT_style_generate,
@@ -48,9 +49,9 @@ def draw_job_or_button(layout, scene, what, idname, text, icon):
     """The running job's progress and a Cancel button when it is ``what``, else the button."""
     job = style_ops.job_for(scene)
     if job is not None and job.what == what:
-        row = layout.row(align=True)
-        row.progress(factor=job.fraction, type="BAR", text=f"{what} {job.elapsed:.1f} s")
-        row.operator(AUGMG_OT_style_cancel.bl_idname, text="", icon="CANCEL")
+        jobs.draw_progress(
+            layout, job, AUGMG_OT_style_cancel.bl_idname, text=f"{what} {job.elapsed:.1f} s"
+        )
         return None
     return layout.operator(idname, text=text, icon=icon)
 
@@ -176,7 +177,7 @@ class AUGMG_PT_style_generate(_StylePanel, bpy.types.Panel):
         obj = context.active_object
         if obj is None or obj.type != "ARMATURE":
             layout.label(text="Make the target armature active", icon="INFO")
-        if not graph_store.available(scene):
+        if not graphs.available(scene):
             layout.label(text="Build a motion graph (Motion Graph section)", icon="INFO")
         op = draw_job_or_button(
             layout,

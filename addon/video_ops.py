@@ -12,26 +12,23 @@ per clip frame (``frame_mapping``); the recogniser decodes clips at its own rate
 (``augmg.load_video`` defaults, 160x120 at 20 fps) and each of its frames takes the label of
 the scene frame showing the same source frame.
 
-The trained model lives in this module's registry (not bpy data): the scene's settings hold a
-key into it (a fresh one per training), so undo brings the key, and with it the model, back;
+The trained model lives in :data:`store.recognisers` (not bpy data): the scene's settings hold
+a key into it (a fresh one per training), so undo brings the key, and with it the model, back;
 after reopening a .blend the model comes from the scene's model file.
 """
 
 import math
 import os
-import threading
-import time
-import uuid
 from bisect import bisect_right
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import bpy
-from bpy.app.handlers import persistent
 from bpy.props import CollectionProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import graph_store, importer, markers
+from . import importer, jobs, markers
+from .jobs import fail
+from .store import recognisers
 
 #: Name prefix of the markers Recognise makes (they are never labels).
 PREFIX = "augmg:"
@@ -43,8 +40,6 @@ MOVIE_GLOB = (
     "*.mp4;*.m4v;*.mov;*.avi;*.mkv;*.webm;*.mpg;*.mpeg;*.ogv;*.ogg;*.dv;*.flv;*.wmv;"
     "*.png;*.jpg;*.jpeg;*.tif;*.tiff;*.exr;*.bmp"
 )
-#: How many models stay in memory (the oldest go first; the scene's file brings one back).
-MAX_MODELS = 8
 _EPS = 1e-6
 
 
@@ -54,20 +49,8 @@ def _native():
     return augmg
 
 
-def _fail(op, err):
-    op.report({"ERROR"}, str(err) or type(err).__name__)
-    return {"CANCELLED"}
-
-
 def _settings(context):
     return context.scene.augmg_video
-
-
-def _tag_redraw(context):
-    screen = getattr(context, "screen", None)
-    for area in screen.areas if screen is not None else ():
-        if area.type in ("VIEW_3D", "CLIP_EDITOR"):
-            area.tag_redraw()
 
 
 # --------------------------------------------------------------------------------------------
@@ -228,69 +211,31 @@ def _describe(counts):
 
 
 # --------------------------------------------------------------------------------------------
-# Jobs: run in a thread (``start``) or now (``run``); they touch no bpy data
+# Jobs (no bpy data)
 
 
-class _Job:
-    title = "Working"
+def _decode(clip, size=(160, 120), fps=20.0):
+    return _native().load_video(
+        clip.path, size=tuple(size), fps=float(fps), gray=True, sequence_fps=clip.sequence_fps
+    )
+
+
+class _Job(jobs.Job):
+    """A reference video job. Decoding and prediction cannot stop part way, so a cancel gives
+    the scene back at once and the thread's result is dropped when it ends."""
+
+    section = "video"
+    quits_at_once = True
 
     def __init__(self):
-        self.progress = _native().Progress()
-        self.error = None
-        self.cancelled = False
-        self.seconds = 0.0
-        self._thread = None
+        super().__init__()
         self._stage = 0.0
-
-    def _check(self):
-        if self.progress.cancelled:
-            raise _native().Cancelled("cancelled")
-
-    def _decode(self, clip, size=(160, 120), fps=20.0):
-        return _native().load_video(
-            clip.path, size=tuple(size), fps=float(fps), gray=True, sequence_fps=clip.sequence_fps
-        )
-
-    def run(self):
-        """Work in the calling thread; afterwards ``error`` or ``cancelled`` or the result."""
-        augmg = _native()
-        t0 = time.perf_counter()
-        try:
-            self._check()
-            self._work()
-            self._check()
-        except augmg.Cancelled:
-            self.cancelled = True
-        except Exception as err:  # decoding (VideoError), the native ValueErrors
-            self.error = err
-        self.seconds = time.perf_counter() - t0
-
-    def start(self):
-        """Work in a background thread (decoding and the native code release the GIL)."""
-        self._thread = threading.Thread(target=self.run, name="augmg-video", daemon=True)
-        self._thread.start()
-
-    @property
-    def done(self):
-        return self._thread is None or not self._thread.is_alive()
-
-    @property
-    def cancel_requested(self):
-        return bool(self.progress.cancelled)
-
-    def cancel(self):
-        """Ask the job to stop; it then ends with ``cancelled`` set."""
-        self.progress.cancel()
-
-    def join(self, timeout=None):
-        if self._thread is not None:
-            self._thread.join(timeout)
 
 
 class TrainJob(_Job):
     """``ActionRecognizer.train`` on clips labelled by their markers."""
 
-    title = "Training"
+    what = title = "Training"
 
     def __init__(self, clips, params=None):
         super().__init__()
@@ -299,14 +244,14 @@ class TrainJob(_Job):
         self.model = None
         self.counts = {}  # action -> decoded frames labelled with it
 
-    def _work(self):
+    def work(self):
         augmg = _native()
         fps = float(self.params.get("fps", 20.0))
         size = tuple(self.params.get("size", (160, 120)))
         videos, labels = [], []
         for k, clip in enumerate(self.clips):
-            self._check()
-            video = self._decode(clip, size, fps)
+            self.check()
+            video = _decode(clip, size, fps)
             per_frame = frame_labels(clip.marks, clip.timing, video.source_indices)
             if not any(x is not None for x in per_frame):
                 raise ValueError(f"clip {clip.name!r}: none of its frames is marked")
@@ -323,7 +268,7 @@ class TrainJob(_Job):
                 f"only one action ({', '.join(counts)}) is marked: the recogniser needs at "
                 "least two different actions"
             )
-        self._check()
+        self.check()
         params = {k: v for k, v in self.params.items() if k != "size"}
         self.model = augmg.ActionRecognizer.train(
             videos, labels, size=size, progress=self.progress, **params
@@ -336,10 +281,28 @@ class TrainJob(_Job):
             return 1.0
         return min(1.0, self._stage + 0.9 * float(self.progress.fraction))
 
+    def finish(self, op, scene):
+        save_path = recognisers.file(scene)
+        if save_path:
+            self.model.save(save_path)
+        show_model(scene, self.model)
+        s = scene.augmg_video
+        s.model_frames = sum(self.counts.values())
+        s.status = f"Trained in {self.seconds:.1f} s on {s.model_frames} frames" + (
+            f", saved to {save_path}" if save_path else ""
+        )
+        op.report(
+            {"INFO"},
+            f"Action recogniser: {len(self.model.labels)} actions "
+            f"({_describe(self.counts)} frames)",
+        )
+        return {"FINISHED"}
+
 
 class RecogniseJob(_Job):
     """``ActionRecognizer.predict`` on one clip, and its agreement with the clip's markers."""
 
+    what = "Recognition"
     title = "Recognising"
 
     def __init__(self, model, clip):
@@ -349,12 +312,12 @@ class RecogniseJob(_Job):
         self.named_frames = []  # (marker name, scene frame) to add
         self.accuracy, self.accuracy_frames = -1.0, 0
 
-    def _work(self):
-        video = self._decode(self.clip, self.model.size, self.model.fps)
+    def work(self):
+        video = _decode(self.clip, self.model.size, self.model.fps)
         self._stage = 0.3
-        self._check()
+        self.check()
         rec = self.model.predict(video)
-        self._check()
+        self.check()
         indices = video.source_indices
         self.named_frames = segment_markers(rec.segments(), self.clip.timing, indices)
         truth = frame_labels(self.clip.marks, self.clip.timing, indices)
@@ -365,127 +328,30 @@ class RecogniseJob(_Job):
     def fraction(self):
         return 1.0 if self.recognition is not None else self._stage
 
-
-# --------------------------------------------------------------------------------------------
-# Model registry (Python-side, like graph_store's graphs) and the jobs running per scene
-
-_models = OrderedDict()  # key -> augmg.ActionRecognizer
-_files = {}  # (absolute path, mtime, size) -> augmg.ActionRecognizer
-_jobs = {}  # scene session_uid -> job
-
-
-def model_file(scene):
-    """Absolute path of the scene's model file, or '' when none is set."""
-    path = scene.augmg_video.model_path
-    return os.path.abspath(bpy.path.abspath(path)) if path else ""
-
-
-def _file_id(path):
-    st = os.stat(path)
-    return (path, st.st_mtime_ns, st.st_size)
-
-
-def put_model(model):
-    """Keep ``model`` in memory; returns its new key."""
-    key = uuid.uuid4().hex
-    _models[key] = model
-    while len(_models) > MAX_MODELS:
-        _models.popitem(last=False)
-    return key
-
-
-def model_in_memory(scene):
-    """The scene's model if it is in memory (never reads a file), else None."""
-    key = scene.augmg_video.model_key
-    model = _models.get(key) if key else None
-    if model is None:
-        path = model_file(scene)
-        if path and os.path.isfile(path):
-            model = _files.get(_file_id(path))
-    return model
-
-
-def model_available(scene):
-    """True when the scene has a model in memory or a model file to load it from (cheap)."""
-    if model_in_memory(scene) is not None:
-        return True
-    path = model_file(scene)
-    return bool(path) and os.path.isfile(path)
-
-
-def get_model(scene):
-    """The scene's model: in memory, else loaded from its model file; None when it has none.
-    Raises when the file cannot be read."""
-    model = model_in_memory(scene)
-    if model is not None:
-        key = scene.augmg_video.model_key
-        if key in _models:
-            _models.move_to_end(key)
-        return model
-    path = model_file(scene)
-    if not path or not os.path.isfile(path):
-        return None
-    return load_model_file(path)
-
-
-def load_model_file(path):
-    """Load a model file (cached by path, modification time and size)."""
-    fid = _file_id(path)
-    model = _files.get(fid)
-    if model is None:
-        model = _native().ActionRecognizer.load(path)
-        for old in [k for k in _files if k[0] == path]:
-            del _files[old]
-        _files[fid] = model
-    return model
+    def finish(self, op, scene):
+        """Put the recognised segments' markers on ``scene``, replacing the ``augmg:``
+        markers over the same clip."""
+        old = [m for m in scene.timeline_markers if _in_clip(m, self.clip.timing)]
+        markers.add_markers(scene, self.named_frames)
+        markers.remove_markers(scene, old)
+        s = scene.augmg_video
+        s.recognised_clip = self.clip.name
+        s.recognised_segments = len(self.named_frames)
+        s.accuracy, s.accuracy_frames = float(self.accuracy), int(self.accuracy_frames)
+        msg = f"Recognised {len(self.named_frames)} segments in {self.clip.name!r}"
+        if self.accuracy_frames:
+            msg += (
+                f"; {100 * self.accuracy:.1f}% agree with the markers "
+                f"({self.accuracy_frames} frames)"
+            )
+        s.status = f"Recognised in {self.seconds:.1f} s"
+        op.report({"INFO"}, msg)
+        return {"FINISHED"}
 
 
 def job_for(scene):
-    """The job running for ``scene`` (None when there is none)."""
-    return _jobs.get(scene.session_uid)
-
-
-def add_job(scene, job):
-    _jobs[scene.session_uid] = job
-
-
-def remove_job(job):
-    for uid in [u for u, j in _jobs.items() if j is job]:
-        del _jobs[uid]
-
-
-def cancel_all(wait=5.0):
-    """Cancel every running job and wait (up to ``wait`` seconds each) for it to stop."""
-    jobs = list(_jobs.values())
-    _jobs.clear()
-    for job in jobs:
-        job.cancel()
-    for job in jobs:
-        job.join(wait)
-
-
-def clear():
-    """Forget every model and cancel every job (unregistering, or another file opening)."""
-    cancel_all()
-    _models.clear()
-    _files.clear()
-
-
-@persistent
-def on_load_pre(*_args):
-    """``bpy.app.handlers.load_pre``: another file replaces this one's scenes."""
-    clear()
-
-
-def register():
-    if on_load_pre not in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.append(on_load_pre)
-
-
-def unregister():
-    if on_load_pre in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.remove(on_load_pre)
-    clear()
+    """The reference video job running for ``scene`` (None when there is none)."""
+    return jobs.running(scene, _Job.section)
 
 
 # --------------------------------------------------------------------------------------------
@@ -527,7 +393,7 @@ def prepare_train(scene):
             f"only one action ({', '.join(total)}) is marked: the recogniser needs at least "
             "two different actions"
         )
-    save_path = model_file(scene)
+    save_path = recognisers.file(scene)
     if save_path and not os.path.isdir(os.path.dirname(save_path)):
         raise ValueError(f"model file {save_path}: its folder does not exist")
     return TrainJob(clips)
@@ -541,9 +407,9 @@ def prepare_recognise(scene):
         raise ValueError("no clip is selected in the clip list")
     clip = read_clip(item.clip, scene, s.frame_mapping, f"clip {s.clip_index + 1}")
     try:
-        model = get_model(scene)
+        model = recognisers.get(scene)
     except Exception as err:
-        raise ValueError(f"model file {model_file(scene)}: {err}") from err
+        raise ValueError(f"model file {recognisers.file(scene)}: {err}") from err
     if model is None:
         raise ValueError("the scene has no action recogniser: train or load one first")
     return RecogniseJob(model, clip)
@@ -552,71 +418,12 @@ def prepare_recognise(scene):
 def show_model(scene, model):
     """Make ``model`` the scene's: keep it in memory under a new key, copy its summary."""
     s = scene.augmg_video
-    s.model_key = put_model(model)
+    s.model_key = recognisers.put(model)
     s.model_labels = ", ".join(model.labels)
-
-
-def finish_train(op, scene, job):
-    """Apply a finished training to ``scene`` (only a success changes it)."""
-    if job.cancelled or job.cancel_requested:
-        op.report({"WARNING"}, "Training cancelled; nothing changed")
-        return {"CANCELLED"}
-    if job.error is not None:
-        return _fail(op, job.error)
-    save_path = model_file(scene)
-    try:
-        if save_path:
-            job.model.save(save_path)
-        show_model(scene, job.model)
-    except Exception as err:
-        return _fail(op, err)
-    s = scene.augmg_video
-    s.model_frames = sum(job.counts.values())
-    s.status = f"Trained in {job.seconds:.1f} s on {s.model_frames} frames" + (
-        f", saved to {save_path}" if save_path else ""
-    )
-    op.report(
-        {"INFO"},
-        f"Action recogniser: {len(job.model.labels)} actions ({_describe(job.counts)} frames)",
-    )
-    return {"FINISHED"}
 
 
 def _in_clip(marker, timing):
     return is_recognised(marker.name) and timing.first <= marker.frame <= timing.last
-
-
-def finish_recognise(op, scene, job):
-    """Put a finished recognition's markers on ``scene``, replacing the ``augmg:`` markers
-    over the same clip (only a success changes the scene)."""
-    if job.cancelled or job.cancel_requested:
-        op.report({"WARNING"}, "Recognition cancelled; nothing changed")
-        return {"CANCELLED"}
-    if job.error is not None:
-        return _fail(op, job.error)
-    timing = job.clip.timing
-    old = [m for m in scene.timeline_markers if _in_clip(m, timing)]
-    try:
-        markers.add_markers(scene, job.named_frames)
-    except Exception as err:
-        return _fail(op, err)
-    markers.remove_markers(scene, old)
-    s = scene.augmg_video
-    s.recognised_clip = job.clip.name
-    s.recognised_segments = len(job.named_frames)
-    s.accuracy, s.accuracy_frames = float(job.accuracy), int(job.accuracy_frames)
-    msg = f"Recognised {len(job.named_frames)} segments in {job.clip.name!r}"
-    if job.accuracy_frames:
-        msg += f"; {100 * job.accuracy:.1f}% agree with the markers ({job.accuracy_frames} frames)"
-    s.status = f"Recognised in {job.seconds:.1f} s"
-    op.report({"INFO"}, msg)
-    return {"FINISHED"}
-
-
-def finish_job(op, scene, job):
-    if isinstance(job, TrainJob):
-        return finish_train(op, scene, job)
-    return finish_recognise(op, scene, job)
 
 
 # --------------------------------------------------------------------------------------------
@@ -656,11 +463,11 @@ class AUGMG_OT_video_clip_load(bpy.types.Operator, ImportHelper):
         elif self.filepath:
             paths = [self.filepath]
         else:
-            return _fail(self, "choose one or more movie files")
+            return fail(self, "choose one or more movie files")
         paths = [os.path.abspath(bpy.path.abspath(p)) for p in paths]
         missing = [p for p in paths if not os.path.isfile(p)]
         if missing:
-            return _fail(self, f"no file {missing[0]}")
+            return fail(self, f"no file {missing[0]}")
         before = {c.session_uid for c in bpy.data.movieclips}
         loaded = []
         try:
@@ -673,7 +480,7 @@ class AUGMG_OT_video_clip_load(bpy.types.Operator, ImportHelper):
             for clip in loaded:
                 if clip.session_uid not in before:
                     bpy.data.movieclips.remove(clip)
-            return _fail(self, err)
+            return fail(self, err)
         settings = _settings(context)
         for clip in loaded:
             _add_item(settings, clip)
@@ -699,7 +506,7 @@ class AUGMG_OT_video_clip_add(bpy.types.Operator):
         if self.clip:
             clip = bpy.data.movieclips.get(self.clip)
             if clip is None:
-                return _fail(self, f"no movie clip named {self.clip!r}")
+                return fail(self, f"no movie clip named {self.clip!r}")
         else:
             clip = getattr(context, "edit_movieclip", None)
         _add_item(_settings(context), clip)
@@ -721,7 +528,7 @@ class AUGMG_OT_video_clip_remove(bpy.types.Operator):
     def execute(self, context):
         s = _settings(context)
         if not _has_active(s):
-            return _fail(self, "no clip is selected")
+            return fail(self, "no clip is selected")
         s.clips.remove(s.clip_index)
         s.clip_index = min(s.clip_index, len(s.clips) - 1)
         return {"FINISHED"}
@@ -747,7 +554,7 @@ class AUGMG_OT_video_match_scene(bpy.types.Operator):
         scene = context.scene
         item = active_item(scene)
         if item is None or item.clip is None or not item.clip.fps > 0:
-            return _fail(self, "the active entry has no readable movie clip")
+            return fail(self, "the active entry has no readable movie clip")
         clip = item.clip
         importer.set_scene_fps(scene, float(clip.fps))
         scene.frame_start = int(clip.frame_start)
@@ -777,9 +584,9 @@ class AUGMG_OT_video_mark_action(bpy.types.Operator):
         scene = context.scene
         name = self.action.strip()
         if not name:
-            return _fail(self, "type the name of the action first")
+            return fail(self, "type the name of the action first")
         if is_recognised(name):
-            return _fail(self, f"action names must not start with {PREFIX!r} (Recognise's)")
+            return fail(self, f"action names must not start with {PREFIX!r} (Recognise's)")
         frame = scene.frame_current
         here = [m for m in scene.timeline_markers if m.frame == frame and not is_recognised(m.name)]
         if here:
@@ -819,87 +626,9 @@ class AUGMG_OT_video_clear_recognised(bpy.types.Operator):
 # Train and recognise (modal with a thread; synchronous in background mode)
 
 
-class _JobOperator:
-    """Shared modal/background driver of a job; subclasses set ``_prepare``."""
-
-    bl_options = {"REGISTER", "UNDO"}
-
-    _job = None
-    _timer = None
-    _scene_uid = 0
-
-    @staticmethod
-    def _prepare(scene):
-        """The subclass's job for ``scene`` (not started); raises ValueError on bad input."""
-        raise TypeError("a _JobOperator subclass must set _prepare")
-
-    def execute(self, context):
-        try:
-            job = self._prepare(context.scene)
-        except Exception as err:
-            return _fail(self, err)
-        job.run()
-        return finish_job(self, context.scene, job)
-
-    def invoke(self, context, event):
-        if bpy.app.background:  # no modal timers without a window (DESIGN.md §5)
-            return self.execute(context)
-        try:
-            job = self._prepare(context.scene)
-        except Exception as err:
-            return _fail(self, err)
-        self._job = job
-        self._scene_uid = context.scene.session_uid
-        add_job(context.scene, job)
-        wm = context.window_manager
-        self._timer = wm.event_timer_add(0.1, window=context.window)
-        wm.progress_begin(0, 1)
-        wm.modal_handler_add(self)
-        job.start()
-        _tag_redraw(context)
-        return {"RUNNING_MODAL"}
-
-    def _end(self, context):
-        wm = context.window_manager
-        if self._timer is not None:
-            wm.event_timer_remove(self._timer)
-            self._timer = None
-        wm.progress_end()
-        remove_job(self._job)
-        _tag_redraw(context)
-
-    def modal(self, context, event):
-        job = self._job
-        if event.type == "ESC" and event.value == "PRESS":
-            job.cancel()
-        if job.cancel_requested:
-            # Decoding and prediction cannot stop part way: a thread still running is left to
-            # finish on its own (its result is dropped) and the scene is given back now.
-            self._end(context)
-            self.report({"WARNING"}, f"{job.title} cancelled; nothing changed")
-            return {"CANCELLED"}
-        if not job.done:
-            if event.type == "TIMER":
-                context.window_manager.progress_update(job.fraction)
-                _tag_redraw(context)
-            return {"PASS_THROUGH"}
-        self._end(context)
-        scene = graph_store.scene_of(self._scene_uid)
-        if scene is None:
-            return _fail(self, "the scene was removed while the job ran")
-        return finish_job(self, scene, job)
-
-    def cancel(self, context):
-        if self._job is not None:
-            self._job.cancel()
-            self._end(context)
-
-
-def _poll_idle(cls, context):
-    if job_for(context.scene) is not None:
-        cls.poll_message_set("A reference video job is running")
-        return False
-    return True
+class _JobOperator(jobs.JobOperator):
+    section = _Job.section
+    busy_message = "A reference video job is running"
 
 
 class AUGMG_OT_video_train(_JobOperator, bpy.types.Operator):
@@ -913,11 +642,8 @@ class AUGMG_OT_video_train(_JobOperator, bpy.types.Operator):
         "scene as it was); saves it to the model file when one is set"
     )
 
-    _prepare = staticmethod(prepare_train)
-
-    @classmethod
-    def poll(cls, context):
-        return _poll_idle(cls, context)
+    def prepare(self, context):
+        return prepare_train(context.scene)
 
 
 class AUGMG_OT_video_recognise(_JobOperator, bpy.types.Operator):
@@ -932,13 +658,14 @@ class AUGMG_OT_video_recognise(_JobOperator, bpy.types.Operator):
         "markers when the clip has some"
     )
 
-    _prepare = staticmethod(prepare_recognise)
+    def prepare(self, context):
+        return prepare_recognise(context.scene)
 
     @classmethod
     def poll(cls, context):
-        if not _poll_idle(cls, context):
+        if not cls.idle(context):
             return False
-        if not model_available(context.scene):
+        if not recognisers.available(context.scene):
             cls.poll_message_set("Train or load an action recogniser first")
             return False
         if active_item(context.scene) is None:
@@ -947,24 +674,14 @@ class AUGMG_OT_video_recognise(_JobOperator, bpy.types.Operator):
         return True
 
 
-class AUGMG_OT_video_cancel(bpy.types.Operator):
+class AUGMG_OT_video_cancel(jobs.CancelOperator, bpy.types.Operator):
     """Stop the training or recognition running for this scene"""
 
     bl_idname = "augmg.video_cancel"
     bl_label = "Cancel"
     bl_description = "Stop the training or recognition running for this scene (nothing changes)"
-    bl_options = {"REGISTER"}
 
-    @classmethod
-    def poll(cls, context):
-        return job_for(context.scene) is not None
-
-    def execute(self, context):
-        job = job_for(context.scene)
-        if job is None:
-            return _fail(self, "nothing is running")
-        job.cancel()
-        return {"FINISHED"}
+    section = _Job.section
 
 
 # --------------------------------------------------------------------------------------------
@@ -987,16 +704,16 @@ class AUGMG_OT_video_model_save(bpy.types.Operator, ExportHelper):
 
     @classmethod
     def poll(cls, context):
-        return model_in_memory(context.scene) is not None
+        return recognisers.in_memory(context.scene) is not None
 
     def execute(self, context):
-        model = model_in_memory(context.scene)
+        model = recognisers.in_memory(context.scene)
         if model is None:
-            return _fail(self, "the scene has no action recogniser in memory; train one first")
+            return fail(self, "the scene has no action recogniser in memory; train one first")
         try:
             model.save(bpy.path.abspath(self.filepath))
         except Exception as err:
-            return _fail(self, err)
+            return fail(self, err)
         s = _settings(context)
         s.model_path = self.filepath
         s.status = f"Saved to {self.filepath}"
@@ -1021,12 +738,12 @@ class AUGMG_OT_video_model_load(bpy.types.Operator, ImportHelper):
     def execute(self, context):
         path = os.path.abspath(bpy.path.abspath(self.filepath))
         if not os.path.isfile(path):
-            return _fail(self, f"no file {path}")
+            return fail(self, f"no file {path}")
         try:
-            model = load_model_file(path)
+            model = recognisers.load_file(path)
             show_model(context.scene, model)
         except Exception as err:
-            return _fail(self, f"{path}: {err}")
+            return fail(self, f"{path}: {err}")
         s = _settings(context)
         s.model_path = self.filepath
         s.model_frames = 0

@@ -4,7 +4,8 @@ and recognising a clip's actions."""
 
 import bpy
 
-from . import video_ops
+from . import jobs, video_ops
+from .store import recognisers
 from .video_ops import (
     AUGMG_OT_video_cancel,
     AUGMG_OT_video_clear_recognised,
@@ -112,9 +113,7 @@ def draw_recogniser(layout, context):
     layout.prop(s, "model_path")
     job = video_ops.job_for(scene)
     if job is not None:
-        row = layout.row(align=True)
-        row.progress(factor=job.fraction, type="BAR", text=f"{job.title} {100 * job.fraction:.0f}%")
-        row.operator(AUGMG_OT_video_cancel.bl_idname, text="", icon="CANCEL")
+        jobs.draw_progress(layout, job, AUGMG_OT_video_cancel.bl_idname)
     else:
         row = layout.row(align=True)
         row.operator(AUGMG_OT_video_train.bl_idname, text="Train", icon="PLAY")
@@ -122,16 +121,16 @@ def draw_recogniser(layout, context):
     col = layout.column(align=True)
     if s.status:
         col.label(text=s.status, icon="INFO")
-    if s.model_key or video_ops.model_in_memory(scene) is not None:
+    if s.model_key or recognisers.in_memory(scene) is not None:
         col.label(text=f"Actions: {s.model_labels or '(none)'}")
-        if video_ops.model_in_memory(scene) is None:
+        if recognisers.in_memory(scene) is None:
             col.label(
                 text="Not in memory: loaded from the model file when needed"
-                if video_ops.model_available(scene)
+                if recognisers.available(scene)
                 else "Not in memory and no model file: train again",
                 icon="INFO",
             )
-    elif video_ops.model_available(scene):
+    elif recognisers.available(scene):
         col.label(text="Model file set: Recognise loads it", icon="INFO")
     else:
         col.label(text="No action recogniser yet", icon="INFO")

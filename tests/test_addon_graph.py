@@ -8,6 +8,7 @@ with a 100% threshold for run -> jump (the pair the walk needs most).
 
 from __future__ import annotations
 
+import math
 import os
 import struct
 import time
@@ -180,7 +181,7 @@ def test_registered_in_the_augmg_tab(blank, addon):
     for cls in addon.graph_ops.classes:
         if cls.__name__ != "AUGMG_OT_graph_build_cancel" and "save_histogram" not in cls.bl_idname:
             assert cls.bl_options == {"REGISTER", "UNDO"}, cls.bl_idname
-    assert addon.graph_store.on_load_pre in bpy.app.handlers.load_pre
+    assert addon.store.on_load_pre in bpy.app.handlers.load_pre
     # Nothing to walk with, remove, cancel or save yet.
     assert not bpy.ops.augmg.graph_walk.poll()
     assert not bpy.ops.augmg.graph_clip_remove.poll()
@@ -234,7 +235,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
 
     # While a build runs the panel shows its progress and a Cancel button instead of Build.
     job = addon.graph_ops.prepare_build(ctx.scene)
-    addon.graph_store.add_job(ctx.scene, job)
+    addon.jobs.add(ctx.scene, job)
     try:
         log = draw(bpy, bpy.types.AUGMG_PT_motion_graph, ctx)
         assert any(e[0] == "progress" for e in log)
@@ -242,7 +243,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
         assert "augmg.graph_build" not in operators_in(log)
         assert not bpy.ops.augmg.graph_build.poll()  # one build per scene at a time
     finally:
-        addon.graph_store.remove_job(job)
+        addon.jobs.remove(job)
 
     log = draw(bpy, bpy.types.AUGMG_PT_motion_graph_result, ctx)
     assert ("label", "No graph yet") in log
@@ -281,7 +282,7 @@ def test_build_from_files_then_walk_onto_an_imported_armature(blank, addon):
     settings = walk_settings(bpy)
 
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.graph_store.in_memory(scene)
+    graph = addon.store.graphs.in_memory(scene)
     assert graph is not None
     summary = graph.summary()
     for name in ("nodes", "edges", "transitions", "components", "nodes_before", "frames"):
@@ -337,7 +338,7 @@ def test_walk_options_frames_rate_and_duration(blank, addon):
     obj = import_armature(bpy)
     walk_settings(bpy)
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.graph_store.in_memory(scene)
+    graph = addon.store.graphs.in_memory(scene)
     walk = graph.walk_detailed(WALK_LABELS, [2, 2, 1.5, 2], seed=0)
     n = walk.motion.frame_count
     assert scene.render.fps == 24 and scene.frame_end == 250
@@ -389,7 +390,7 @@ def test_build_from_actions_in_the_file(blank, addon):
     snaps = {a.name: action_snapshot(a) for a in bpy.data.actions}
 
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.graph_store.in_memory(scene)
+    graph = addon.store.graphs.in_memory(scene)
     assert graph.clip_names == ["humanoid3d_walk", "humanoid3d_run", "humanoid3d_jump"]
     assert graph.labels == ["walk", "run", "jump"] and settings.labels_dropped == ""
     assert {a.name: action_snapshot(a) for a in bpy.data.actions} == snaps  # only read
@@ -477,11 +478,11 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon):
     walk_settings(bpy)
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}  # a graph to keep
     before = scene_state(bpy)
-    graph = addon.graph_store.in_memory(scene)
+    graph = addon.store.graphs.in_memory(scene)
 
     # The panel's Cancel button stops the build running for the scene...
     job = addon.graph_ops.prepare_build(scene)
-    addon.graph_store.add_job(scene, job)
+    addon.jobs.add(scene, job)
     try:
         assert bpy.ops.augmg.graph_build_cancel.poll()
         assert bpy.ops.augmg.graph_build_cancel() == {"FINISHED"}
@@ -490,13 +491,13 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon):
         job.join(30)
         assert job.done and job.cancelled and job.graph is None and job.error is None
     finally:
-        addon.graph_store.remove_job(job)
+        addon.jobs.remove(job)
     reports = []
     op = SimpleNamespace(report=lambda kind, msg: reports.append((kind, msg)))
-    assert addon.graph_ops.finish_build(op, scene, job) == {"CANCELLED"}
+    assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
     assert reports and "cancelled" in reports[0][1]
     assert scene_state(bpy) == before
-    assert addon.graph_store.in_memory(scene) is graph
+    assert addon.store.graphs.in_memory(scene) is graph
 
     # Cancelled while it runs (the native build checks its Progress as it goes).
     big = addon.graph_ops.prepare_build(scene)
@@ -509,7 +510,7 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon):
     big.cancel()
     big.join(60)
     assert big.done and big.cancelled and big.graph is None
-    assert addon.graph_ops.finish_build(op, scene, big) == {"CANCELLED"}
+    assert addon.jobs.apply(op, scene, big) == {"CANCELLED"}
     assert scene_state(bpy) == before
 
 
@@ -528,7 +529,7 @@ def test_modal_build_polls_progress_and_esc_cancels(blank, addon):
             _job=job, _timer=None, _scene_uid=scene.session_uid, report=lambda *a: reports.append(a)
         )
         op._end = lambda context: build._end(op, context)
-        addon.graph_store.add_job(scene, job)
+        addon.jobs.add(scene, job)
         job.start()
         results = []
         for event in events:
@@ -540,7 +541,7 @@ def test_modal_build_polls_progress_and_esc_cancels(blank, addon):
             results.append(
                 build.modal(op, bpy.context, SimpleNamespace(type="TIMER", value="NOTHING"))
             )
-        assert addon.graph_store.job_for(scene) is None  # the panel's progress goes away
+        assert addon.graph_ops.job_for(scene) is None  # the panel's progress goes away
         return results, reports
 
     job = addon.graph_ops.prepare_build(scene)
@@ -556,7 +557,7 @@ def test_modal_build_polls_progress_and_esc_cancels(blank, addon):
     job = addon.graph_ops.prepare_build(scene)
     results, reports = modal_run(job, [timer])
     assert results[-1] == {"FINISHED"} and job.graph is not None
-    assert addon.graph_store.in_memory(scene) is job.graph
+    assert addon.store.graphs.in_memory(scene) is job.graph
     assert scene.augmg_graph.nodes == job.graph.summary()["nodes"]
 
 
@@ -629,8 +630,8 @@ def test_graph_file_survives_reopening_the_blend(blank, addon, tmp_path):
 
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     s = bpy.context.scene.augmg_graph
-    assert addon.graph_store.in_memory(bpy.context.scene) is None  # a new session's memory
-    assert addon.graph_store.available(bpy.context.scene)
+    assert addon.store.graphs.in_memory(bpy.context.scene) is None  # a new session's memory
+    assert addon.store.graphs.available(bpy.context.scene)
     assert s.nodes == nodes and s.histogram is not None
     np.testing.assert_allclose(addon.histogram_image.image_rgba(s.histogram), pixels, atol=1e-6)
     log = draw(bpy, bpy.types.AUGMG_PT_motion_graph_result, bpy.context)
@@ -671,7 +672,7 @@ def test_save_and_load_graph_and_save_histogram(blank, addon, tmp_path):
     assert bpy.ops.augmg.graph_load(filepath=str(path)) == {"FINISHED"}
     assert {k: getattr(s, k) for k in summary} == summary
     assert s.histogram is not None and s.graph_path == str(path)
-    assert addon.graph_store.in_memory(bpy.context.scene) is not None
+    assert addon.store.graphs.in_memory(bpy.context.scene) is not None
     (tmp_path / "bad.mgraph").write_bytes(b"not a graph")
     before = scene_state(bpy)
     with pytest.raises(RuntimeError):
@@ -707,3 +708,112 @@ def test_parsing_and_histogram_drawing(addon):
     assert hist.threshold_position(edges, float("inf")) is None
     empty = hist.render(edges, np.zeros(64), np.zeros(64), float("inf"))
     assert empty.shape == (hist.HEIGHT, hist.WIDTH, 4)
+
+
+def _runs(labels):
+    """(label, index of its first frame) of every run of equal labels."""
+    return [(x, i) for i, x in enumerate(labels) if i == 0 or labels[i - 1] != x]
+
+
+def _resampled(source, ratio, frames):
+    """The graph's labels of a clip with per-source-frame ``source`` (nearest source frame,
+    halves away from zero, as the native build rounds)."""
+    return [source[min(math.floor(i * ratio + 0.5), len(source) - 1)] for i in range(frames)]
+
+
+def test_action_clips_labelled_by_markers(blank, addon):
+    bpy = blank
+    scene = bpy.context.scene
+    s = scene.augmg_graph
+    # A generated walk: a new Action keyed from frame 1 with a scene marker per segment.
+    obj = import_armature(bpy)
+    walk_settings(bpy)
+    assert bpy.ops.augmg.graph_build() == {"FINISHED"}
+    assert bpy.ops.augmg.graph_walk(sequence="walk:2, run:2", seed=1) == {"FINISHED"}
+    walk = addon.store.graphs.in_memory(scene).walk_detailed(["walk", "run"], [2, 2], seed=1)
+    action = obj.animation_data.action
+    assert addon.action_io.key_range(obj, action) == (1, walk.motion.frame_count)
+    segment_labels = [x for x, a, b in walk.segments for _ in range(b - a)]
+    assert [(m.name, m.frame) for m in scene.timeline_markers] == [
+        (x, 1 + a) for x, a, _ in walk.segments
+    ]
+
+    # Fed back as a clip labelled by the scene markers: its segment labels round-trip.
+    s.clips.clear()
+    s.pairs.clear()
+    assert bpy.ops.augmg.graph_clip_add_action() == {"FINISHED"}
+    item = s.clips[0]
+    assert (item.action, item.label_source) == (action, "LABEL")
+    item.label_source = "SCENE_MARKERS"
+    s.threshold = "90%"
+    assert bpy.ops.augmg.graph_build() == {"FINISHED"}
+    graph = addon.store.graphs.in_memory(scene)
+    assert graph.clip_labels(0) == segment_labels
+    # The panel shows the source in the clip's details and a marker icon in its row.
+    assert ("prop", "label_source") in draw(bpy, bpy.types.AUGMG_PT_motion_graph, bpy.context)
+    row_log = []
+    icons = set(bpy.types.UILayout.bl_rna.functions["prop"].parameters["icon"].enum_items.keys())
+    bpy.types.AUGMG_UL_graph_clips.draw_item(
+        SimpleNamespace(layout_type="DEFAULT"), bpy.context, Recorder(icons, row_log), s,
+        item, 0, s, "clip_index", 0,
+    )  # fmt: skip
+    assert ("label", "") in row_log
+
+    # Pose markers "walk" at frame 1 and "run" at frame 40, resampled from 30 to 20 fps:
+    # graph frame i shows source frame round(1.5 i), and source frame j is Blender frame 1 + j.
+    snap = action_snapshot(action)
+    action.pose_markers.new("walk").frame = 1
+    action.pose_markers.new("run").frame = 40
+    item.label_source = "POSE_MARKERS"
+    s.fps = 20.0
+    n = walk.motion.frame_count
+    source = ["walk"] * 39 + ["run"] * (n - 39)
+
+    def built_labels():
+        assert bpy.ops.augmg.graph_build() == {"FINISHED"}
+        return addon.store.graphs.in_memory(scene).clip_labels(0)
+
+    labels = built_labels()
+    assert labels == _resampled(source, 30.0 / 20.0, len(labels))
+    assert _runs(labels) == [("walk", 0), ("run", 26)]  # round(1.5 * 26) = 39: frame 40
+    assert action_snapshot(action) == snap  # the Action's keys are only read
+
+    # augmg:<label> markers (as Recognise writes them) name the same labels.
+    for m in action.pose_markers:
+        m.name = "augmg:" + m.name
+    assert built_labels() == labels
+    # Frames before the first marker have the clip's label; loop cycles repeat the labels.
+    action.pose_markers[0].frame = 10
+    item.label, item.loop_cycles = "idle", 2
+    looped = source[:-1] * 2 + source[-1:]
+    looped = ["idle" if j % (n - 1) < 9 else x for j, x in enumerate(looped[:-1])] + ["run"]
+    labels = built_labels()
+    assert labels == _resampled(looped, 1.5, len(labels))
+    assert [x for x, _ in _runs(labels)] == ["idle", "walk", "run", "idle", "walk", "run"]
+    item.label, item.loop_cycles = "", 1
+    # A marker after the Action's last key labels no frame (ignored).
+    action.pose_markers.new("jump").frame = n + 5
+    assert "jump" not in built_labels()
+
+    # Bad markers: the error names the clip, the Action and the marker; nothing changes.
+    def unchanged(match):
+        before = scene_state(bpy)
+        with pytest.raises(RuntimeError, match=match):
+            bpy.ops.augmg.graph_build()
+        assert scene_state(bpy) == before
+
+    where = rf"clip 1 \(Action '{action.name}'\), pose markers: "
+    action.pose_markers[1].name = "augmg: "
+    unchanged(where + "the marker at frame 40 has no name")
+    action.pose_markers[1].name = ""
+    unchanged(where + "the marker at frame 40 has no name")
+    action.pose_markers[1].name = "run"
+    action.pose_markers.new("jump").frame = 40
+    unchanged(where + "markers 'run' and 'jump' are both at frame 40")
+    for m in list(action.pose_markers):
+        action.pose_markers.remove(m)
+    unchanged(rf"clip 1 \(Action '{action.name}'\): the Action has no pose markers")
+    item.label_source = "SCENE_MARKERS"
+    scene.timeline_markers.clear()
+    scene.timeline_markers.new("walk", frame=n + 1)
+    unchanged(f"no timeline marker lies within its keyed frames 1..{n}")

@@ -161,7 +161,7 @@ def test_registered_in_the_augmg_tab(blank, addon):
     for cls in addon.style_ops.classes:
         if cls.bl_idname in ("augmg.style_learn", "augmg.style_generate", "augmg.style_load"):
             assert cls.bl_options == {"REGISTER", "UNDO"}, cls.bl_idname
-    assert addon.style_ops.on_load_pre in bpy.app.handlers.load_pre
+    assert addon.jobs.on_load_pre in bpy.app.handlers.load_pre
     assert bpy.ops.augmg.style_learn.poll()
     assert not bpy.ops.augmg.style_generate.poll()  # no armature, style or graph
     assert not bpy.ops.augmg.style_save.poll()
@@ -338,7 +338,7 @@ def test_panels_draw_and_hand_generate_settings_to_the_operator(blank, addon, gr
 
     # While a job runs its section shows progress and Cancel instead of the button.
     job = addon.style_ops.prepare_generate(ctx, "walk", 2.0, 0)
-    addon.style_ops.add_job(scene, job)
+    addon.jobs.add(scene, job)
     try:
         log = draw(bpy, bpy.types.AUGMG_PT_style_generate, ctx)
         assert any(e[0] == "progress" for e in log)
@@ -346,7 +346,7 @@ def test_panels_draw_and_hand_generate_settings_to_the_operator(blank, addon, gr
         assert operators_in(draw(bpy, bpy.types.AUGMG_PT_style, ctx)) == ["augmg.style_learn"]
         assert not bpy.ops.augmg.style_learn.poll() and not bpy.ops.augmg.style_generate.poll()
     finally:
-        addon.style_ops.remove_job(job)
+        addon.jobs.remove(job)
 
 
 def test_generate_writes_a_new_action_with_markers_of_the_sampled_sequence(
@@ -358,7 +358,7 @@ def test_generate_writes_a_new_action_with_markers_of_the_sampled_sequence(
     before = scene_state(bpy)
     m = model(addon, scene)
     plan = m.sample("walk", 20.0, SEED)
-    graph = addon.graph_store.get(scene)
+    graph = addon.store.graphs.get(scene)
     walk = graph.walk_detailed([a for a, _ in plan], [n / m.fps for _, n in plan], seed=SEED)
     assert [seg[0] for seg in walk.segments] == [a for a, _ in plan]  # the graph plays them all
 
@@ -429,7 +429,7 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph_file):
         ops.prepare_generate(bpy.context, "walk", 20.0, 0),
         ops.prepare_learn(scene),
     ):
-        ops.add_job(scene, job)
+        addon.jobs.add(scene, job)
         try:
             assert bpy.ops.augmg.style_cancel.poll()
             assert bpy.ops.augmg.style_cancel() == {"FINISHED"}
@@ -438,8 +438,8 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph_file):
             job.join(30)
             assert job.done and job.cancelled and job.result is None and job.error is None
         finally:
-            ops.remove_job(job)
-        assert ops.apply_job(op, scene, job) == {"CANCELLED"}
+            addon.jobs.remove(job)
+        assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
         assert reports[-1][0] == {"WARNING"} and "cancelled; nothing changed" in reports[-1][1]
         assert scene_state(bpy) == before
 
@@ -449,7 +449,7 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph_file):
     job.join(30)
     assert job.result is not None
     job.cancel()
-    assert ops.apply_job(op, scene, job) == {"CANCELLED"}
+    assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
     assert scene_state(bpy) == before
 
 
@@ -458,7 +458,7 @@ def test_modal_jobs_poll_and_esc_cancels(blank, addon, graph_file):
     bpy = blank
     scene, obj = ready(bpy, graph_file)
     ops = addon.style_ops
-    base = ops._JobOperator
+    base = addon.jobs.JobOperator
     assert bpy.ops.augmg.style_generate("INVOKE_DEFAULT", seed=2) == {"FINISHED"}  # sync here
     before = scene_state(bpy)
 
@@ -468,7 +468,7 @@ def test_modal_jobs_poll_and_esc_cancels(blank, addon, graph_file):
             _job=job, _timer=None, _scene_uid=scene.session_uid, report=lambda *a: reports.append(a)
         )
         op._end = lambda context: base._end(op, context)
-        ops.add_job(scene, job)
+        addon.jobs.add(scene, job)
         job.start()
         results = []
         for event in events:
@@ -514,7 +514,7 @@ def test_bad_input_reports_an_error_and_changes_nothing(blank, addon, graph_file
         report=lambda kind, msg: reports.append((kind, msg)),
         prepare=lambda context: addon.style_ops.prepare_learn(context.scene),
     )
-    assert addon.style_ops._JobOperator.execute(op, bpy.context) == {"CANCELLED"}
+    assert addon.jobs.JobOperator.execute(op, bpy.context) == {"CANCELLED"}
     assert reports == [({"ERROR"}, reports[0][1])]
     assert reports[0][1].startswith("the timeline has no action markers: add a marker named")
     scene.timeline_markers.new("F_01", frame=1).name = ""  # unnamed markers name no action

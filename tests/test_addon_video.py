@@ -226,7 +226,7 @@ def test_registered_in_the_augmg_tab_of_both_editors(blank, addon):
     for cls in addon.video_ops.classes:
         want = {"REGISTER"} if cls.bl_idname == "augmg.video_cancel" else {"REGISTER", "UNDO"}
         assert cls.bl_options == want, cls.bl_idname
-    assert addon.video_ops.on_load_pre in bpy.app.handlers.load_pre
+    assert addon.store.on_load_pre in bpy.app.handlers.load_pre
     # Nothing to recognise with, remove, cancel, save or clear yet; training may be tried.
     assert bpy.ops.augmg.video_train.poll()
     for name in (
@@ -295,7 +295,7 @@ def test_panels_draw_in_both_editors(blank, addon, reference):
 
     # While a job runs the panel shows its progress and Cancel instead of Train / Recognise.
     job = addon.video_ops.prepare_train(scene)
-    addon.video_ops.add_job(scene, job)
+    addon.jobs.add(scene, job)
     try:
         log = draw(bpy, bpy.types.AUGMG_PT_reference_video_recogniser, ctx)
         assert [e[2] for e in log if e[0] == "progress"] == ["Training 0%"]
@@ -304,7 +304,7 @@ def test_panels_draw_in_both_editors(blank, addon, reference):
         assert not bpy.ops.augmg.video_train.poll()  # one job per scene at a time
         assert bpy.ops.augmg.video_cancel.poll()
     finally:
-        addon.video_ops.remove_job(job)
+        addon.jobs.remove(job)
 
 
 def test_frame_mapping_and_labels_from_markers(addon):
@@ -399,7 +399,7 @@ def test_train_and_recognise_the_reference_video(blank, addon, reference, tmp_pa
     before = scene_state(bpy)
 
     assert bpy.ops.augmg.video_train() == {"FINISHED"}
-    model = addon.video_ops.model_in_memory(scene)
+    model = addon.store.recognisers.in_memory(scene)
     actions = sorted({seg["label"] for seg in segments})
     assert model is not None and model.labels == actions
     assert s.model_labels == ", ".join(actions) and s.model_frames == n
@@ -478,18 +478,15 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, reference, model_path):
     clip = load_clip(bpy, reference.path)
     mark_segments(bpy, clip, reference.info["segments"])
     assert bpy.ops.augmg.video_model_load(filepath=str(model_path)) == {"FINISHED"}
-    model = addon.video_ops.model_in_memory(scene)
+    model = addon.store.recognisers.in_memory(scene)
     before = scene_state(bpy)
     reports = []
     op = SimpleNamespace(report=lambda kind, msg: reports.append((kind, msg)))
 
     # The panel's Cancel button stops the job running for the scene...
-    for prepare, finish in (
-        (addon.video_ops.prepare_train, addon.video_ops.finish_train),
-        (addon.video_ops.prepare_recognise, addon.video_ops.finish_recognise),
-    ):
+    for prepare in (addon.video_ops.prepare_train, addon.video_ops.prepare_recognise):
         job = prepare(scene)
-        addon.video_ops.add_job(scene, job)
+        addon.jobs.add(scene, job)
         try:
             assert bpy.ops.augmg.video_cancel() == {"FINISHED"}
             assert job.progress.cancelled
@@ -497,9 +494,9 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, reference, model_path):
             job.join(60)
             assert job.done and job.cancelled and job.error is None
         finally:
-            addon.video_ops.remove_job(job)
+            addon.jobs.remove(job)
         reports.clear()
-        assert finish(op, scene, job) == {"CANCELLED"}
+        assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
         assert reports and "cancelled" in reports[0][1]
         assert scene_state(bpy) == before
 
@@ -513,9 +510,9 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, reference, model_path):
     job.cancel()
     job.join(60)
     assert job.done and job.cancelled and job.model is None
-    assert addon.video_ops.finish_train(op, scene, job) == {"CANCELLED"}
+    assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
     assert scene_state(bpy) == before
-    assert addon.video_ops.model_in_memory(scene) is model
+    assert addon.store.recognisers.in_memory(scene) is model
 
 
 def test_modal_jobs_poll_progress_and_esc_cancels(blank, addon, reference, model_path):
@@ -535,7 +532,7 @@ def test_modal_jobs_poll_progress_and_esc_cancels(blank, addon, reference, model
             _job=job, _timer=None, _scene_uid=scene.session_uid, report=lambda *a: reports.append(a)
         )
         op._end = lambda context: cls._end(op, context)
-        addon.video_ops.add_job(scene, job)
+        addon.jobs.add(scene, job)
         job.start()
         results = []
         for event in events:
@@ -664,8 +661,8 @@ def test_save_and_load_model_round_trip(blank, addon, reference, model_path, tmp
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     scene = bpy.context.scene
     s = scene.augmg_video
-    assert addon.video_ops.model_in_memory(scene) is None
-    assert addon.video_ops.model_available(scene) and s.model_labels == labels
+    assert addon.store.recognisers.in_memory(scene) is None
+    assert addon.store.recognisers.available(scene) and s.model_labels == labels
     log = draw(bpy, bpy.types.AUGMG_PT_reference_video_recogniser, bpy.context)
     assert "Not in memory: loaded from the model file when needed" in labels_in(log)
     assert bpy.ops.augmg.video_recognise() == {"FINISHED"}
@@ -676,7 +673,7 @@ def test_save_and_load_model_round_trip(blank, addon, reference, model_path, tmp
     s = bpy.context.scene.augmg_video
     assert bpy.ops.augmg.video_model_load(filepath=str(out)) == {"FINISHED"}
     assert s.model_labels == labels
-    assert addon.video_ops.model_in_memory(bpy.context.scene) is not None
+    assert addon.store.recognisers.in_memory(bpy.context.scene) is not None
 
 
 def test_two_clips_at_their_own_frames_train_together(blank, addon, reference, tmp_path):
@@ -741,7 +738,7 @@ def test_undo_and_redo_of_recognise(blank, addon, reference, model_path):
     with bpy.context.temp_override(**screen):
         assert bpy.ops.ed.redo() == {"FINISHED"}
     assert scene_state(bpy) == after
-    assert addon.video_ops.model_in_memory(bpy.context.scene) is not None
+    assert addon.store.recognisers.in_memory(bpy.context.scene) is not None
 
 
 def test_add_the_clip_editors_clip_or_a_named_one(blank, addon, reference):

@@ -1,0 +1,136 @@
+"""Python-side homes of what the add-on computes (not bpy data): the motion graphs and the
+action recognisers of the scenes.
+
+A scene's settings hold a key (a fresh one per result) into a store, so undo brings back the
+key, and with it the result, from before. After reopening a .blend the stores are empty: a
+result then comes from the file the scene's settings name (read when needed, cached by path,
+modification time and size).
+"""
+
+import os
+import uuid
+from collections import OrderedDict
+
+import bpy
+from bpy.app.handlers import persistent
+
+
+def _native():
+    import augmg
+
+    return augmg
+
+
+def _file_id(path):
+    st = os.stat(path)
+    return (path, st.st_mtime_ns, st.st_size)
+
+
+class SceneStore:
+    """Results kept in memory under keys held by a scene's settings, backed by files.
+
+    ``settings``: the scene's property group attribute; ``key_prop`` and ``path_prop``: its
+    key and file path properties; ``load(path)`` reads a file; the ``limit`` most recently
+    used results stay in memory (a scene's file brings one back)."""
+
+    def __init__(self, settings, key_prop, path_prop, load, limit):
+        self.settings, self.key_prop, self.path_prop = settings, key_prop, path_prop
+        self.load, self.limit = load, limit
+        self._items = OrderedDict()  # key -> result
+        self._files = {}  # (absolute path, mtime, size) -> result
+
+    def _settings(self, scene):
+        return getattr(scene, self.settings)
+
+    def file(self, scene):
+        """Absolute path of the scene's file, or '' when none is set."""
+        path = getattr(self._settings(scene), self.path_prop)
+        return os.path.abspath(bpy.path.abspath(path)) if path else ""
+
+    def put(self, result):
+        """Keep ``result`` in memory; returns its new key."""
+        key = uuid.uuid4().hex
+        self._items[key] = result
+        while len(self._items) > self.limit:
+            self._items.popitem(last=False)
+        return key
+
+    def in_memory(self, scene):
+        """The scene's result if it is in memory (never reads a file), else None."""
+        key = getattr(self._settings(scene), self.key_prop)
+        result = self._items.get(key) if key else None
+        if result is None:
+            path = self.file(scene)
+            if path and os.path.isfile(path):
+                result = self._files.get(_file_id(path))
+        return result
+
+    def available(self, scene):
+        """True when the scene has a result in memory or a file to read it from (cheap)."""
+        if self.in_memory(scene) is not None:
+            return True
+        path = self.file(scene)
+        return bool(path) and os.path.isfile(path)
+
+    def get(self, scene):
+        """The scene's result: in memory, else read from its file; None when it has none.
+        Raises when the file cannot be read."""
+        result = self.in_memory(scene)
+        if result is not None:
+            key = getattr(self._settings(scene), self.key_prop)
+            if key in self._items:
+                self._items.move_to_end(key)
+            return result
+        path = self.file(scene)
+        if not path or not os.path.isfile(path):
+            return None
+        return self.load_file(path)
+
+    def load_file(self, path):
+        """Read a file (cached by path, modification time and size)."""
+        fid = _file_id(path)
+        result = self._files.get(fid)
+        if result is None:
+            result = self.load(path)
+            for old in [k for k in self._files if k[0] == path]:
+                del self._files[old]
+            self._files[fid] = result
+        return result
+
+    def clear(self):
+        """Forget every result."""
+        self._items.clear()
+        self._files.clear()
+
+
+#: The scenes' motion graphs (``augmg.MotionGraph``).
+graphs = SceneStore(
+    "augmg_graph", "graph_key", "graph_path", lambda p: _native().MotionGraph.load(p), 16
+)
+#: The scenes' action recognisers (``augmg.ActionRecognizer``).
+recognisers = SceneStore(
+    "augmg_video", "model_key", "model_path", lambda p: _native().ActionRecognizer.load(p), 8
+)
+
+
+def clear():
+    """Forget every result (unregistering, or another file opening)."""
+    graphs.clear()
+    recognisers.clear()
+
+
+@persistent
+def on_load_pre(*_args):
+    """``bpy.app.handlers.load_pre``: another file replaces this one's scenes."""
+    clear()
+
+
+def register():
+    if on_load_pre not in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.append(on_load_pre)
+
+
+def unregister():
+    if on_load_pre in bpy.app.handlers.load_pre:
+        bpy.app.handlers.load_pre.remove(on_load_pre)
+    clear()
