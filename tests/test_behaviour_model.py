@@ -133,9 +133,7 @@ def test_recovers_the_chain_through_noise_and_beats_counting(kind: str) -> None:
     tv_count = tv_rows(count_transitions(data.labels, model.labels), model.labels)
     smoothed = [majority(s) for s in data.labels]
     tv_smooth = tv_rows(count_transitions(smoothed, model.labels), model.labels)
-    emp = empirical_chain(data.truth)
-    order = [ACTIONS.index(x) for x in model.labels]
-    tv_emp = tv_rows(a, model.labels, emp[np.ix_(np.argsort(order), np.argsort(order))])
+    tv_emp = tv_rows(a, model.labels, empirical_chain(data.truth))
     print(
         f"\n{kind}: fit {seconds:.2f} s, {model.iterations} iterations\n"
         f"  TV vs chain, model:            {np.round(tv, 3)} (max {tv.max():.3f})\n"
@@ -145,6 +143,7 @@ def test_recovers_the_chain_through_noise_and_beats_counting(kind: str) -> None:
         f"  mean durations (s): {model.mean_durations()}"
     )
     assert tv.max() < 0.1
+    assert tv_emp.max() < 0.1
     assert np.all(tv < tv_count)
     assert tv.max() < tv_smooth.max()
     # Decoding sees through the noise.
@@ -162,6 +161,42 @@ def test_recovers_the_chain_through_noise_and_beats_counting(kind: str) -> None:
     )
     print(f"  frame accuracy: labels {raw:.3f}, decoded {right:.3f}")
     assert right > 0.95 > raw + 0.2
+
+
+def _measured_confusion(truth: list[list[str]], labels: list[list[str]]) -> np.ndarray:
+    c = np.zeros((len(ACTIONS), len(ACTIONS)))
+    for t, seen in zip(truth, labels, strict=True):
+        for a, b in zip(t, seen, strict=True):
+            c[ACTIONS.index(a), ACTIONS.index(b)] += 1
+    return c / c.sum(axis=1, keepdims=True)
+
+
+def test_minimum_duration_sees_through_runs_of_errors() -> None:
+    """A recogniser's smoothing turns frame errors into short wrong segments (as in video).
+    Without a shortest duration EM learns them as short actions; with the default 0.5 s
+    they are errors, and the model finds the data's own transitions."""
+    held = simulate(7, symmetric(0.4), sequences=5)
+    held_smoothed = [majority(s) for s in held.labels]
+    confusion = as_mapping(_measured_confusion(held.truth, held_smoothed))
+    data = simulate(8, symmetric(0.4))
+    smoothed = [majority(s) for s in data.labels]
+    truth = empirical_chain(data.truth)
+    tv = {}
+    for shortest in (0.0, 0.5):
+        model = BehaviourModel.fit(smoothed, confusion, fps=FPS, min_seconds=shortest)
+        tv[shortest] = tv_rows(model.transition_matrix(), model.labels, truth)
+    counted = tv_rows(count_transitions(smoothed, model.labels), model.labels, truth)
+    print(
+        f"\nTV vs the data's own matrix: min 0 s {np.round(tv[0.0], 3)}, "
+        f"min 0.5 s {np.round(tv[0.5], 3)}, counting {np.round(counted, 3)}"
+    )
+    assert tv[0.5].max() < 0.1
+    assert tv[0.0].max() > 0.15
+    assert np.all(tv[0.5] < counted)
+    with pytest.raises(ValueError, match="min_seconds"):
+        BehaviourModel.fit(smoothed, confusion, fps=FPS, min_seconds=-1.0)
+    with pytest.raises(ValueError, match="min_seconds"):
+        BehaviourModel.fit(smoothed, confusion, fps=FPS, min_seconds=20.0, max_seconds=10.0)
 
 
 def test_fit_takes_seconds() -> None:

@@ -441,6 +441,7 @@ class BehaviourModel:
         max_iter: int = 300,
         tol: float = 1e-6,
         labels: list[str] | None = None,
+        min_seconds: float = 0.5,
     ) -> BehaviourModel: ...
     @property
     def labels(self) -> list[str]: ...

@@ -106,6 +106,7 @@ class BehaviourModel:
         *,
         labels: Sequence[str] | None = None,
         max_seconds: float = 10.0,
+        min_seconds: float = 0.5,
         max_iter: int = 300,
         tol: float = 1e-6,
     ) -> BehaviourModel:
@@ -117,7 +118,9 @@ class BehaviourModel:
         impossible). Its rows name the actions; its columns may add labels that are not
         actions. ``None`` takes the labels as the truth. ``labels`` fixes the actions and their
         order (default: sorted names). Durations are learned up to ``max_seconds`` (raised to
-        the longest run of one label). Raises ``ValueError`` for no or empty sequences, unknown
+        the longest run of one label). With a confusion matrix no action lasts less than
+        ``min_seconds``: shorter runs of a label are taken as recognition errors (the plain
+        model ignores it). Raises ``ValueError`` for no or empty sequences, unknown
         labels, fewer than two actions, a confusion row that is missing, negative or all zero.
         """
         native = _native.BehaviourModel.fit(
@@ -128,6 +131,7 @@ class BehaviourModel:
             int(max_iter),
             float(tol),
             None if labels is None else [str(x) for x in labels],
+            float(min_seconds),
         )
         return cls(native)
 

@@ -149,7 +149,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     _step(report, "recognise the reference performance", t)
 
     t = time.perf_counter()
-    behaviour = BehaviourModel.fit([rec.labels], confusion, fps=20)
+    behaviour = BehaviourModel.fit([rec.labels], confusion, fps=20, min_seconds=args.min_seconds)
     behaviour.save(out / "behaviour.json")
     labels = behaviour.labels
     learned = behaviour.transition_matrix()
@@ -250,6 +250,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--actions", type=int, default=150, help="actions in the reference take")
     p.add_argument("--seconds", type=float, default=30.0, help="length of the new motion")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--min-seconds",
+        type=float,
+        default=1.0,
+        help="shortest action the behaviour model allows (the demo performs each action ~2 s)",
+    )
     p.add_argument("--check-frames", type=int, default=4)
     p.add_argument("--rerender", action="store_true", help="render again even if cached")
     return p.parse_args(argv)

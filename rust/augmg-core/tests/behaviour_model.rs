@@ -354,3 +354,33 @@ fn em_profile() {
         let _ = HsmmFitOptions::default();
     }
 }
+
+#[test]
+fn no_segment_is_shorter_than_min_seconds() {
+    let mut rng = SplitMix64::new(21);
+    let conf = symmetric();
+    let seqs: Vec<Vec<String>> = (0..4)
+        .map(|_| noisy(&performance(1000, &mut rng), &conf, &mut rng))
+        .collect();
+    let options = FitOptions {
+        min_seconds: 0.75,
+        ..FitOptions::default()
+    };
+    let model = BehaviourModel::fit(&seqs, Some(&as_map(&conf)), &options).unwrap();
+    for dist in model.durations() {
+        assert!(dist[..14].iter().all(|&p| p == 0.0), "{:?}", &dist[..16]);
+        assert!(dist[14..].iter().sum::<f64>() > 0.999);
+    }
+    let sampled = model.sample(None, 600.0, 5).unwrap();
+    let complete = &sampled[..sampled.len() - 1];
+    assert!(complete.iter().all(|(_, d)| *d >= 15), "{complete:?}");
+    // The plain model takes every run as real, whatever min_seconds says.
+    let truth: Vec<Vec<String>> = vec![["jab"; 3]
+        .into_iter()
+        .chain(["hook"; 40])
+        .chain(["jab"; 30])
+        .map(String::from)
+        .collect()];
+    let plain = BehaviourModel::fit(&truth, None, &options).unwrap();
+    assert!(plain.durations()[plain.action_index("jab").unwrap()][2] > 0.0);
+}

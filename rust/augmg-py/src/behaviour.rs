@@ -220,7 +220,7 @@ pub struct PyBehaviourModel {
 impl PyBehaviourModel {
     /// Learns from sequences of per-frame action names (see `augmg.BehaviourModel.fit`).
     #[staticmethod]
-    #[pyo3(signature = (sequences, confusion=None, fps=20.0, max_seconds=10.0, max_iter=300, tol=1e-6, labels=None))]
+    #[pyo3(signature = (sequences, confusion=None, fps=20.0, max_seconds=10.0, max_iter=300, tol=1e-6, labels=None, min_seconds=0.5))]
     #[allow(clippy::too_many_arguments)]
     fn fit(
         py: Python<'_>,
@@ -231,10 +231,12 @@ impl PyBehaviourModel {
         max_iter: usize,
         tol: f64,
         labels: Option<Vec<String>>,
+        min_seconds: f64,
     ) -> PyResult<Self> {
         let options = FitOptions {
             fps,
             max_seconds,
+            min_seconds,
             max_iter,
             tol,
             labels,

@@ -34,6 +34,9 @@ pub const DECODE_FLOOR: f64 = 1e-12;
 /// A confusion matrix: `{true action: {observed label: probability (or count)}}`.
 pub type Confusion = BTreeMap<String, BTreeMap<String, f64>>;
 
+/// Default shortest action segment of [`FitOptions::min_seconds`], in seconds.
+pub const DEFAULT_MIN_SECONDS: f64 = 0.5;
+
 /// Settings of [`BehaviourModel::fit`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitOptions {
@@ -42,6 +45,11 @@ pub struct FitOptions {
     /// Longest segment considered at the start of EM, in seconds (raised to the longest run of
     /// one label in the data, capped at the longest sequence).
     pub max_seconds: f64,
+    /// Shortest segment an action may have, in seconds (at least one frame). Runs of a label
+    /// shorter than this can only be recognition errors, so EM explains them by the emissions
+    /// instead of learning them as short actions. Segments cut by the ends of a sequence may
+    /// be shorter. Ignored by the plain model (without a confusion matrix every run is real).
+    pub min_seconds: f64,
     /// EM iteration limit.
     pub max_iter: usize,
     /// EM stops when the log-likelihood gains less than `tol * |log-likelihood|`.
@@ -55,6 +63,7 @@ impl Default for FitOptions {
         FitOptions {
             fps: 20.0,
             max_seconds: 10.0,
+            min_seconds: DEFAULT_MIN_SECONDS,
             max_iter: 300,
             tol: 1e-6,
             labels: None,
@@ -184,6 +193,18 @@ impl BehaviourModel {
                 options.max_seconds
             )));
         }
+        if !(options.min_seconds.is_finite() && options.min_seconds >= 0.0) {
+            return Err(invalid(format!(
+                "min_seconds must be >= 0, not {}",
+                options.min_seconds
+            )));
+        }
+        if options.min_seconds > options.max_seconds {
+            return Err(invalid(format!(
+                "min_seconds ({}) is above max_seconds ({})",
+                options.min_seconds, options.max_seconds
+            )));
+        }
         if sequences.is_empty() {
             return Err(invalid("no label sequences"));
         }
@@ -263,10 +284,20 @@ impl BehaviourModel {
         let longest = data.iter().map(|s| longest_run(s)).max().unwrap_or(1);
         let horizon = (options.max_seconds * options.fps).ceil() as usize;
         let dmax = horizon.max(longest).min(longest_seq).max(1);
+        let dmin = match confusion {
+            Some(_) => ((options.min_seconds * options.fps).round() as usize).clamp(1, dmax),
+            None => 1,
+        };
         let start = vec![1.0 / n as f64; n];
         let mut trans = vec![1.0 / (n - 1) as f64; n * n];
         (0..n).for_each(|i| trans[i * n + i] = 0.0);
-        let durations = vec![vec![1.0 / dmax as f64; dmax]; n];
+        let flat = 1.0 / (dmax - dmin + 1) as f64;
+        let durations = vec![
+            (1..=dmax)
+                .map(|d| if d < dmin { 0.0 } else { flat })
+                .collect();
+            n
+        ];
         let init = Hsmm::new(start, trans, emit, m, durations)?;
         let em = HsmmFitOptions {
             max_iter: options.max_iter,
