@@ -187,10 +187,12 @@ def prepare_learn(scene, source=None, confusion_path=None):
     labels = segment_labels(segs)
     confusion = load_confusion(confusion_path) if confusion_path.strip() else None
     fps = importer.scene_fps(scene)
-    max_seconds = float(s.max_seconds)
+    min_seconds, max_seconds = float(s.min_seconds), float(s.max_seconds)
 
     def compute():
-        return _native().BehaviourModel.fit([labels], confusion, fps=fps, max_seconds=max_seconds)
+        return _native().BehaviourModel.fit(
+            [labels], confusion, fps=fps, min_seconds=min_seconds, max_seconds=max_seconds
+        )
 
     return StyleJob(
         "Style learning",

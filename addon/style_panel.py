@@ -98,6 +98,7 @@ class AUGMG_PT_style(_StylePanel, bpy.types.Panel):
         col = layout.column()
         col.prop(s, "marker_source")
         col.prop(s, "confusion_path")
+        col.prop(s, "min_seconds")
         col.prop(s, "max_seconds")
         text, ok = timeline_summary(scene, s.marker_source)
         row = layout.row()

@@ -131,6 +131,18 @@ class AUGMG_PG_style_settings(bpy.types.PropertyGroup):
             "so learning sees through wrong labels; empty: the labels are the truth"
         ),
     )
+    min_seconds: FloatProperty(
+        name="Min Duration",
+        description=(
+            "Shortest action, in seconds: shorter runs of a label are taken as recognition "
+            "errors when a confusion matrix is given"
+        ),
+        default=0.5,
+        min=0.0,
+        soft_max=5.0,
+        max=3600.0,
+        unit="TIME_ABSOLUTE",
+    )
     max_seconds: FloatProperty(
         name="Max Duration",
         description="Longest segment duration learned, in seconds (raised to the longest run)",

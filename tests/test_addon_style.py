@@ -280,6 +280,7 @@ def test_panels_draw_and_hand_generate_settings_to_the_operator(blank, addon, gr
     assert {e[1] for e in log if e[0] == "prop"} == {
         "marker_source",
         "confusion_path",
+        "min_seconds",
         "max_seconds",
     }
     assert any(t.startswith("the timeline has no action markers") for t in labels_in(log))
