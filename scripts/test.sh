@@ -31,6 +31,13 @@ done
 step "ruff check ${lint_dirs[*]}"
 .venv/bin/ruff check "${lint_dirs[@]}"
 
+step "main job: python -m augmg demo (the README's scripts/demo.sh), headless"
+out="$(mktemp -d)"
+.venv/bin/python -m augmg demo --out "$out/full"
+ls "$out"/full/demo.blend "$out"/full/check/check_*.png >/dev/null
+# tests/test_demo.py runs the demo again there, reusing its rendered takes.
+export AUGMG_DEMO_OUT="$out/full"
+
 step "pytest tests (bpy 5.0.1, .venv)"
 .venv/bin/python -m pytest -q tests "$@"
 
@@ -44,11 +51,6 @@ if ((rc == 5 && $# > 0)); then
 elif ((rc)); then
   exit "$rc"
 fi
-
-step "main job: python -m augmg demo (the README's scripts/demo.sh), headless"
-out="$(mktemp -d)"
-.venv/bin/python -m augmg demo --out "$out/full"
-ls "$out"/full/demo.blend "$out"/full/check/check_*.png >/dev/null
 
 step "examples: import demo, graph walk, style, headless"
 .venv/bin/python examples/demo.py --out "$out/demo"

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import augmg
 import numpy as np
 import pytest
-from augmg.behaviour import BehaviourModel, count_transitions, expand, segments
+from augmg.behaviour import BehaviourModel, count_transitions, expand, readings_from, segments
 from scipy import stats  # noqa: E402
 
 FPS = 20
@@ -197,6 +197,71 @@ def test_minimum_duration_sees_through_runs_of_errors() -> None:
         BehaviourModel.fit(smoothed, confusion, fps=FPS, min_seconds=-1.0)
     with pytest.raises(ValueError, match="min_seconds"):
         BehaviourModel.fit(smoothed, confusion, fps=FPS, min_seconds=20.0, max_seconds=10.0)
+
+
+def _misread(data: Data, seed: int, p: float = 0.15) -> list[list[str]]:
+    """Each true segment is read whole as another action with probability ``p``: its
+    correctly labelled frames take that action's name (a recogniser's error run)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for truth, labels in zip(data.truth, data.labels, strict=True):
+        labels = list(labels)
+        start = 0
+        for a, n in segments(truth):
+            if rng.random() < p:
+                shift = 1 + int(rng.integers(len(ACTIONS) - 1))
+                read = ACTIONS[(ACTIONS.index(a) + shift) % len(ACTIONS)]
+                for f in range(start, start + n):
+                    if labels[f] == a:
+                        labels[f] = read
+            start += n
+        out.append(labels)
+    return out
+
+
+def test_segment_readings_see_through_whole_misread_segments() -> None:
+    """15% of segments read whole as another action (plus 20% frame noise): the readings
+    measured on held-out data recover the data's own transitions within TV 0.1, better than
+    the frame confusion (which takes the runs for real actions) and than counting."""
+    held = simulate(7, symmetric(0.2))
+    held_labels = _misread(held, 1)
+    data = simulate(8, symmetric(0.2))
+    labels = _misread(data, 2)
+    truth = empirical_chain(data.truth)
+    readings = readings_from(held.truth, held_labels)
+    assert set(readings) == {"segments", "frames"}
+    for row in (*readings["segments"].values(), *readings["frames"].values()):
+        assert abs(sum(row.values()) - 1.0) < 1e-9
+    confusion = as_mapping(_measured_confusion(held.truth, held_labels))
+    by_frames = BehaviourModel.fit(labels, confusion, fps=FPS)
+    by_segments = BehaviourModel.fit(labels, fps=FPS, readings=readings)
+    tv_frames = tv_rows(by_frames.transition_matrix(), by_frames.labels, truth)
+    tv_segments = tv_rows(by_segments.transition_matrix(), by_segments.labels, truth)
+    counted = tv_rows(count_transitions(labels, by_frames.labels), by_frames.labels, truth)
+    print(
+        f"\nTV vs the data's own matrix: readings {np.round(tv_segments, 3)}, "
+        f"confusion {np.round(tv_frames, 3)}, counting {np.round(counted, 3)}"
+    )
+    assert tv_segments.max() < 0.1
+    assert tv_segments.max() < tv_frames.max()
+    assert np.all(tv_segments < counted)
+    decoded = np.mean(
+        [
+            np.mean(np.array(by_segments.decode(s)) == np.array(t))
+            for s, t in zip(labels[:3], data.truth[:3], strict=True)
+        ]
+    )
+    seen = np.mean(
+        [
+            np.mean(np.array(s) == np.array(t))
+            for s, t in zip(labels[:3], data.truth[:3], strict=True)
+        ]
+    )
+    assert decoded > seen + 0.1
+    with pytest.raises(ValueError, match="not both"):
+        BehaviourModel.fit(labels, confusion, fps=FPS, readings=readings)
+    with pytest.raises(ValueError, match="segments"):
+        BehaviourModel.fit(labels, fps=FPS, readings={"frames": readings["frames"]})
 
 
 def test_fit_takes_seconds() -> None:

@@ -1,10 +1,12 @@
 """The end-to-end demo (issue 5): rendered video from a known chain -> recognised labels ->
-behaviour model -> 30 s of new motion on an armature (a shorter reference take than the
-README's run, to keep the test quick)."""
+behaviour model -> 30 s of new motion on an armature, with the README's 150-action reference
+take. ``AUGMG_DEMO_OUT`` names a folder to run in: the rendered takes found there are reused
+(scripts/test.sh points it at the main job's output, so CI renders them once)."""
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import bpy
@@ -17,10 +19,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    out = tmp_path_factory.mktemp("demo")
-    return demo.run(
-        demo.parse_args(["--out", str(out), "--addon", str(REPO / "addon"), "--actions", "40"])
-    )
+    given = os.environ.get("AUGMG_DEMO_OUT")
+    out = Path(given) if given else tmp_path_factory.mktemp("demo")
+    return demo.run(demo.parse_args(["--out", str(out), "--addon", str(REPO / "addon")]))
 
 
 def test_demo_report_and_outputs(report: dict) -> None:
@@ -33,8 +34,13 @@ def test_demo_report_and_outputs(report: dict) -> None:
     learned = np.array(b["learned"])
     assert np.allclose(learned.sum(axis=1), 1)
     # The performance holds exactly the sampled chain's transitions.
-    assert b["transitions_in_performance"] == 39
-    # A long generated sequence reproduces the learned matrix (acceptance 4, second half).
+    assert b["transitions_in_performance"] == 149
+    # Acceptance 4: learned from the recognised video, the behaviour is within TV 0.1 per
+    # row of the transitions the performance really contains, far closer than counting the
+    # recognised segments; a long generated sequence reproduces the learned matrix.
+    print(f"\nTV per row, learned vs performance: {np.round(b['tv_learned_vs_performance'], 3)}")
+    assert max(b["tv_learned_vs_performance"]) <= 0.1
+    assert max(b["tv_learned_vs_performance"]) < min(b["tv_counted_vs_performance"])
     assert max(b["tv_long_sample_vs_learned"]) <= 0.1
     assert report["heldout"]["smoothed_accuracy"] >= 0.6
     blend = Path(report["blend"]["blend"])

@@ -79,16 +79,20 @@ def _readable(motion: Any) -> Any:
 
 
 def performance_clips(
-    actions: Sequence[str], library: Mapping[str, Sequence[Any]], variant: int = 0
+    actions: Sequence[str], library: Mapping[str, Sequence[Any]], variant: int | None = 0
 ) -> list[Clip]:
     """One :class:`Clip` per action: performance ``variant`` of it (cycling through the
-    library's performances), looped to at least ``MIN_SECONDS``."""
+    library's performances; ``None``: the k-th occurrence of an action plays its k-th
+    performance, so a take shows all of them), looped to at least ``MIN_SECONDS``."""
     out: list[Clip] = []
+    seen: dict[str, int] = {}
     for a in actions:
         if a not in library or not library[a]:
             raise ValueError(f"no clip for action {a!r} (library has {sorted(library)})")
         takes = library[a]
-        out.append(Clip(_readable(takes[variant % len(takes)]), a))
+        k = seen.get(a, 0) if variant is None else variant
+        seen[a] = seen.get(a, 0) + 1
+        out.append(Clip(_readable(takes[k % len(takes)]), a))
     return out
 
 
@@ -123,7 +127,7 @@ def render_performance(
     chain: Mapping[str, Mapping[str, float]] | None = None,
     start: str | None = None,
     seed: int = 0,
-    variant: int = 0,
+    variant: int | None = 0,
     views: Sequence[str | float] = ("front", "left", "right"),
     quiet: bool = False,
     **render_options: Any,

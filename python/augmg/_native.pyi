@@ -442,6 +442,7 @@ class BehaviourModel:
         tol: float = 1e-6,
         labels: list[str] | None = None,
         min_seconds: float = 0.5,
+        readings: tuple[dict[str, dict[str, float]], dict[str, dict[str, float]]] | None = None,
     ) -> BehaviourModel: ...
     @property
     def labels(self) -> list[str]: ...

@@ -9,6 +9,12 @@ only start, transition and duration probabilities and sees through frame errors)
 confusion matrix the labels are taken as the truth: the transitions are then the counted label
 changes and the durations the run lengths.
 
+A recogniser that smooths its labels misreads whole segments (a walk read as a punch from
+start to end), which independent frame errors cannot explain. *Segment readings* model that:
+each segment of action ``a`` is read as action ``r`` with ``segments[a][r]``, then its frames
+are labelled with ``frames[r]``; :func:`readings_from` measures both on held-out labelled
+video and ``BehaviourModel.fit(..., readings=...)`` learns through them.
+
 ``Hmm`` is a plain discrete HMM (Baum-Welch, Viterbi, sampling) kept for parity checks against
 ``hmmlearn``.
 """
@@ -24,7 +30,7 @@ import numpy as np
 from augmg import _native
 from augmg._native import Hmm
 
-__all__ = ["BehaviourModel", "Hmm", "count_transitions", "expand", "segments"]
+__all__ = ["BehaviourModel", "Hmm", "count_transitions", "expand", "readings_from", "segments"]
 
 LabelSequences = Iterable[Sequence[str]]
 Confusion = Mapping[str, Mapping[str, float]]
@@ -56,6 +62,13 @@ def _confusion(confusion: Confusion | None) -> dict[str, dict[str, float]] | Non
     }
 
 
+def _readings(readings: Mapping[str, Confusion]) -> tuple[dict, dict]:
+    missing = {"segments", "frames"} - set(readings)
+    if missing:
+        raise ValueError(f"readings needs 'segments' and 'frames' (missing {sorted(missing)})")
+    return _confusion(readings["segments"]), _confusion(readings["frames"])  # type: ignore[return-value]
+
+
 def segments(labels: Sequence[str]) -> list[tuple[str, int]]:
     """Run-length encode per-frame labels: ``[(label, frames), ...]``."""
     out: list[tuple[str, int]] = []
@@ -70,6 +83,66 @@ def segments(labels: Sequence[str]) -> list[tuple[str, int]]:
 def expand(segs: Iterable[tuple[str, int]]) -> list[str]:
     """Per-frame labels from ``[(label, frames), ...]``."""
     return [label for label, frames in segs for _ in range(int(frames))]
+
+
+def readings_from(
+    truth: LabelSequences,
+    recognised: LabelSequences,
+    labels: Sequence[str] | None = None,
+    prior: float = 1.0,
+) -> dict[str, dict[str, dict[str, float]]]:
+    """Segment readings measured on held-out labelled video: ``{"segments": {true: {read:
+    p}}, "frames": {read: {observed: p}}}`` for ``BehaviourModel.fit(readings=...)``.
+
+    Each true segment (a run of one action in ``truth``) is *read* as the action its
+    recognised frames show most often (the true action on a tie). ``segments[a]`` counts the
+    readings of ``a``'s segments plus ``prior`` pseudo-segments spread as ``a``'s frame
+    confusion; ``frames[r]`` is how the frames of the segments read as ``r`` were labelled
+    (``r``'s frame confusion if no segment was read as ``r``). ``labels``: the actions
+    (default: the sorted names in ``truth``).
+    """
+    true_seqs = _sequences(truth, "truth")
+    seen_seqs = _sequences(recognised, "recognised")
+    if len(true_seqs) != len(seen_seqs):
+        raise ValueError(f"{len(true_seqs)} true sequences but {len(seen_seqs)} recognised")
+    actions = list(labels) if labels is not None else sorted({x for s in true_seqs for x in s})
+    if prior < 0:
+        raise ValueError(f"prior must be >= 0, not {prior}")
+    observed = actions + sorted({x for s in seen_seqs for x in s} - set(actions))
+    ai = {a: i for i, a in enumerate(actions)}
+    oi = {o: i for i, o in enumerate(observed)}
+    seg = np.zeros((len(actions), len(actions)))
+    frame_conf = np.zeros((len(actions), len(observed)))
+    read = np.zeros((len(actions), len(observed)))
+    for k, (t, r) in enumerate(zip(true_seqs, seen_seqs, strict=True)):
+        if len(t) != len(r):
+            raise ValueError(f"sequence {k}: {len(t)} true labels but {len(r)} recognised")
+        start = 0
+        for a, n in segments(t):
+            if a not in ai:
+                raise ValueError(f"sequence {k}, frame {start}: {a!r} is not one of {actions}")
+            counts = np.zeros(len(observed))
+            for x in r[start : start + n]:
+                counts[oi[x]] += 1
+            frame_conf[ai[a]] += counts
+            votes = counts[: len(actions)]
+            best = ai[a] if votes[ai[a]] == votes.max() else int(np.argmax(votes))
+            seg[ai[a], best] += 1
+            read[best] += counts
+            start += n
+    out: dict[str, dict[str, dict[str, float]]] = {"segments": {}, "frames": {}}
+    for i, a in enumerate(actions):
+        fc = frame_conf[i, : len(actions)]
+        spread = fc / fc.sum() if fc.sum() > 0 else np.eye(len(actions))[i]
+        row = seg[i] + prior * spread
+        if row.sum() <= 0:
+            raise ValueError(f"no segment of action {a!r} in the held-out labels")
+        out["segments"][a] = {b: float(v) for b, v in zip(actions, row / row.sum(), strict=True)}
+        src = read[i] if read[i].sum() > 0 else frame_conf[i]
+        if src.sum() <= 0:
+            raise ValueError(f"no frame of action {a!r} in the held-out labels")
+        out["frames"][a] = {o: float(v) for o, v in zip(observed, src / src.sum(), strict=True)}
+    return out
 
 
 def count_transitions(
@@ -109,6 +182,7 @@ class BehaviourModel:
         min_seconds: float = 0.5,
         max_iter: int = 300,
         tol: float = 1e-6,
+        readings: Mapping[str, Confusion] | None = None,
     ) -> BehaviourModel:
         """Learn from sequences of per-frame action names.
 
@@ -120,8 +194,10 @@ class BehaviourModel:
         order (default: sorted names). Durations are learned up to ``max_seconds`` (raised to
         the longest run of one label). With a confusion matrix no action lasts less than
         ``min_seconds``: shorter runs of a label are taken as recognition errors (the plain
-        model ignores it). Raises ``ValueError`` for no or empty sequences, unknown
-        labels, fewer than two actions, a confusion row that is missing, negative or all zero.
+        model ignores it). ``readings`` (``{"segments": ..., "frames": ...}``, see
+        :func:`readings_from`) replaces ``confusion`` for errors that come in runs. Raises
+        ``ValueError`` for no or empty sequences, unknown labels, fewer than two actions, a
+        confusion row that is missing, negative or all zero, or both confusion and readings.
         """
         native = _native.BehaviourModel.fit(
             _sequences(label_sequences),
@@ -132,6 +208,7 @@ class BehaviourModel:
             float(tol),
             None if labels is None else [str(x) for x in labels],
             float(min_seconds),
+            None if readings is None else _readings(readings),
         )
         return cls(native)
 

@@ -1,8 +1,11 @@
 """``python -m augmg demo``: the whole AugMG pipeline on the embedded default data.
 
 1. Render labelled reference performances of six DeepMimic actions with the add-on's
-   mannequin renderer: a training take (3 views), a held-out take (3 views, another walk
-   clip) and the *reference performance*: actions drawn from a known Markov chain, front view.
+   mannequin renderer: a training take and a held-out take (4 views each, other action
+   orders and camera jitter) and the *reference performance*: actions drawn from a known
+   Markov chain, filmed by one camera while the actions turn the performer every way. Every
+   take shows all of an action's performances (the walk has two styles), as footage of one
+   performer would.
 2. Train the action recogniser on the training take; its confusion on the held-out take
    becomes the behaviour model's emission matrix.
 3. Recognise the reference performance, learn the behaviour (explicit-duration HMM with
@@ -104,12 +107,16 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     t = time.perf_counter()
     library = dataset.load_library()
-    views = ("front", "left", "right")
+    views = ("front", "left", "right", "back")
     takes = {
-        "train": dict(count=24, seed=1, variant=0, views=views),
-        "heldout": dict(count=12, seed=2, variant=1, views=views),
+        "train": dict(count=24, seed=1, variant=None, views=views),
+        "heldout": dict(count=12, seed=2, variant=None, views=views),
         "reference": dict(
-            count=args.actions, seed=args.seed + 3, variant=1, views=("front",), chain=DEFAULT_CHAIN
+            count=args.actions,
+            seed=args.seed + 3,
+            variant=None,
+            views=("front",),
+            chain=DEFAULT_CHAIN,
         ),
     }
     manifests = {}

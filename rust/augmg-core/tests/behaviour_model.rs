@@ -384,3 +384,44 @@ fn no_segment_is_shorter_than_min_seconds() {
     let plain = BehaviourModel::fit(&truth, None, &options).unwrap();
     assert!(plain.durations()[plain.action_index("jab").unwrap()][2] > 0.0);
 }
+
+#[test]
+fn segment_readings_round_trip_and_decode() {
+    use augmg_core::behaviour::SegmentReadings;
+    let mut rng = SplitMix64::new(31);
+    let conf = symmetric();
+    let truth = performance(1500, &mut rng);
+    let seqs = vec![noisy(&truth, &conf, &mut rng)];
+    let mut segments = as_map(&conf);
+    for (a, row) in segments.iter_mut() {
+        row.values_mut().for_each(|p| *p = 0.02);
+        row.insert(a.clone(), 0.92);
+    }
+    let readings = SegmentReadings {
+        segments,
+        frames: as_map(&conf),
+    };
+    let model =
+        BehaviourModel::fit_with_readings(&seqs, &readings, &FitOptions::default()).unwrap();
+    let r = model.readings().expect("fitted with readings");
+    assert_eq!(r.segment().len(), 25);
+    let back = BehaviourModel::from_json(&model.to_json()).unwrap();
+    assert_eq!(back, model);
+    let decoded = back.decode(&seqs[0]).unwrap();
+    let right = decoded
+        .iter()
+        .zip(&truth)
+        .filter(|(d, &t)| d.as_str() == NAMES[t])
+        .count() as f64
+        / truth.len() as f64;
+    assert!(right > 0.9, "decoded accuracy {right}");
+    let ll = back.log_likelihood(&seqs).unwrap();
+    assert!(ll.is_finite() && ll < 0.0);
+    // A reading that is not an action is refused.
+    let mut bad = readings.clone();
+    bad.segments
+        .get_mut("jab")
+        .unwrap()
+        .insert("nap".into(), 0.1);
+    assert!(BehaviourModel::fit_with_readings(&seqs, &bad, &FitOptions::default()).is_err());
+}

@@ -8,7 +8,8 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use augmg_core::behaviour::{
-    BehaviourError, BehaviourModel, FitOptions, Hmm, HmmFitOptions, Learn,
+    BehaviourError, BehaviourModel, Confusion, FitOptions, Hmm, HmmFitOptions, Learn,
+    SegmentReadings,
 };
 use augmg_core::motion::MotionError;
 use numpy::ndarray::{Array1, Array2};
@@ -220,7 +221,7 @@ pub struct PyBehaviourModel {
 impl PyBehaviourModel {
     /// Learns from sequences of per-frame action names (see `augmg.BehaviourModel.fit`).
     #[staticmethod]
-    #[pyo3(signature = (sequences, confusion=None, fps=20.0, max_seconds=10.0, max_iter=300, tol=1e-6, labels=None, min_seconds=0.5))]
+    #[pyo3(signature = (sequences, confusion=None, fps=20.0, max_seconds=10.0, max_iter=300, tol=1e-6, labels=None, min_seconds=0.5, readings=None))]
     #[allow(clippy::too_many_arguments)]
     fn fit(
         py: Python<'_>,
@@ -232,6 +233,7 @@ impl PyBehaviourModel {
         tol: f64,
         labels: Option<Vec<String>>,
         min_seconds: f64,
+        readings: Option<(Confusion, Confusion)>,
     ) -> PyResult<Self> {
         let options = FitOptions {
             fps,
@@ -241,8 +243,18 @@ impl PyBehaviourModel {
             tol,
             labels,
         };
+        if readings.is_some() && confusion.is_some() {
+            return Err(PyValueError::new_err(
+                "give a confusion matrix or segment readings, not both",
+            ));
+        }
+        let readings = readings.map(|(segments, frames)| SegmentReadings { segments, frames });
         let inner = guarded(py, || {
-            BehaviourModel::fit(&sequences, confusion.as_ref(), &options).map_err(core)
+            match &readings {
+                Some(r) => BehaviourModel::fit_with_readings(&sequences, r, &options),
+                None => BehaviourModel::fit(&sequences, confusion.as_ref(), &options),
+            }
+            .map_err(core)
         })?;
         Ok(PyBehaviourModel { inner })
     }

@@ -146,7 +146,7 @@ pub(crate) fn survival(pmf: &[f64]) -> Vec<f64> {
 
 /// A duration distribution from expected counts: counts below [`DURATION_FLOOR`] dropped,
 /// normalised, trailing zeros trimmed; `None` if nothing is left.
-fn duration_pmf(counts: &[f64]) -> Option<Vec<f64>> {
+pub(crate) fn duration_pmf(counts: &[f64]) -> Option<Vec<f64>> {
     let mut p: Vec<f64> = counts
         .iter()
         .map(|&c| if c < DURATION_FLOOR { 0.0 } else { c })
@@ -218,7 +218,7 @@ impl Hsmm {
         Ok(Self::from_parts(n, n_symbols, start, trans, emit, dur))
     }
 
-    fn from_parts(
+    pub(crate) fn from_parts(
         n: usize,
         m: usize,
         start: Vec<f64>,

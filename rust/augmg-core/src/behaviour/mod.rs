@@ -5,7 +5,8 @@
 //! - [`Hsmm`]: an explicit-duration hidden semi-Markov model: per-state non-parametric
 //!   duration distributions, zero-diagonal transitions, fixed emissions, EM and Viterbi.
 //! - [`BehaviourModel`]: actions as hidden states, recognised frame labels as observations,
-//!   emissions from the recogniser's confusion matrix; fit, sample, decode, save and load.
+//!   emissions from the recogniser's confusion matrix (or [`Readings`]: whole segments read
+//!   as another action, for errors that come in runs); fit, sample, decode, save and load.
 //!
 //! Numerical floors (all documented where defined): scaled forward values below
 //! [`prob::FLUSH`] (1e-250) become zero; segment lengths whose expected count is below
@@ -20,11 +21,13 @@ mod hsmm;
 mod model;
 mod persist;
 pub mod prob;
+mod readings;
 
 pub use error::BehaviourError;
 pub use hmm::{Hmm, HmmFit, HmmFitOptions, Learn};
 pub use hsmm::{Counts, Hsmm, HsmmFit, HsmmFitOptions, DURATION_FLOOR};
 pub use model::{
-    BehaviourModel, Confusion, FitOptions, FitSummary, DECODE_FLOOR, EMISSION_FLOOR, FORMAT,
-    FORMAT_VERSION,
+    BehaviourModel, Confusion, FitOptions, FitSummary, SegmentReadings, DECODE_FLOOR,
+    DEFAULT_MIN_SECONDS, EMISSION_FLOOR, FORMAT, FORMAT_VERSION,
 };
+pub use readings::Readings;

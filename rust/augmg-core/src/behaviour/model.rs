@@ -19,6 +19,7 @@ use super::error::{invalid, BehaviourError};
 use super::hsmm::{survival, viterbi, Hsmm, HsmmFitOptions, LogParams};
 use super::persist::{exact, plain, quote_numbers, Count, Exact};
 use super::prob::{categorical, normalize};
+use super::readings::Readings;
 use crate::rng::SplitMix64;
 
 /// The `format` field of a saved model.
@@ -33,6 +34,37 @@ pub const DECODE_FLOOR: f64 = 1e-12;
 
 /// A confusion matrix: `{true action: {observed label: probability (or count)}}`.
 pub type Confusion = BTreeMap<String, BTreeMap<String, f64>>;
+
+/// How a recogniser reads whole segments (see [`Readings`]): `segments` is `{true action:
+/// {action read: p}}`, `frames` is `{action read: {observed label: p}}` (rows normalised and
+/// floored like a confusion matrix).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SegmentReadings {
+    pub segments: Confusion,
+    pub frames: Confusion,
+}
+
+/// What the observed labels say about the actions.
+#[derive(Clone, Copy)]
+enum Evidence<'a> {
+    /// Every label is the truth.
+    Truth,
+    /// Independent frame errors.
+    Frames(&'a Confusion),
+    /// Whole-segment readings, then frame errors.
+    Segments(&'a SegmentReadings),
+}
+
+impl<'a> Evidence<'a> {
+    /// The matrix whose rows name the actions and whose columns are observed labels.
+    fn rows(self) -> Option<&'a Confusion> {
+        match self {
+            Evidence::Truth => None,
+            Evidence::Frames(c) => Some(c),
+            Evidence::Segments(r) => Some(&r.frames),
+        }
+    }
+}
 
 /// Default shortest action segment of [`FitOptions::min_seconds`], in seconds.
 pub const DEFAULT_MIN_SECONDS: f64 = 0.5;
@@ -94,7 +126,14 @@ pub struct BehaviourModel {
     fps: f64,
     plain: bool,
     hsmm: Hsmm,
+    readings: Option<Readings>,
     summary: FitSummary,
+}
+
+#[derive(Serialize, Deserialize)]
+struct SavedReadings {
+    segments: Vec<Vec<Exact>>,
+    frames: Vec<Vec<Exact>>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -109,6 +148,8 @@ struct Saved {
     transitions: Vec<Vec<Exact>>,
     durations: Vec<Vec<Exact>>,
     emissions: Vec<Vec<Exact>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    readings: Option<SavedReadings>,
     fit: SavedFit,
 }
 
@@ -184,6 +225,28 @@ impl BehaviourModel {
         confusion: Option<&Confusion>,
         options: &FitOptions,
     ) -> Result<Self, BehaviourError> {
+        let evidence = confusion.map_or(Evidence::Truth, Evidence::Frames);
+        Self::fit_evidence(sequences, evidence, options)
+    }
+
+    /// Learns the model from labels whose errors come in runs: each segment is read whole as
+    /// some action first (`readings.segments`), then its frames are labelled
+    /// (`readings.frames`); see [`Readings`]. Shortest durations as with a confusion matrix.
+    /// Errors as [`Self::fit`], and a segment reading that is not an action.
+    pub fn fit_with_readings<S: AsRef<str>>(
+        sequences: &[Vec<S>],
+        readings: &SegmentReadings,
+        options: &FitOptions,
+    ) -> Result<Self, BehaviourError> {
+        Self::fit_evidence(sequences, Evidence::Segments(readings), options)
+    }
+
+    fn fit_evidence<S: AsRef<str>>(
+        sequences: &[Vec<S>],
+        evidence: Evidence<'_>,
+        options: &FitOptions,
+    ) -> Result<Self, BehaviourError> {
+        let confusion = evidence.rows();
         if !(options.fps.is_finite() && options.fps > 0.0) {
             return Err(invalid(format!("fps must be > 0, not {}", options.fps)));
         }
@@ -280,6 +343,24 @@ impl BehaviourModel {
                 e
             }
         };
+        let readings = match evidence {
+            Evidence::Segments(r) => {
+                if let Some((row, col)) = r
+                    .segments
+                    .iter()
+                    .flat_map(|(a, row)| row.keys().map(move |c| (a, c)))
+                    .find(|(_, c)| !labels.contains(c))
+                {
+                    return Err(invalid(format!(
+                        "segment readings: {row:?} is read as {col:?}, which is not an action"
+                    )));
+                }
+                let segment = confusion_rows(&r.segments, &labels, &labels)?;
+                Some(Readings::new(n, m, segment, emit.clone()))
+            }
+            _ => None,
+        };
+        let emit = readings.as_ref().map_or(emit, Readings::marginal);
         let longest_seq = data.iter().map(|s| s.len()).max().unwrap_or(1);
         let longest = data.iter().map(|s| longest_run(s)).max().unwrap_or(1);
         let horizon = (options.max_seconds * options.fps).ceil() as usize;
@@ -303,7 +384,10 @@ impl BehaviourModel {
             max_iter: options.max_iter,
             tol: options.tol,
         };
-        let fit = init.fit(&data, &em)?;
+        let fit = match &readings {
+            Some(r) => r.fit(&init, &data, &em)?,
+            None => init.fit(&data, &em)?,
+        };
         let summary = FitSummary {
             sequences: data.len(),
             frames: data.iter().map(|s| s.len()).sum(),
@@ -317,6 +401,7 @@ impl BehaviourModel {
             fps: options.fps,
             plain: confusion.is_none(),
             hsmm: fit.model,
+            readings,
             summary,
         })
     }
@@ -465,20 +550,27 @@ impl BehaviourModel {
         if obs.is_empty() {
             return Ok(Vec::new());
         }
-        let n = self.labels.len();
+        let model = self.inference_model();
+        let nx = model.n_states();
+        // States per action: 1, or n readings (state a * n + r).
+        let per = nx / self.labels.len();
         let floor = |v: f64| v.max(DECODE_FLOOR).ln();
-        let dmax = self
+        let dmax = model
             .durations()
             .iter()
             .map(|d| d.len())
             .max()
             .unwrap_or(1)
             .max(longest_run(&obs));
-        let mut trans: Vec<f64> = self.hsmm.transitions().iter().map(|&v| floor(v)).collect();
-        (0..n).for_each(|i| trans[i * n + i] = f64::NEG_INFINITY);
-        let mut dur = Vec::with_capacity(n);
-        let mut surv = Vec::with_capacity(n);
-        for p in self.durations() {
+        let mut trans: Vec<f64> = model.transitions().iter().map(|&v| floor(v)).collect();
+        for i in 0..nx {
+            for j in (i / per) * per..(i / per + 1) * per {
+                trans[i * nx + j] = f64::NEG_INFINITY; // an action never follows itself
+            }
+        }
+        let mut dur = Vec::with_capacity(nx);
+        let mut surv = Vec::with_capacity(nx);
+        for p in model.durations() {
             let mut q = p.clone();
             q.resize(dmax, 0.0);
             let s = survival(&q);
@@ -486,15 +578,31 @@ impl BehaviourModel {
             surv.push(s.iter().map(|&v| floor(v)).collect());
         }
         let params = LogParams {
-            start: self.hsmm.start().iter().map(|&v| floor(v)).collect(),
+            start: model.start().iter().map(|&v| floor(v)).collect(),
             trans,
-            emit: self.hsmm.emissions().iter().map(|&v| floor(v)).collect(),
+            emit: model.emissions().iter().map(|&v| floor(v)).collect(),
             dur,
             surv,
         };
-        let (_, path) = viterbi(&params, n, self.observed.len(), &obs)
+        let (_, path) = viterbi(&params, nx, self.observed.len(), &obs)
             .ok_or_else(|| BehaviourError::Impossible("no decoding (internal error)".into()))?;
-        Ok(path.into_iter().map(|s| self.labels[s].clone()).collect())
+        Ok(path
+            .into_iter()
+            .map(|s| self.labels[s / per].clone())
+            .collect())
+    }
+
+    /// The HSMM inference runs on: the action-level one, or its (action, reading) expansion.
+    fn inference_model(&self) -> std::borrow::Cow<'_, Hsmm> {
+        match &self.readings {
+            Some(r) => std::borrow::Cow::Owned(r.expand(&self.hsmm)),
+            None => std::borrow::Cow::Borrowed(&self.hsmm),
+        }
+    }
+
+    /// The segment readings the model was fitted with (None: frame errors only, or none).
+    pub fn readings(&self) -> Option<&Readings> {
+        self.readings.as_ref()
     }
 
     /// Total log-likelihood of label sequences under the model (`-inf` if one is impossible).
@@ -513,7 +621,7 @@ impl BehaviourModel {
                 }
             })
             .collect::<Result<Vec<_>, _>>()?;
-        self.hsmm.log_likelihood(&data)
+        self.inference_model().log_likelihood(&data)
     }
 
     /// The model as versioned JSON (numbers read back bit for bit by [`Self::from_json`]).
@@ -533,6 +641,10 @@ impl BehaviourModel {
             transitions: rows(self.hsmm.transitions(), n),
             durations: self.hsmm.durations().iter().map(|d| exact(d)).collect(),
             emissions: rows(self.hsmm.emissions(), m),
+            readings: self.readings.as_ref().map(|r| SavedReadings {
+                segments: rows(r.segment(), n),
+                frames: rows(r.frame(), m),
+            }),
             fit: SavedFit {
                 sequences: Count(s.sequences as u64),
                 frames: Count(s.frames as u64),
@@ -592,6 +704,21 @@ impl BehaviourModel {
                 "start probabilities of the wrong length".into(),
             ));
         }
+        let readings = match &s.readings {
+            None => None,
+            Some(r) => {
+                let shape_ok = r.segments.len() == n
+                    && r.segments.iter().all(|row| row.len() == n)
+                    && r.frames.len() == n
+                    && r.frames.iter().all(|row| row.len() == m);
+                if !shape_ok {
+                    return Err(BehaviourError::Format(
+                        "segment readings of the wrong shape".into(),
+                    ));
+                }
+                Some(Readings::new(n, m, flat(&r.segments), flat(&r.frames)))
+            }
+        };
         let summary = FitSummary {
             sequences: s.fit.sequences.0 as usize,
             frames: s.fit.frames.0 as usize,
@@ -605,6 +732,7 @@ impl BehaviourModel {
             fps,
             plain: s.plain,
             hsmm,
+            readings,
             summary,
         })
     }
