@@ -1,5 +1,6 @@
 //! AugMG core: motion data, motion graphs and video features. Pure Rust; no Python here.
 
+pub mod augment;
 pub mod behaviour;
 pub mod features;
 pub mod graph;

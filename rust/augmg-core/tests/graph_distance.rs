@@ -17,6 +17,7 @@ fn cloud_from(frames: &[Vec<DVec3>], weights: &[f64]) -> PointCloud {
         y: vec![0.0; f * j],
         z: vec![0.0; f * j],
         weights: weights.to_vec(),
+        centre: [0.0, 0.0],
     };
     for (t, frame) in frames.iter().enumerate() {
         for (k, p) in frame.iter().enumerate() {

@@ -2,21 +2,24 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, RwLock, RwLockReadGuard, RwLockWriteGuard};
 
+use augmg_core::augment::{self, AugmentOptions, Side};
 use augmg_core::graph::{
     default_weights, BuildOptions, ClipDatabase, DistanceInputs, FrameLabels, MotionGraph,
     PointCloud, Threshold, Walk, WalkCosts,
 };
 use augmg_core::progress::Progress;
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2};
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::guarded;
+use crate::augment::{parse_route_use, quality_dict, PyAugmentCandidate};
+use crate::errors::{guarded, to_py};
 use crate::motion::PyMotion;
+use crate::pose::{kp_from, parse_view};
 
 /// Largest matrix `distance_matrix` returns (per side).
 const MAX_DENSE: usize = 5000;
@@ -138,10 +141,39 @@ fn parse_threshold(value: &Bound<'_, PyAny>) -> PyResult<Threshold> {
     Ok(Threshold::Absolute(v))
 }
 
-/// A motion graph over labelled clips (see the Python `augmg.MotionGraph`).
+/// A motion graph over labelled clips (see the Python `augmg.MotionGraph`). Augmented
+/// transitions change it in place, behind a lock.
 #[pyclass(name = "MotionGraph", module = "augmg._native", frozen)]
 pub struct PyMotionGraph {
-    inner: MotionGraph,
+    inner: RwLock<MotionGraph>,
+}
+
+impl PyMotionGraph {
+    fn new(graph: MotionGraph) -> Self {
+        PyMotionGraph {
+            inner: RwLock::new(graph),
+        }
+    }
+
+    fn graph(&self) -> RwLockReadGuard<'_, MotionGraph> {
+        self.inner.read().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn graph_mut(&self) -> RwLockWriteGuard<'_, MotionGraph> {
+        self.inner.write().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+/// A change's end: a label name, or (clip, start, end) frames of one graph clip.
+fn parse_side(label: &str, frames: Option<(usize, usize, usize)>) -> Side {
+    match frames {
+        Some((clip, start, end)) => Side::Frames { clip, start, end },
+        None => Side::Label(label.to_string()),
+    }
+}
+
+fn motion_pair(m: augmg_core::motion::Motion, start: usize) -> (PyMotion, usize) {
+    (PyMotion { inner: m }, start)
 }
 
 fn walk_dict<'py>(py: Python<'py>, walk: Walk) -> PyResult<Bound<'py, PyDict>> {
@@ -205,13 +237,13 @@ impl PyMotionGraph {
             }
             MotionGraph::build_with_progress(db, &options, &progress)
         })?;
-        Ok(PyMotionGraph { inner })
+        Ok(PyMotionGraph::new(inner))
     }
 
     /// Transitions kept after pruning: (clip_a, frame_a, clip_b, frame_b, cost), frames of
     /// the graph's resampled clips (`clip(i)`), indexed like `distance_matrix`.
     fn transitions(&self) -> Vec<(usize, usize, usize, usize, f64)> {
-        self.inner
+        self.graph()
             .transitions()
             .iter()
             .map(|t| (t.from_clip, t.i, t.to_clip, t.j, t.cost))
@@ -221,21 +253,14 @@ impl PyMotionGraph {
     /// Per kept transition: distance, foot_skate (units/s of feet in contact on the
     /// blended frames), contact_frames and root_velocity_jump (units/s).
     fn transition_quality<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        let q = guarded(py, || self.inner.transition_quality())?;
-        q.into_iter()
-            .map(|x| {
-                let d = PyDict::new(py);
-                d.set_item("distance", x.distance)?;
-                d.set_item("foot_skate", x.foot_skate)?;
-                d.set_item("contact_frames", x.contact_frames)?;
-                d.set_item("root_velocity_jump", x.root_velocity_jump)?;
-                Ok(d)
-            })
-            .collect()
+        let g = self.graph();
+        let q = guarded(py, || g.transition_quality())?;
+        q.iter().map(|x| quality_dict(py, x)).collect()
     }
 
-    /// Walk through `segments` of (label, seconds): dict with motion, labels, segments, blend_starts, cost.
-    #[pyo3(signature = (segments, seed=0, mismatch_cost=1.0, transition_cost=0.5))]
+    /// Walk through `segments` of (label, seconds): dict with motion, labels, segments,
+    /// blend_starts, cost. `augmented`: "cost", "prefer" or "force" (see `RouteUse`).
+    #[pyo3(signature = (segments, seed=0, mismatch_cost=1.0, transition_cost=0.5, augmented="cost"))]
     fn walk<'py>(
         &self,
         py: Python<'py>,
@@ -243,13 +268,206 @@ impl PyMotionGraph {
         seed: u64,
         mismatch_cost: f64,
         transition_cost: f64,
+        augmented: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
         let costs = WalkCosts {
             mismatch: mismatch_cost,
             transition: transition_cost,
+            augmented: parse_route_use(augmented)?,
         };
-        let walk = guarded(py, || self.inner.walk(&segments, costs, seed))?;
+        let g = self.graph();
+        let walk = guarded(py, || g.walk(&segments, costs, seed))?;
         walk_dict(py, walk)
+    }
+
+    /// Candidate two-part transitions for the 2D pose (names, xy, scores as `match_pose`)
+    /// of an annotated transition frame, cheapest enhanced distance first.
+    #[pyo3(signature = (names, xy, scores, from_label, to_label, viewpoint=None, camera=None, candidates=10, max_enter=15, max_leave=15, responsiveness=0.5, match_weight=0.0, format=None, z=None, mapping=None, length_weight=0.25, from_frames=None, to_frames=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn augment_candidates(
+        &self,
+        py: Python<'_>,
+        names: Vec<String>,
+        xy: PyReadonlyArray2<'_, f64>,
+        scores: PyReadonlyArray1<'_, f64>,
+        from_label: &str,
+        to_label: &str,
+        viewpoint: Option<&str>,
+        camera: Option<PyReadonlyArray2<'_, f64>>,
+        candidates: usize,
+        max_enter: usize,
+        max_leave: usize,
+        responsiveness: f64,
+        match_weight: f64,
+        format: Option<&str>,
+        z: Option<PyReadonlyArray1<'_, f64>>,
+        mapping: Option<HashMap<String, String>>,
+        length_weight: f64,
+        from_frames: Option<(usize, usize, usize)>,
+        to_frames: Option<(usize, usize, usize)>,
+    ) -> PyResult<Vec<PyAugmentCandidate>> {
+        let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
+        let view = parse_view(camera.as_ref(), viewpoint)?;
+        let (from, to) = (
+            parse_side(from_label, from_frames),
+            parse_side(to_label, to_frames),
+        );
+        let mut opts = AugmentOptions {
+            candidates,
+            max_enter,
+            max_leave,
+            responsiveness,
+            match_weight,
+            ..Default::default()
+        };
+        opts.matching.length_weight = length_weight;
+        let overrides = mapping.unwrap_or_default();
+        let g = self.graph();
+        let routes = guarded(py, || {
+            let view = match view {
+                Some(v) => v,
+                None => augmg_core::pose::MatchView::Viewpoint(
+                    augmg_core::pose::estimate_viewpoint(&kp)
+                        .map_err(|e| augmg_core::motion::MotionError::Invalid(e.to_string()))?
+                        .viewpoint,
+                ),
+            };
+            augment::augment_candidates(&g, &kp, view, &overrides, (&from, &to), &opts)
+        })?;
+        Ok(routes
+            .into_iter()
+            .map(|r| PyAugmentCandidate::new(&g, r, None))
+            .collect())
+    }
+
+    /// Enhanced-distance candidates for given reference frames [(clip, frame, match_cost)].
+    #[pyo3(signature = (references, from_label, to_label, max_enter=15, max_leave=15, responsiveness=0.5, match_weight=0.0, from_frames=None, to_frames=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn enhanced_candidates(
+        &self,
+        py: Python<'_>,
+        references: Vec<(usize, usize, f64)>,
+        from_label: &str,
+        to_label: &str,
+        max_enter: usize,
+        max_leave: usize,
+        responsiveness: f64,
+        match_weight: f64,
+        from_frames: Option<(usize, usize, usize)>,
+        to_frames: Option<(usize, usize, usize)>,
+    ) -> PyResult<Vec<PyAugmentCandidate>> {
+        let refs: Vec<augment::Reference> = references
+            .into_iter()
+            .map(|(clip, frame, match_cost)| augment::Reference {
+                clip,
+                frame,
+                match_cost,
+            })
+            .collect();
+        let (from, to) = (
+            parse_side(from_label, from_frames),
+            parse_side(to_label, to_frames),
+        );
+        let opts = AugmentOptions {
+            max_enter,
+            max_leave,
+            responsiveness,
+            match_weight,
+            ..Default::default()
+        };
+        let g = self.graph();
+        let routes = guarded(py, || {
+            augment::enhanced_candidates(&g, &refs, &from, &to, &opts)
+        })?;
+        Ok(routes
+            .into_iter()
+            .map(|r| PyAugmentCandidate::new(&g, r, None))
+            .collect())
+    }
+
+    /// Adds a candidate as an augmented transition; returns its id.
+    fn add_augmented(&self, candidate: PyRef<'_, PyAugmentCandidate>) -> PyResult<u32> {
+        self.graph_mut()
+            .add_augmented(candidate.route)
+            .map_err(to_py)
+    }
+
+    /// The augmented transitions, in the order added.
+    fn augmented(&self) -> Vec<PyAugmentCandidate> {
+        let g = self.graph();
+        g.augmented()
+            .iter()
+            .map(|a| PyAugmentCandidate::new(&g, a.route, Some(a.id)))
+            .collect()
+    }
+
+    /// Removes augmented transition `id`.
+    fn discard_augmented(&self, id: u32) -> PyResult<()> {
+        self.graph_mut()
+            .discard_augmented(id)
+            .map(|_| ())
+            .map_err(to_py)
+    }
+
+    /// A candidate (added or not) played with `lead` frames of A before and of B after:
+    /// (motion, frame where its first blend starts).
+    #[pyo3(signature = (candidate, lead=10))]
+    fn candidate_clip(
+        &self,
+        py: Python<'_>,
+        candidate: PyRef<'_, PyAugmentCandidate>,
+        lead: usize,
+    ) -> PyResult<(PyMotion, usize)> {
+        let g = self.graph();
+        let route = candidate.route;
+        let (m, start) = guarded(py, || g.route_clip(&route, lead))?;
+        Ok(motion_pair(m, start))
+    }
+
+    /// Augmented transition `id` played like `candidate_clip`.
+    #[pyo3(signature = (id, lead=10))]
+    fn augmented_clip(&self, py: Python<'_>, id: u32, lead: usize) -> PyResult<(PyMotion, usize)> {
+        let g = self.graph();
+        let (m, start) = guarded(py, || g.augmented_clip(id, lead))?;
+        Ok(motion_pair(m, start))
+    }
+
+    /// Plain transition `index` (order of `transitions()`) with `lead` frames before and
+    /// after: (motion, frame where its blend starts).
+    #[pyo3(signature = (index, lead=10))]
+    fn transition_clip(
+        &self,
+        py: Python<'_>,
+        index: usize,
+        lead: usize,
+    ) -> PyResult<(PyMotion, usize)> {
+        let g = self.graph();
+        let (m, start) = guarded(py, || g.transition_clip(index, lead))?;
+        Ok(motion_pair(m, start))
+    }
+
+    /// Index of the cheapest kept plain transition from `from_label` to `to_label`, if any.
+    fn cheapest_transition(&self, from_label: &str, to_label: &str) -> PyResult<Option<usize>> {
+        let g = self.graph();
+        let id = |name: &str| {
+            g.database()
+                .label_id(name)
+                .ok_or_else(|| PyValueError::new_err(format!("unknown label '{name}'")))
+        };
+        Ok(g.cheapest_transition(id(from_label)?, id(to_label)?))
+    }
+
+    /// Quality of a candidate as `transition_quality` measures plain ones (distance = its
+    /// enhanced total; skate over all its frames).
+    fn candidate_quality<'py>(
+        &self,
+        py: Python<'py>,
+        candidate: PyRef<'_, PyAugmentCandidate>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let g = self.graph();
+        let route = candidate.route;
+        let q = guarded(py, || g.route_quality(&route))?;
+        quality_dict(py, &q)
     }
 
     /// A seeded random walk of `seconds`: the same dict as `walk`.
@@ -260,13 +478,15 @@ impl PyMotionGraph {
         seconds: f64,
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let walk = guarded(py, || self.inner.random_walk(seconds, seed))?;
+        let g = self.graph();
+        let walk = guarded(py, || g.random_walk(seconds, seed))?;
         walk_dict(py, walk)
     }
 
     /// Counts before and after pruning, the threshold, dropped labels.
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.inner.summary();
+        let g = self.graph();
+        let s = g.summary();
         let d = PyDict::new(py);
         d.set_item("clips", s.clips)?;
         d.set_item("frames", s.frames)?;
@@ -279,28 +499,29 @@ impl PyMotionGraph {
         d.set_item("nodes", s.nodes)?;
         d.set_item("edges", s.edges)?;
         d.set_item("transitions", s.transitions)?;
-        d.set_item("components", self.inner.structure().components().len())?;
+        d.set_item("components", g.structure().components().len())?;
         d.set_item("labels_dropped", s.labels_dropped.clone())?;
-        d.set_item("notes", self.inner.database().notes.clone())?;
+        d.set_item("notes", g.database().notes.clone())?;
         Ok(d)
     }
 
     /// Distance distribution: (bin edges, counts of all entries, counts of local minima).
     fn histogram(&self) -> (Vec<f64>, Vec<u64>, Vec<u64>) {
-        let h = self.inner.histogram();
+        let g = self.graph();
+        let h = g.histogram();
         (h.edges.clone(), h.all.clone(), h.minima.clone())
     }
 
     /// Label names.
     #[getter]
     fn labels(&self) -> Vec<String> {
-        self.inner.database().label_names().to_vec()
+        self.graph().database().label_names().to_vec()
     }
 
     /// Clip names in build order.
     #[getter]
     fn clip_names(&self) -> Vec<String> {
-        self.inner
+        self.graph()
             .database()
             .clips()
             .iter()
@@ -311,24 +532,25 @@ impl PyMotionGraph {
     /// The graph's frame rate.
     #[getter]
     fn fps(&self) -> f64 {
-        self.inner.database().fps()
+        self.graph().database().fps()
     }
 
     /// Blend window in frames.
     #[getter]
     fn window(&self) -> usize {
-        self.inner.window()
+        self.graph().window()
     }
 
     /// Joint weights of the distance.
     #[getter]
     fn weights(&self) -> Vec<f64> {
-        self.inner.weights().to_vec()
+        self.graph().weights().to_vec()
     }
 
     /// Clip `index` as resampled into the graph.
     fn clip(&self, index: usize) -> PyResult<PyMotion> {
-        let clips = self.inner.database().clips();
+        let g = self.graph();
+        let clips = g.database().clips();
         let c = clips.get(index).ok_or_else(|| {
             PyValueError::new_err(format!("clip {index} out of range 0..{}", clips.len()))
         })?;
@@ -339,7 +561,8 @@ impl PyMotionGraph {
 
     /// Per-frame labels of clip `index` in the graph.
     fn clip_labels(&self, index: usize) -> PyResult<Vec<String>> {
-        let db = self.inner.database();
+        let g = self.graph();
+        let db = g.database();
         let c = db.clips().get(index).ok_or_else(|| {
             PyValueError::new_err(format!("clip {index} out of range 0..{}", db.clips().len()))
         })?;
@@ -351,17 +574,18 @@ impl PyMotionGraph {
 
     /// Graphviz DOT text.
     fn to_dot(&self) -> String {
-        self.inner.to_dot()
+        self.graph().to_dot()
     }
 
     /// Save to a versioned binary file.
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        guarded(py, || self.inner.save(&path))
+        let g = self.graph();
+        guarded(py, || g.save(&path))
     }
 
     /// Load a file written by `save`.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyMotionGraph> {
-        guarded(py, || MotionGraph::load(&path)).map(|inner| PyMotionGraph { inner })
+        guarded(py, || MotionGraph::load(&path)).map(PyMotionGraph::new)
     }
 }

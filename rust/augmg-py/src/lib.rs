@@ -1,5 +1,6 @@
 //! Thin Python bindings for `augmg-core`, exposed as `augmg._native`.
 
+mod augment;
 mod behaviour;
 mod deepmimic;
 mod errors;
@@ -19,6 +20,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("Cancelled", m.py().get_type::<errors::Cancelled>())?;
     m.add_class::<graph::PyProgress>()?;
     m.add_class::<graph::PyMotionGraph>()?;
+    m.add_class::<augment::PyAugmentCandidate>()?;
     m.add_function(wrap_pyfunction!(graph::distance_matrix, m)?)?;
     m.add_class::<motion::PyMotion>()?;
     m.add_function(wrap_pyfunction!(motion::load_bvh, m)?)?;

@@ -102,7 +102,7 @@ fn kp_dict<'py>(py: Python<'py>, kp: &Keypoints) -> PyResult<Bound<'py, PyDict>>
 }
 
 /// A core `Keypoints` from arrays.
-fn kp_from(
+pub(crate) fn kp_from(
     names: Vec<String>,
     xy: &PyReadonlyArray2<'_, f64>,
     scores: &PyReadonlyArray1<'_, f64>,
@@ -333,28 +333,12 @@ pub fn body_positions<'py>(
     Ok((names, arr.into_pyarray(py).into_any()))
 }
 
-/// The `top` best mocap frames for a 2D pose: `[(clip index, frame, cost)]`, lowest cost
-/// first. `camera` (3x4) projects every frame as it stands; else the frames are seen from
-/// `viewpoint` (estimated from the pose when `None`) relative to each frame's facing.
-#[pyfunction]
-#[pyo3(signature = (names, xy, scores, clips, viewpoint=None, camera=None, top=10, format=None, z=None, mapping=None, length_weight=0.25))]
-#[allow(clippy::too_many_arguments)]
-pub fn match_pose<'py>(
-    py: Python<'py>,
-    names: Vec<String>,
-    xy: PyReadonlyArray2<'py, f64>,
-    scores: PyReadonlyArray1<'py, f64>,
-    clips: Vec<PyRef<'py, PyMotion>>,
+/// A 3x4 camera or a viewpoint name as a match view; `None` when neither is given.
+pub(crate) fn parse_view(
+    camera: Option<&PyReadonlyArray2<'_, f64>>,
     viewpoint: Option<&str>,
-    camera: Option<PyReadonlyArray2<'py, f64>>,
-    top: usize,
-    format: Option<&str>,
-    z: Option<PyReadonlyArray1<'py, f64>>,
-    mapping: Option<HashMap<String, String>>,
-    length_weight: f64,
-) -> PyResult<Vec<(usize, usize, f64)>> {
-    let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
-    let view = match (&camera, viewpoint) {
+) -> PyResult<Option<pose::MatchView>> {
+    Ok(match (camera, viewpoint) {
         (Some(c), _) => {
             if c.shape() != [3, 4] {
                 return Err(PyValueError::new_err(format!(
@@ -377,7 +361,31 @@ pub fn match_pose<'py>(
             })?,
         )),
         (None, None) => None,
-    };
+    })
+}
+
+/// The `top` best mocap frames for a 2D pose: `[(clip index, frame, cost)]`, lowest cost
+/// first. `camera` (3x4) projects every frame as it stands; else the frames are seen from
+/// `viewpoint` (estimated from the pose when `None`) relative to each frame's facing.
+#[pyfunction]
+#[pyo3(signature = (names, xy, scores, clips, viewpoint=None, camera=None, top=10, format=None, z=None, mapping=None, length_weight=0.25))]
+#[allow(clippy::too_many_arguments)]
+pub fn match_pose<'py>(
+    py: Python<'py>,
+    names: Vec<String>,
+    xy: PyReadonlyArray2<'py, f64>,
+    scores: PyReadonlyArray1<'py, f64>,
+    clips: Vec<PyRef<'py, PyMotion>>,
+    viewpoint: Option<&str>,
+    camera: Option<PyReadonlyArray2<'py, f64>>,
+    top: usize,
+    format: Option<&str>,
+    z: Option<PyReadonlyArray1<'py, f64>>,
+    mapping: Option<HashMap<String, String>>,
+    length_weight: f64,
+) -> PyResult<Vec<(usize, usize, f64)>> {
+    let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
+    let view = parse_view(camera.as_ref(), viewpoint)?;
     let motions: Vec<&augmg_core::motion::Motion> = clips.iter().map(|c| &c.inner).collect();
     let overrides = mapping.unwrap_or_default();
     let opts = pose::MatchOptions {

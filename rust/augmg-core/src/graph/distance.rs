@@ -14,8 +14,9 @@ use crate::motion::MotionError;
 /// Rows of D computed together; the cross terms of a band take (BAND + k) x Nb x 3 floats.
 pub const BAND: usize = 128;
 
-/// The 2D rigid transform that aligns a window of B to a window of A: rotate about +Y by
-/// `theta` (x' = x cos + z sin, z' = -x sin + z cos), then translate by (x0, z0).
+/// The 2D rigid transform that aligns a window of B to a window of A in the clips' world
+/// coordinates: rotate about +Y by `theta` (x' = x cos + z sin, z' = -x sin + z cos), then
+/// translate by (x0, z0).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Alignment {
     pub theta: f64,
@@ -211,10 +212,14 @@ impl<'a> DistanceInputs<'a> {
         let spread_b = wb.exz - (wb.sx * wb.sx + wb.sz * wb.sz) / w;
         let d = spread_a + spread_b + wa.ey + wb.ey - 2.0 * c.yy - 2.0 * a.hypot(b);
         let (s, co) = theta.sin_cos();
+        // The translation between the centred clouds, then back to the clips' own world
+        // coordinates: raw_a = R raw_b + t + centre_a - R centre_b.
+        let [ax, az] = self.a.centre;
+        let [bx, bz] = self.b.centre;
         let align = Alignment {
             theta,
-            x0: (wa.sx - wb.sx * co - wb.sz * s) / w,
-            z0: (wa.sz + wb.sx * s - wb.sz * co) / w,
+            x0: (wa.sx - wb.sx * co - wb.sz * s) / w + ax - (bx * co + bz * s),
+            z0: (wa.sz + wb.sx * s - wb.sz * co) / w + az - (-bx * s + bz * co),
         };
         (d.max(0.0), align)
     }

@@ -6,6 +6,7 @@ mod distance;
 mod motion_graph;
 mod point_cloud;
 mod quality;
+mod route;
 mod structure;
 mod synthesis;
 mod transitions;
@@ -16,10 +17,13 @@ pub use distance::{Alignment, Band, DistanceInputs, BAND};
 pub use motion_graph::{BuildOptions, MotionGraph, Segment, Summary, Walk, FORMAT_VERSION};
 pub use point_cloud::{default_joint_weight, default_weights, FrameSums, PointCloud, WindowSums};
 pub use quality::{assess, foot_joints, ContactRule, TransitionQuality};
+pub use route::{AugmentedTransition, Route, RouteCost};
 pub use structure::{Edge, EdgeKind, GraphStructure, Node};
-pub use synthesis::{blend_weight, render_blend, render_path, Frames, Placement};
+pub use synthesis::{
+    blend_weight, render_blend, render_path, render_route, Frames, Placement, RouteFrames,
+};
 pub use transitions::{
     find_candidates, label_pair, select, threshold_value, Candidates, Histogram, SearchOptions,
     Threshold, Transition, DEFAULT_PERCENTILE,
 };
-pub use walk::{plan_walk, random_walk, WalkCosts, WalkPlan};
+pub use walk::{plan_walk, random_walk, RouteUse, WalkCosts, WalkPlan};

@@ -7,8 +7,9 @@ use std::path::Path;
 use super::database::ClipDatabase;
 use super::point_cloud::default_weights;
 use super::quality::{assess, ContactRule, TransitionQuality};
+use super::route::{AugmentedTransition, Route};
 use super::structure::{EdgeKind, GraphStructure};
-use super::synthesis::{render_blend, render_path, Placement};
+use super::synthesis::{render_blend, render_path, render_route, Placement};
 use super::transitions::{
     find_candidates, select, Histogram, SearchOptions, Threshold, Transition,
 };
@@ -78,9 +79,27 @@ pub struct Walk {
     pub cost: f64,
 }
 
-/// A motion graph over a clip database, pruned to its largest strongly connected component.
+/// A motion graph over a clip database, pruned to its largest strongly connected component,
+/// plus the augmented (two-part) transitions added to it.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct MotionGraph {
+    db: ClipDatabase,
+    window: usize,
+    weights: Vec<f64>,
+    /// The plain pruned graph.
+    graph: GraphStructure,
+    histogram: Histogram,
+    summary: Summary,
+    augmented: Vec<AugmentedTransition>,
+    next_id: u32,
+    /// `graph` with the augmented transitions' edges (rebuilt, not saved).
+    #[serde(skip)]
+    active: GraphStructure,
+}
+
+/// The fields of a version 1 file (no augmented transitions).
+#[derive(serde::Deserialize)]
+struct StoredV1 {
     db: ClipDatabase,
     window: usize,
     weights: Vec<f64>,
@@ -90,8 +109,9 @@ pub struct MotionGraph {
 }
 
 const MAGIC: &[u8; 8] = b"AUGMGGRF";
-/// Version of the saved format; bump on any change of the serialised types.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the saved format; bump on any change of the serialised types. Version 2 adds
+/// augmented transitions; version 1 files still load.
+pub const FORMAT_VERSION: u32 = 2;
 
 impl MotionGraph {
     /// Finds transitions between all clips, selects them by threshold and prunes.
@@ -173,9 +193,12 @@ impl MotionGraph {
             db,
             window: k,
             weights,
+            active: graph.clone(),
             graph,
             histogram: candidates.histogram,
             summary,
+            augmented: Vec::new(),
+            next_id: 0,
         })
     }
 
@@ -184,9 +207,181 @@ impl MotionGraph {
         &self.db
     }
 
-    /// The pruned graph.
+    /// The pruned graph with the augmented transitions' edges.
     pub fn structure(&self) -> &GraphStructure {
+        &self.active
+    }
+
+    /// The pruned graph without augmented transitions.
+    pub fn plain_structure(&self) -> &GraphStructure {
         &self.graph
+    }
+
+    /// The augmented transitions, in the order they were added.
+    pub fn augmented(&self) -> &[AugmentedTransition] {
+        &self.augmented
+    }
+
+    /// Adds a two-part transition (e.g. a candidate of `augment::candidates`) and returns
+    /// its id. Its clips, frames and labels must be valid for this graph, and its departure
+    /// and arrival must lie on the pruned graph's segments.
+    pub fn add_augmented(&mut self, route: Route) -> Result<u32, MotionError> {
+        self.check_route(&route)?;
+        let id = self.next_id;
+        self.next_id += 1;
+        self.augmented.push(AugmentedTransition { id, route });
+        self.refresh();
+        Ok(id)
+    }
+
+    /// Removes augmented transition `id` and returns it.
+    pub fn discard_augmented(&mut self, id: u32) -> Result<AugmentedTransition, MotionError> {
+        let at = self
+            .augmented
+            .iter()
+            .position(|a| a.id == id)
+            .ok_or_else(|| MotionError::Invalid(format!("no augmented transition {id}")))?;
+        let removed = self.augmented.remove(at);
+        self.refresh();
+        Ok(removed)
+    }
+
+    fn refresh(&mut self) {
+        let routes: Vec<Route> = self.augmented.iter().map(|a| a.route).collect();
+        self.active = self.graph.with_routes(&routes, self.window);
+    }
+
+    fn check_route(&self, r: &Route) -> Result<(), MotionError> {
+        let k = self.window;
+        let clips = self.db.clips();
+        let len = |c: usize| clips.get(c).map(|c| c.motion.frame_count());
+        let bad = |what: &str| {
+            Err(MotionError::Invalid(format!(
+                "augmented transition: {what}"
+            )))
+        };
+        let (a, w, b) = (r.first.from_clip, r.via(), r.second.to_clip);
+        let (Some(na), Some(nw), Some(nb)) = (len(a), len(w), len(b)) else {
+            return bad("clip index out of range");
+        };
+        if r.first.to_clip != w || r.second.from_clip != w {
+            return bad("both blends must use the reference clip");
+        }
+        let (z0, z) = (r.first.j + k, r.reference.frame);
+        if r.first.i + 1 < k || r.first.i >= na || r.second.i + 1 < k + z || r.second.i >= nw {
+            return bad("a blend window leaves its clip or z2 < z");
+        }
+        if z < z0 || r.second.j + k > nb {
+            return bad("z0 > z or the arrival leaves clip B");
+        }
+        let labels = self.db.label_names().len() as u32;
+        if r.from_label >= labels || r.to_label >= labels {
+            return bad("unknown label id");
+        }
+        for node in [r.departure(k), r.arrival(k)] {
+            if !self.graph.covers(node) {
+                return bad(&format!(
+                    "clip {} frame {} is not on the pruned graph",
+                    node.clip, node.frame
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Augmented transition `id` played with `lead` frames of A before and of B after: the
+    /// motion and the output frame where its first blend starts.
+    pub fn augmented_clip(&self, id: u32, lead: usize) -> Result<(Motion, usize), MotionError> {
+        let route = self
+            .augmented
+            .iter()
+            .find(|a| a.id == id)
+            .ok_or_else(|| MotionError::Invalid(format!("no augmented transition {id}")))?
+            .route;
+        self.route_clip(&route, lead)
+    }
+
+    /// A route (added or not) played with `lead` frames of A before and of B after.
+    pub fn route_clip(&self, route: &Route, lead: usize) -> Result<(Motion, usize), MotionError> {
+        self.check_route(route)?;
+        let k = self.window;
+        let (dep, arr) = (route.departure(k), route.arrival(k));
+        let before = lead.min(dep.frame);
+        let after = lead.min(self.db.clips()[arr.clip].motion.frame_count() - arr.frame);
+        let (mut t, mut r) = (Vec::new(), Vec::new());
+        let lead_in = self.clip_frames(
+            dep.clip,
+            dep.frame - before..dep.frame,
+            Placement::default(),
+        );
+        t.extend(lead_in.0);
+        r.extend(lead_in.1);
+        let played = render_route(&self.db, route, k, Placement::default());
+        t.extend(played.translations);
+        r.extend(played.rotations);
+        let lead_out = self.clip_frames(arr.clip, arr.frame..arr.frame + after, played.end);
+        t.extend(lead_out.0);
+        r.extend(lead_out.1);
+        let skeleton = self.db.clips()[0].motion.skeleton().clone();
+        let m = Motion::new(
+            format!("augmented {}", self.db.clips()[route.via()].name),
+            skeleton,
+            self.db.fps(),
+            t,
+            r,
+        )?;
+        Ok((m, before))
+    }
+
+    /// Frames of one clip with its root placed by `place`.
+    fn clip_frames(
+        &self,
+        clip: usize,
+        frames: std::ops::Range<usize>,
+        place: Placement,
+    ) -> (Vec<glam::DVec3>, Vec<glam::DQuat>) {
+        let m = &self.db.clips()[clip].motion;
+        let n = m.joint_count();
+        let (mut t, mut r) = (Vec::new(), Vec::new());
+        for f in frames {
+            for j in 0..n {
+                let (tr, q) = (m.translations()[f * n + j], m.rotations()[f * n + j]);
+                if m.skeleton().joints()[j].parent.is_none() {
+                    t.push(place.apply(tr));
+                    r.push(place.yaw() * q);
+                } else {
+                    t.push(tr);
+                    r.push(q);
+                }
+            }
+        }
+        (t, r)
+    }
+
+    /// Distance, foot skate and root velocity jump of a route played with 3 frames around
+    /// it; `distance` is the route's enhanced total, the skate covers all its frames.
+    pub fn route_quality(&self, route: &Route) -> Result<TransitionQuality, MotionError> {
+        let (m, pre) = self.route_clip(route, 3)?;
+        let motions: Vec<&Motion> = self.db.clips().iter().map(|c| &c.motion).collect();
+        let rule = ContactRule::fit(&motions);
+        Ok(assess(
+            &m,
+            pre,
+            route.frames(self.window),
+            route.cost.total,
+            &rule,
+        ))
+    }
+
+    /// The cheapest kept plain transition whose label pair is (from, to), by index.
+    pub fn cheapest_transition(&self, from: u32, to: u32) -> Option<usize> {
+        self.graph
+            .transitions
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| super::transitions::label_pair(&self.db, t) == (from, to))
+            .min_by(|a, b| a.1.cost.total_cmp(&b.1.cost))
+            .map(|(i, _)| i)
     }
 
     /// Blend window k.
@@ -238,21 +433,21 @@ impl MotionGraph {
             let frames = (seconds * fps).round().max(1.0) as usize;
             target.extend(std::iter::repeat_n(id, frames));
         }
-        let plan = plan_walk(&self.graph, &self.db, self.window, &target, costs, seed)?;
+        let plan = plan_walk(&self.active, &self.db, self.window, &target, costs, seed)?;
         self.play(&plan, target.len(), "walk")
     }
 
     /// A random walk of `seconds` from a seeded random node.
     pub fn random_walk(&self, seconds: f64, seed: u64) -> Result<Walk, MotionError> {
         let frames = (seconds * self.db.fps()).round().max(1.0) as usize;
-        let plan = random_walk(&self.graph, frames, seed)?;
+        let plan = random_walk(&self.active, frames, seed)?;
         self.play(&plan, frames, "random walk")
     }
 
     fn play(&self, plan: &WalkPlan, frames: usize, name: &str) -> Result<Walk, MotionError> {
         let out = render_path(
             &self.db,
-            &self.graph,
+            &self.active,
             self.window,
             &plan.edges,
             Placement::default(),
@@ -321,19 +516,9 @@ impl MotionGraph {
         translations.extend(blend.0);
         rotations.extend(blend.1);
         let place = Placement::default().then_inner(&t.alignment);
-        let n = to.joint_count();
-        for f in arrive..arrive + after {
-            for j in 0..n {
-                let (tr, q) = (to.translations()[f * n + j], to.rotations()[f * n + j]);
-                if to.skeleton().joints()[j].parent.is_none() {
-                    translations.push(place.apply(tr));
-                    rotations.push(place.yaw() * q);
-                } else {
-                    translations.push(tr);
-                    rotations.push(q);
-                }
-            }
-        }
+        let lead_out = self.clip_frames(t.to_clip, arrive..arrive + after, place);
+        translations.extend(lead_out.0);
+        rotations.extend(lead_out.1);
         let m = Motion::new(
             format!("transition {index}"),
             from.skeleton().clone(),
@@ -365,7 +550,7 @@ impl MotionGraph {
     /// Graphviz DOT text: nodes as clip:frame, segment edges solid, transitions dashed.
     pub fn to_dot(&self) -> String {
         let mut s = String::from("digraph motion_graph {\n  rankdir=LR;\n");
-        for (i, n) in self.graph.nodes.iter().enumerate() {
+        for (i, n) in self.active.nodes.iter().enumerate() {
             let _ = writeln!(
                 s,
                 "  n{i} [label=\"{}:{}\"];",
@@ -373,7 +558,7 @@ impl MotionGraph {
                 n.frame
             );
         }
-        for e in &self.graph.edges {
+        for e in &self.active.edges {
             match e.kind {
                 EdgeKind::Segment => {
                     let _ = writeln!(s, "  n{} -> n{} [label=\"{}f\"];", e.from, e.to, e.frames);
@@ -382,7 +567,18 @@ impl MotionGraph {
                     let _ = writeln!(
                         s,
                         "  n{} -> n{} [style=dashed, label=\"{:.4e}\"];",
-                        e.from, e.to, self.graph.transitions[t].cost
+                        e.from, e.to, self.active.transitions[t].cost
+                    );
+                }
+                EdgeKind::Augmented(r) => {
+                    let route = &self.active.routes[r];
+                    let _ = writeln!(
+                        s,
+                        "  n{} -> n{} [style=bold, label=\"via {}:{}\"];",
+                        e.from,
+                        e.to,
+                        self.db.clips()[route.via()].name.replace('"', "'"),
+                        route.reference.frame
                     );
                 }
             }
@@ -418,12 +614,37 @@ impl MotionGraph {
             )));
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        if version != FORMAT_VERSION {
-            return Err(MotionError::Invalid(format!(
-                "{shown}: motion graph format version {version}, this build reads version {FORMAT_VERSION}"
-            )));
+        let corrupt = |e: postcard::Error| {
+            MotionError::Invalid(format!("{shown}: corrupt motion graph: {e}"))
+        };
+        let mut graph: MotionGraph = match version {
+            1 => {
+                let v1: StoredV1 = postcard::from_bytes(&bytes[12..]).map_err(corrupt)?;
+                MotionGraph {
+                    db: v1.db,
+                    window: v1.window,
+                    weights: v1.weights,
+                    graph: v1.graph,
+                    histogram: v1.histogram,
+                    summary: v1.summary,
+                    augmented: Vec::new(),
+                    next_id: 0,
+                    active: GraphStructure::default(),
+                }
+            }
+            FORMAT_VERSION => postcard::from_bytes(&bytes[12..]).map_err(corrupt)?,
+            _ => {
+                return Err(MotionError::Invalid(format!(
+                    "{shown}: motion graph format version {version}, this build reads versions 1 to {FORMAT_VERSION}"
+                )))
+            }
+        };
+        for a in &graph.augmented {
+            graph.check_route(&a.route).map_err(|e| {
+                MotionError::Invalid(format!("{shown}: augmented transition {}: {e}", a.id))
+            })?;
         }
-        postcard::from_bytes(&bytes[12..])
-            .map_err(|e| MotionError::Invalid(format!("{shown}: corrupt motion graph: {e}")))
+        graph.refresh();
+        Ok(graph)
     }
 }

@@ -53,6 +53,8 @@ pub struct PointCloud {
     pub z: Vec<f64>,
     /// Weight of each point.
     pub weights: Vec<f64>,
+    /// The floor point (x, z) subtracted from the clip's world positions.
+    pub centre: [f64; 2],
 }
 
 impl PointCloud {
@@ -94,6 +96,7 @@ impl PointCloud {
             y: vec![0.0; keep.len() * frames],
             z: vec![0.0; keep.len() * frames],
             weights: keep.iter().map(|&j| merged[j]).collect(),
+            centre: [mx / count, mz / count],
         };
         for (k, &j) in keep.iter().enumerate() {
             for f in 0..frames {

@@ -7,6 +7,7 @@ use petgraph::algo::tarjan_scc;
 use petgraph::graph::DiGraph;
 
 use super::database::ClipDatabase;
+use super::route::Route;
 use super::transitions::Transition;
 
 /// A cut point: frame `frame` of clip `clip`.
@@ -25,6 +26,8 @@ pub enum EdgeKind {
     Segment,
     /// The k blended frames of `transitions[index]`.
     Transition(usize),
+    /// The two blends and the w frames of `routes[index]`.
+    Augmented(usize),
 }
 
 /// A directed edge between node indices.
@@ -45,6 +48,10 @@ pub struct GraphStructure {
     pub transitions: Vec<Transition>,
     /// Outgoing edge indices per node.
     pub out_edges: Vec<Vec<usize>>,
+    /// Two-part transitions of `Augmented` edges; derived from the graph's augmented list,
+    /// never saved (a saved structure holds plain edges only).
+    #[serde(skip)]
+    pub routes: Vec<Route>,
 }
 
 impl GraphStructure {
@@ -113,7 +120,67 @@ impl GraphStructure {
             edges,
             transitions,
             out_edges,
+            routes: Vec::new(),
         }
+    }
+
+    /// True when `node` lies on a segment edge (ends included), so a route may leave or
+    /// arrive there without leaving the strongly connected component.
+    pub fn covers(&self, node: Node) -> bool {
+        self.edges.iter().any(|e| {
+            let (a, b) = (self.nodes[e.from], self.nodes[e.to]);
+            e.kind == EdgeKind::Segment
+                && a.clip == node.clip
+                && a.frame <= node.frame
+                && node.frame <= b.frame
+        })
+    }
+
+    /// This (plain) structure with `routes` added: segment edges are split at the routes'
+    /// departure and arrival nodes, then one `Augmented` edge per route. Nodes, segments
+    /// and transitions of the plain structure keep their order; every endpoint must be
+    /// `covers`ed, so the result stays strongly connected.
+    pub fn with_routes(&self, routes: &[Route], window: usize) -> GraphStructure {
+        let mut all: BTreeSet<Node> = self.nodes.iter().copied().collect();
+        for r in routes {
+            all.insert(r.departure(window));
+            all.insert(r.arrival(window));
+        }
+        let nodes: Vec<Node> = all.into_iter().collect();
+        let index = |n: Node| nodes.binary_search(&n).expect("route endpoint is a node");
+        let mut edges = Vec::new();
+        for e in &self.edges {
+            let (a, b) = (self.nodes[e.from], self.nodes[e.to]);
+            match e.kind {
+                EdgeKind::Segment => {
+                    let (lo, hi) = (index(a), index(b));
+                    for n in lo..hi {
+                        edges.push(Edge {
+                            from: n,
+                            to: n + 1,
+                            kind: EdgeKind::Segment,
+                            frames: nodes[n + 1].frame - nodes[n].frame,
+                        });
+                    }
+                }
+                _ => edges.push(Edge {
+                    from: index(a),
+                    to: index(b),
+                    ..*e
+                }),
+            }
+        }
+        for (ri, r) in routes.iter().enumerate() {
+            edges.push(Edge {
+                from: index(r.departure(window)),
+                to: index(r.arrival(window)),
+                kind: EdgeKind::Augmented(ri),
+                frames: r.frames(window),
+            });
+        }
+        let mut out = GraphStructure::from_parts(nodes, edges, self.transitions.clone());
+        out.routes = routes.to_vec();
+        out
     }
 
     /// Strongly connected components as lists of node indices, largest first.
@@ -157,7 +224,7 @@ impl GraphStructure {
                 continue;
             }
             let kind = match e.kind {
-                EdgeKind::Segment => EdgeKind::Segment,
+                EdgeKind::Segment | EdgeKind::Augmented(_) => e.kind,
                 EdgeKind::Transition(t) => {
                     transitions.push(self.transitions[t]);
                     EdgeKind::Transition(transitions.len() - 1)
@@ -170,7 +237,9 @@ impl GraphStructure {
                 frames: e.frames,
             });
         }
-        GraphStructure::from_parts(nodes, edges, transitions)
+        let mut out = GraphStructure::from_parts(nodes, edges, transitions);
+        out.routes = self.routes.clone();
+        out
     }
 
     /// Label id of frame `f` (0-based) of an edge.
@@ -188,6 +257,7 @@ impl GraphStructure {
                     db.clips()[t.to_clip].labels[t.j + f]
                 }
             }
+            EdgeKind::Augmented(r) => self.routes[r].label(f, window),
         }
     }
 

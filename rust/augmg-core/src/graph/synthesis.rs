@@ -5,6 +5,7 @@ use glam::{DQuat, DVec3};
 
 use super::database::ClipDatabase;
 use super::distance::Alignment;
+use super::route::Route;
 use super::structure::{EdgeKind, GraphStructure};
 use super::transitions::Transition;
 use crate::motion::slerp_shortest;
@@ -126,6 +127,57 @@ pub fn render_blend(db: &ClipDatabase, t: &Transition, window: usize) -> (Vec<DV
     (translations, rotations)
 }
 
+/// The frames of a played route (frame-major local transforms).
+pub struct RouteFrames {
+    pub translations: Vec<DVec3>,
+    pub rotations: Vec<DQuat>,
+    /// (clip, frame) each output frame comes from (for blends: the nearer half's source).
+    pub sources: Vec<(usize, usize)>,
+    /// B's placement, where the path continues.
+    pub end: Placement,
+}
+
+/// A route played from `place`: the first blend (A placed by `place`, w by place then
+/// first.alignment), w frames z0..z2-1, the second blend (B placed by w's placement then
+/// second.alignment).
+pub fn render_route(
+    db: &ClipDatabase,
+    route: &Route,
+    window: usize,
+    place: Placement,
+) -> RouteFrames {
+    let w_place = place.then_inner(&route.first.alignment);
+    let b_place = w_place.then_inner(&route.second.alignment);
+    let (mut t, mut r, mut sources) = (Vec::new(), Vec::new(), Vec::new());
+    let halves = |p: usize, tr: &Transition| {
+        if 2 * p < window {
+            (tr.from_clip, tr.i + 1 - window + p)
+        } else {
+            (tr.to_clip, tr.j + p)
+        }
+    };
+    for p in 0..window {
+        let pair = (&place, &w_place);
+        push_blended(db, &route.first, window, p, pair, (&mut t, &mut r));
+        sources.push(halves(p, &route.first));
+    }
+    for f in route.enter(window)..route.leave(window) {
+        push_frame(db, route.via(), f, &w_place, &mut t, &mut r);
+        sources.push((route.via(), f));
+    }
+    for p in 0..window {
+        let pair = (&w_place, &b_place);
+        push_blended(db, &route.second, window, p, pair, (&mut t, &mut r));
+        sources.push(halves(p, &route.second));
+    }
+    RouteFrames {
+        translations: t,
+        rotations: r,
+        sources,
+        end: b_place,
+    }
+}
+
 /// Plays `path` (edge indices) from `start` placement, stopping after `max_frames`.
 pub fn render_path(
     db: &ClipDatabase,
@@ -189,6 +241,34 @@ pub fn render_path(
                     });
                 }
                 place = target;
+            }
+            EdgeKind::Augmented(ri) => {
+                let route = &graph.routes[ri];
+                let RouteFrames {
+                    translations: t,
+                    rotations: r,
+                    sources,
+                    end,
+                } = render_route(db, route, window, place);
+                let joints = t.len() / sources.len().max(1);
+                let first = out.labels.len();
+                let second = first + window + route.leave(window) - route.enter(window);
+                out.blend_starts.push(first);
+                if second < max_frames {
+                    out.blend_starts.push(second);
+                }
+                for (f, source) in sources.into_iter().enumerate() {
+                    if out.labels.len() >= max_frames {
+                        break 'edges;
+                    }
+                    out.translations
+                        .extend_from_slice(&t[f * joints..(f + 1) * joints]);
+                    out.rotations
+                        .extend_from_slice(&r[f * joints..(f + 1) * joints]);
+                    out.labels.push(route.label(f, window));
+                    out.sources.push(source);
+                }
+                place = end;
             }
         }
     }

@@ -14,6 +14,21 @@ pub struct WalkCosts {
     /// Cost of the dearest transition in the graph, in mismatched frames; cheaper
     /// transitions cost proportionally less.
     pub transition: f64,
+    /// How two-part (augmented) transitions compete with plain ones.
+    pub augmented: RouteUse,
+}
+
+/// How a walk uses the graph's augmented transitions A -> w -> B.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum RouteUse {
+    /// Costed like two plain transitions: `transition * (enter + leave) / dearest`.
+    #[default]
+    Cost,
+    /// Free of transition cost, so any A -> B change the timing allows takes one.
+    Prefer,
+    /// `Prefer`, and every A -> B change that some route makes must take a route: plain
+    /// edges that would change A to B (inside the edge or at its start node) are removed.
+    Force,
 }
 
 impl Default for WalkCosts {
@@ -21,8 +36,36 @@ impl Default for WalkCosts {
         WalkCosts {
             mismatch: 1.0,
             transition: 0.5,
+            augmented: RouteUse::Cost,
         }
     }
+}
+
+/// Per edge: true when `Force` removes it (a plain edge making a change some route makes).
+fn forced_out(
+    graph: &GraphStructure,
+    db: &ClipDatabase,
+    runs: &[Vec<(usize, usize, u32)>],
+) -> Vec<bool> {
+    let pairs: Vec<(u32, u32)> = graph
+        .routes
+        .iter()
+        .map(|r| (r.from_label, r.to_label))
+        .collect();
+    graph
+        .edges
+        .iter()
+        .zip(runs)
+        .map(|(e, runs)| {
+            if matches!(e.kind, EdgeKind::Augmented(_)) {
+                return false;
+            }
+            let start = graph.nodes[e.from];
+            let before = (start.frame > 0).then(|| db.clips()[start.clip].labels[start.frame - 1]);
+            let labels: Vec<u32> = before.into_iter().chain(runs.iter().map(|r| r.2)).collect();
+            labels.windows(2).any(|w| pairs.contains(&(w[0], w[1])))
+        })
+        .collect()
 }
 
 /// A planned walk: edge indices from `start`, its total cost and mismatched frames.
@@ -89,12 +132,25 @@ pub fn plan_walk(
         .map(|t| t.cost)
         .fold(0.0, f64::max)
         .max(1e-12);
+    let removed = match costs.augmented {
+        RouteUse::Force => forced_out(graph, db, &runs),
+        _ => vec![false; graph.edges.len()],
+    };
     let penalty: Vec<f64> = graph
         .edges
         .iter()
-        .map(|e| match e.kind {
+        .zip(&removed)
+        .map(|(e, &gone)| match e.kind {
+            _ if gone => f64::INFINITY,
             EdgeKind::Segment => 0.0,
             EdgeKind::Transition(t) => costs.transition * graph.transitions[t].cost / dearest,
+            EdgeKind::Augmented(r) => match costs.augmented {
+                RouteUse::Cost => {
+                    let c = graph.routes[r].cost;
+                    costs.transition * (c.enter + c.leave) / dearest
+                }
+                RouteUse::Prefer | RouteUse::Force => 0.0,
+            },
         })
         .collect();
     let labels = db.label_names().len();
@@ -147,6 +203,9 @@ pub fn plan_walk(
                     continue;
                 }
                 for &e in &graph.out_edges[n] {
+                    if removed[e] {
+                        continue;
+                    }
                     let c = here + edge_cost(e, t);
                     let t2 = t + graph.edges[e].frames;
                     if t2 >= part.len() {
@@ -163,7 +222,13 @@ pub fn plan_walk(
                 }
             }
         }
-        let (cost, mut t, last) = finish.expect("a strongly connected graph always continues");
+        let (cost, mut t, last) = finish.ok_or_else(|| {
+            MotionError::Invalid(
+                "no walk plays the requested frames: forcing augmented transitions removed \
+                 every way on"
+                    .into(),
+            )
+        })?;
         let mut chunk_edges = vec![last];
         let mut n = graph.edges[last].from;
         while back[t * nodes + n] != u32::MAX {

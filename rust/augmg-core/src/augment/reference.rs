@@ -1,0 +1,57 @@
+//! Candidate reference points: the graph's mocap frames that best match a 2D pose.
+
+use std::collections::HashMap;
+
+use super::enhanced::{enhanced_candidates, Reference};
+use super::options::{AugmentOptions, Side};
+use crate::graph::{MotionGraph, Route};
+use crate::motion::MotionError;
+use crate::pose::{match_pose, Keypoints, MatchClip, MatchView};
+
+fn pose_error(e: crate::pose::PoseError) -> MotionError {
+    MotionError::Invalid(e.to_string())
+}
+
+/// The `opts.candidates` frames of the graph's clips (any clip and label) whose projection
+/// for `view` best matches `kp` (thesis §5.2.3.1), lowest match cost first. `overrides` maps
+/// body joints to skeleton joints as in `MatchClip::new`.
+pub fn reference_points(
+    graph: &MotionGraph,
+    kp: &Keypoints,
+    view: MatchView,
+    overrides: &HashMap<String, String>,
+    opts: &AugmentOptions,
+) -> Result<Vec<Reference>, MotionError> {
+    opts.check()?;
+    let clips = graph
+        .database()
+        .clips()
+        .iter()
+        .map(|c| MatchClip::new(&c.motion, overrides))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(pose_error)?;
+    let found =
+        match_pose(kp, &clips, view, opts.candidates, &opts.matching).map_err(pose_error)?;
+    Ok(found
+        .into_iter()
+        .map(|c| Reference {
+            clip: c.clip,
+            frame: c.frame,
+            match_cost: c.cost,
+        })
+        .collect())
+}
+
+/// Reference points for an annotated transition pose, scored by the enhanced distance for
+/// the change `from` -> `to`: cheapest total first.
+pub fn augment_candidates(
+    graph: &MotionGraph,
+    kp: &Keypoints,
+    view: MatchView,
+    overrides: &HashMap<String, String>,
+    (from, to): (&Side, &Side),
+    opts: &AugmentOptions,
+) -> Result<Vec<Route>, MotionError> {
+    let references = reference_points(graph, kp, view, overrides, opts)?;
+    enhanced_candidates(graph, &references, from, to, opts)
+}
