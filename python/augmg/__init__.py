@@ -12,7 +12,7 @@ from augmg._native import BvhError, Cancelled, Motion, Progress
 from augmg._native import load_bvh as _load_bvh
 from augmg.behaviour import BehaviourModel
 from augmg.datasets import load_deepmimic
-from augmg.graph import MotionGraph, Walk, distance_matrix
+from augmg.graph import AugmentCandidate, MotionGraph, Walk, distance_matrix
 from augmg.pose import (
     Keypoints,
     estimate_pose,
@@ -33,6 +33,7 @@ from augmg.video import (  # noqa: F401
 
 __all__ = [
     "ActionRecognizer",
+    "AugmentCandidate",
     "BehaviourModel",
     "BvhError",
     "Cancelled",

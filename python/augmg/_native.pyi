@@ -88,6 +88,47 @@ def distance_matrix(
     a: Motion, b: Motion, window: int = 10, weights: list[float] | None = None
 ) -> _F64: ...
 
+class AugmentCandidate:
+    """A two-part transition A -> w -> B (immutable): a search candidate (``id`` None) or an
+    augmented transition of a graph. With window k, the first blend mixes A frames
+    i-k+1..i with w frames z0-k..z0-1, w plays z0..z2-1 (through the reference z), the
+    second blend mixes w frames z2..z2+k-1 with B frames j..j+k-1. Frames index the graph's
+    resampled clips."""
+
+    @property
+    def id(self) -> int | None: ...
+    @property
+    def from_label(self) -> str: ...
+    @property
+    def to_label(self) -> str: ...
+    @property
+    def reference(self) -> tuple[int, int]:
+        """(clip, z): the reference point w_z."""
+    @property
+    def enter(self) -> tuple[int, int]:
+        """(clip, z0): enhancement node where the path is fully in w."""
+    @property
+    def leave(self) -> tuple[int, int]:
+        """(clip, z2): enhancement node where the path starts leaving w."""
+    @property
+    def departure(self) -> tuple[int, int]:
+        """(clip_a, i): the A frame the first distance entry ends on."""
+    @property
+    def arrival(self) -> tuple[int, int]:
+        """(clip_b, j): the B frame the second distance entry starts on."""
+    @property
+    def costs(self) -> dict[str, float]:
+        """enter = D(A_i -> w_z0), leave = D(w_z2 -> B_j), responsiveness, match_cost
+        (the 2D match cost), total (the enhanced distance)."""
+    @property
+    def total(self) -> float: ...
+    @property
+    def frames(self) -> int:
+        """Frames the transition plays: 2k + z2 - z0."""
+    @property
+    def reference_offset(self) -> int:
+        """Frame of the transition (from its first) that plays the reference pose: k + z - z0."""
+
 class MotionGraph:
     @staticmethod
     def build(
@@ -109,7 +150,64 @@ class MotionGraph:
         seed: int = 0,
         mismatch_cost: float = 1.0,
         transition_cost: float = 0.5,
-    ) -> dict[str, Any]: ...
+        augmented: str = "cost",
+    ) -> dict[str, Any]:
+        """``augmented``: "cost" (an augmented edge costs like its two blends), "prefer"
+        (no transition cost) or "force" (plain edges making an A -> B change that an
+        augmented transition makes are removed)."""
+    def augment_candidates(
+        self,
+        names: list[str],
+        xy: npt.NDArray[np.float64],
+        scores: npt.NDArray[np.float64],
+        from_label: str,
+        to_label: str,
+        viewpoint: str | None = None,
+        camera: npt.NDArray[np.float64] | None = None,
+        candidates: int = 10,
+        max_enter: int = 15,
+        max_leave: int = 15,
+        responsiveness: float = 0.5,
+        match_weight: float = 0.0,
+        format: str | None = None,
+        z: npt.NDArray[np.float64] | None = None,
+        mapping: dict[str, str] | None = None,
+        length_weight: float = 0.25,
+        from_frames: tuple[int, int, int] | None = None,
+        to_frames: tuple[int, int, int] | None = None,
+    ) -> list[AugmentCandidate]:
+        """Reference points from the 2D match, scored by the enhanced distance (offsets in
+        frames); cheapest total first. See ``augmg.MotionGraph.augment_candidates``."""
+    def enhanced_candidates(
+        self,
+        references: list[tuple[int, int, float]],
+        from_label: str,
+        to_label: str,
+        max_enter: int = 15,
+        max_leave: int = 15,
+        responsiveness: float = 0.5,
+        match_weight: float = 0.0,
+        from_frames: tuple[int, int, int] | None = None,
+        to_frames: tuple[int, int, int] | None = None,
+    ) -> list[AugmentCandidate]:
+        """The enhanced distance for given references [(clip, frame, match_cost)]."""
+    def add_augmented(self, candidate: AugmentCandidate) -> int:
+        """Adds a candidate in place; returns its id (ids are never reused)."""
+    def augmented(self) -> list[AugmentCandidate]:
+        """Augmented transitions with their ids, in the order added."""
+    def discard_augmented(self, id: int) -> None:
+        """Removes augmented transition ``id`` (ValueError if there is none)."""
+    def candidate_clip(self, candidate: AugmentCandidate, lead: int = 10) -> tuple[Motion, int]:
+        """The candidate played with ``lead`` frames of A before and B after, and the frame
+        where its first blend starts."""
+    def augmented_clip(self, id: int, lead: int = 10) -> tuple[Motion, int]:
+        """``candidate_clip`` of augmented transition ``id``."""
+    def transition_clip(self, index: int, lead: int = 10) -> tuple[Motion, int]:
+        """Plain transition ``index`` with ``lead`` frames around it, and its blend start."""
+    def cheapest_transition(self, from_label: str, to_label: str) -> int | None:
+        """Index of the cheapest plain transition with this label pair, if any."""
+    def candidate_quality(self, candidate: AugmentCandidate) -> dict[str, float]:
+        """distance (enhanced total), foot_skate, contact_frames, root_velocity_jump."""
     def random_walk(self, seconds: float, seed: int = 0) -> dict[str, Any]: ...
     def summary(self) -> dict[str, Any]: ...
     def histogram(self) -> tuple[list[float], list[int], list[int]]: ...

@@ -10,12 +10,18 @@ from typing import Any
 import numpy as np
 
 from augmg import _native
-from augmg._native import Motion, Progress
+from augmg._native import AugmentCandidate, Motion, Progress
 
 # A clip's labels: one name for the whole clip, one name per frame, or segments given as
 # {"start": f, "end": f, "label": name} dicts or (start, end, label) tuples (end exclusive).
 Labels = str | Sequence[str] | Sequence[Mapping[str, Any]] | Sequence[tuple[int, int, str]]
 Threshold = float | str
+# How walks use augmented transitions: "cost" (like two plain blends), "prefer" (free of
+# transition cost) or "force" (plain edges that make an A -> B change some augmented
+# transition makes are removed).
+RouteUse = str
+# (clip, start, end): frames of one graph clip, instead of a label, for one end of a change.
+ClipFrames = tuple[int, int, int]
 
 
 def distance_matrix(
@@ -125,13 +131,158 @@ class MotionGraph:
         return self._g.transition_quality()
 
     def walk_detailed(
-        self, labels: Sequence[str], durations_s: Sequence[float], seed: int = 0, **costs: float
+        self,
+        labels: Sequence[str],
+        durations_s: Sequence[float],
+        seed: int = 0,
+        *,
+        augmented: RouteUse = "cost",
+        **costs: float,
     ) -> Walk:
-        """The cheapest walk playing ``labels`` for ``durations_s`` seconds each, in order."""
+        """The cheapest walk playing ``labels`` for ``durations_s`` seconds each, in order.
+
+        ``costs``: ``mismatch_cost`` (per frame off the requested label, default 1) and
+        ``transition_cost`` (of the dearest plain transition, default 0.5). ``augmented``
+        (see ``RouteUse``) says how augmented transitions compete; their frames carry A's
+        label up to the reference pose and B's from it on.
+        """
         if len(labels) != len(durations_s):
             raise ValueError(f"{len(labels)} labels but {len(durations_s)} durations")
-        d = self._g.walk(list(zip(labels, map(float, durations_s), strict=True)), seed, **costs)
+        segments = list(zip(labels, map(float, durations_s), strict=True))
+        d = self._g.walk(segments, seed, augmented=augmented, **costs)
         return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
+
+    def transition_clip(self, index: int, lead: int = 10) -> tuple[Motion, int]:
+        """Plain transition ``index`` (order of ``transitions()``) with ``lead`` frames of
+        its source before and of its target after: (motion, frame where the blend starts)."""
+        return self._g.transition_clip(index, lead)
+
+    def cheapest_transition(self, from_label: str, to_label: str) -> int | None:
+        """Index of the cheapest kept plain transition from ``from_label`` to ``to_label``
+        (labels at its distance entry), or None."""
+        return self._g.cheapest_transition(from_label, to_label)
+
+    # --- AugMG: two-part transitions A -> w -> B (thesis §5.2.4-5.2.5) ---------------------
+
+    def _offsets(self, max_offset_s: float | tuple[float, float]) -> tuple[int, int]:
+        enter, leave = max_offset_s if isinstance(max_offset_s, tuple) else (max_offset_s,) * 2
+        if min(enter, leave) < 0:
+            raise ValueError(f"max_offset_s must be non-negative, got {max_offset_s}")
+        return round(enter * self.fps), round(leave * self.fps)
+
+    def augment_candidates(
+        self,
+        kp: Any,
+        from_label: str,
+        to_label: str,
+        viewpoint: str | None = None,
+        camera: Any = None,
+        candidates: int = 10,
+        max_offset_s: float | tuple[float, float] = 0.5,
+        responsiveness: float = 0.5,
+        match_weight: float = 0.0,
+        *,
+        mapping: Mapping[str, str] | None = None,
+        length_weight: float = 0.25,
+        from_frames: ClipFrames | None = None,
+        to_frames: ClipFrames | None = None,
+    ) -> list[AugmentCandidate]:
+        """Candidate augmented transitions for the 2D pose ``kp`` of an annotated transition
+        frame (a :class:`~augmg.Keypoints` or ``{name: (x, y)}``), cheapest first.
+
+        The ``candidates`` best ``match_pose`` frames of the graph's clips (any clip or label;
+        ``camera`` 3x4 or ``viewpoint``, estimated from ``kp`` when both are None) are the
+        reference points w_z. Each is scored by the enhanced distance
+
+            D(A_i -> w_z0) + D(w_z2 -> B_j) + responsiveness * tau * (x + y) / fps
+            + match_weight * tau * match_cost
+
+        with z0 = z - x, z2 = z + y, 0 <= x, y <= ``max_offset_s`` (one value, or (enter,
+        leave)) in frames, D the graph's windowed distance (the first blend ends on w_z0, the
+        second starts on w_z2), i over ``from_label`` frames and j over ``to_label`` frames on
+        the graph, and tau the graph's transition threshold. ``from_frames`` / ``to_frames``
+        (clip, start, end) replace a label by frames of one clip.
+        """
+        from augmg.pose import _as_keypoints
+
+        k = _as_keypoints(kp)
+        enter, leave = self._offsets(max_offset_s)
+        cam = None if camera is None else np.ascontiguousarray(np.asarray(camera, dtype=np.float64))
+        return self._g.augment_candidates(
+            k.names,
+            k.xy,
+            k.scores,
+            from_label,
+            to_label,
+            viewpoint,
+            cam,
+            int(candidates),
+            enter,
+            leave,
+            float(responsiveness),
+            float(match_weight),
+            k.format,
+            k.z,
+            dict(mapping) if mapping else None,
+            float(length_weight),
+            from_frames,
+            to_frames,
+        )
+
+    def enhanced_candidates(
+        self,
+        references: Sequence[tuple[int, int, float]],
+        from_label: str,
+        to_label: str,
+        max_offset_s: float | tuple[float, float] = 0.5,
+        responsiveness: float = 0.5,
+        match_weight: float = 0.0,
+        *,
+        from_frames: ClipFrames | None = None,
+        to_frames: ClipFrames | None = None,
+    ) -> list[AugmentCandidate]:
+        """``augment_candidates`` for given reference frames ``[(clip, frame, match_cost)]``
+        (e.g. from ``augmg.match_pose`` on ``[graph.clip(i) ...]``)."""
+        enter, leave = self._offsets(max_offset_s)
+        refs = [(int(c), int(f), float(m)) for c, f, m in references]
+        return self._g.enhanced_candidates(
+            refs,
+            from_label,
+            to_label,
+            enter,
+            leave,
+            float(responsiveness),
+            float(match_weight),
+            from_frames,
+            to_frames,
+        )
+
+    def add_augmented(self, candidate: AugmentCandidate) -> int:
+        """Adds a candidate to this graph (in place) as an augmented transition: an edge
+        from A's departure to B's arrival that walks can take. Returns its id."""
+        return self._g.add_augmented(candidate)
+
+    def augmented(self) -> list[AugmentCandidate]:
+        """The augmented transitions (with ``id`` set), in the order added."""
+        return self._g.augmented()
+
+    def discard_augmented(self, id: int) -> None:
+        """Removes augmented transition ``id``; the plain graph is as before it was added."""
+        self._g.discard_augmented(id)
+
+    def augmented_clip(self, id: int, lead: int = 10) -> tuple[Motion, int]:
+        """Augmented transition ``id`` with ``lead`` frames of A before and of B after:
+        (motion, frame where its first blend starts)."""
+        return self._g.augmented_clip(id, lead)
+
+    def candidate_clip(self, candidate: AugmentCandidate, lead: int = 10) -> tuple[Motion, int]:
+        """``augmented_clip`` for a candidate that need not be added (preview)."""
+        return self._g.candidate_clip(candidate, lead)
+
+    def candidate_quality(self, candidate: AugmentCandidate) -> dict[str, float]:
+        """``transition_quality`` keys for a candidate: distance (its enhanced total),
+        foot_skate and contact_frames over all its frames, root_velocity_jump at its ends."""
+        return self._g.candidate_quality(candidate)
 
     def walk(self, labels: Sequence[str], durations_s: Sequence[float], seed: int = 0) -> Motion:
         """``walk_detailed(...).motion``."""
