@@ -6,7 +6,7 @@ use std::collections::BTreeSet;
 
 use augmg_core::graph::{
     Alignment, BuildOptions, ClipDatabase, FrameLabels, GraphStructure, MotionGraph, Threshold,
-    Transition, WalkCosts,
+    Transition, WalkOptions,
 };
 use augmg_core::motion::{read_bvh, Motion};
 
@@ -137,7 +137,7 @@ fn walk_follows_the_label_sequence_and_is_deterministic() {
     let g = real_graph();
     let labels = ["walk", "run", "jump", "walk"];
     let request: Vec<(String, f64)> = labels.iter().map(|l| (l.to_string(), 2.0)).collect();
-    let w = g.walk(&request, WalkCosts::default(), 7).unwrap();
+    let w = g.walk(&request, &WalkOptions::default(), 7).unwrap();
     assert_eq!(w.motion.frame_count(), 240);
     let order: Vec<&str> = w
         .segments
@@ -149,7 +149,7 @@ fn walk_follows_the_label_sequence_and_is_deterministic() {
     let mut dedup = order.clone();
     dedup.dedup();
     assert_eq!(dedup, labels.to_vec());
-    let again = g.walk(&request, WalkCosts::default(), 7).unwrap();
+    let again = g.walk(&request, &WalkOptions::default(), 7).unwrap();
     assert_eq!(again.labels, w.labels);
     assert_eq!(again.motion.translations(), w.motion.translations());
 }
@@ -197,14 +197,17 @@ fn percentile_per_joint(rows: &[Vec<f64>], p: f64) -> Vec<f64> {
 
 /// Plays a few frames before, the blend, and a few after, for every transition of `g`;
 /// at both ends the angular-velocity jump of every joint exceeds the uninterrupted
-/// source's own jump there by no more than the source clips' 99th percentile.
-fn check_blend_continuity(g: &MotionGraph) {
-    use augmg_core::graph::{render_path, EdgeKind, GraphStructure, Node, Placement};
+/// source's own jump there by no more than the source clips' 99th percentile. With
+/// `foot_lock`, the lock is applied and the frames after the blend that a carried lock
+/// and its release may change are checked too.
+fn check_blend_continuity(g: &MotionGraph, foot_lock: bool) {
+    use augmg_core::graph::{render_path, EdgeKind, GraphStructure, Node, Placement, EASE};
     let db = g.database();
     let k = g.window();
     let inside: Vec<Vec<f64>> = db.clips().iter().flat_map(|c| jumps(&c.motion)).collect();
     let limit = percentile_per_joint(&inside, 0.99);
     let lead = 3;
+    let after = if foot_lock { k + EASE } else { 0 };
     let mut worst: f64 = 0.0;
     let mut checked = 0;
     for t in g.transitions() {
@@ -235,14 +238,17 @@ fn check_blend_continuity(g: &MotionGraph) {
             .position(|e| e.from == arr && e.kind == EdgeKind::Segment)
             .unwrap();
         let pre = one.edges[into].frames;
-        let frames = render_path(
+        let mut frames = render_path(
             db,
             &one,
             k,
             &[into, blend, out],
             Placement::default(),
-            pre + k + lead,
+            pre + k + after + lead,
         );
+        if foot_lock {
+            g.lock_feet(&mut frames).unwrap();
+        }
         let skeleton = db.clips()[0].motion.skeleton().clone();
         let m = Motion::new(
             "t",
@@ -260,19 +266,20 @@ fn check_blend_continuity(g: &MotionGraph) {
         // jm[f] is the jump between the velocities into and out of frame f + 1. At each end
         // of the blend, compare with the jump the uninterrupted source has at that frame:
         // the transition may add at most the clips' own 99th percentile.
-        let ends = [
-            (pre - 2, &ja, start - 2),
-            (pre - 1, &ja, start - 1),
-            (pre + k - 2, &jb, arrive - 2),
-            (pre + k - 1, &jb, arrive - 1),
-        ];
+        let mut ends = vec![(pre - 2, &ja, start - 2), (pre - 1, &ja, start - 1)];
+        for d in 0..=after + 1 {
+            if pre + k - 2 + d < jm.len() && arrive - 2 + d < jb.len() {
+                ends.push((pre + k - 2 + d, &jb, arrive - 2 + d));
+            }
+        }
         for (f, own, g) in ends {
             for (j, &v) in jm[f].iter().enumerate() {
                 let added = v - own[g][j];
                 worst = worst.max(added / limit[j].max(1e-9));
                 assert!(
                     added <= limit[j] + 1e-9,
-                    "transition {t:?} frame {f} joint {j}: jump {v} (source alone {}) adds more than p99 {}",
+                    "transition {t:?} frame {f} (blend {pre}..{}) joint {j}: jump {v} (source alone {}) adds more than p99 {}",
+                    pre + k,
                     own[g][j],
                     limit[j]
                 );
@@ -286,7 +293,12 @@ fn check_blend_continuity(g: &MotionGraph) {
 
 #[test]
 fn blends_are_continuous_on_deepmimic_clips() {
-    check_blend_continuity(&real_graph());
+    check_blend_continuity(&real_graph(), false);
+}
+
+#[test]
+fn foot_locked_blends_are_continuous_on_deepmimic_clips() {
+    check_blend_continuity(&real_graph(), true);
 }
 
 #[test]
@@ -308,7 +320,8 @@ fn blends_are_continuous_on_cmu_clips() {
     );
     let g = MotionGraph::build(db, &BuildOptions::default()).unwrap();
     eprintln!("{:#?}", g.summary());
-    check_blend_continuity(&g);
+    check_blend_continuity(&g, false);
+    check_blend_continuity(&g, true);
 }
 
 /// A frozen pose sliding at a known speed, with a velocity step at `step`.

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use augmg_core::graph::{
     default_weights, BuildOptions, ClipDatabase, DistanceInputs, FrameLabels, MotionGraph,
-    PointCloud, Threshold, Walk, WalkCosts,
+    PointCloud, Threshold, Walk, WalkCosts, WalkOptions,
 };
 use augmg_core::progress::Progress;
 use numpy::ndarray::Array2;
@@ -234,8 +234,9 @@ impl PyMotionGraph {
             .collect()
     }
 
-    /// Walk through `segments` of (label, seconds): dict with motion, labels, segments, blend_starts, cost.
-    #[pyo3(signature = (segments, seed=0, mismatch_cost=1.0, transition_cost=0.5))]
+    /// Walk through `segments` of (label, seconds): dict with motion, labels, segments,
+    /// blend_starts, cost. `foot_lock` locks feet in contact on blended frames.
+    #[pyo3(signature = (segments, seed=0, mismatch_cost=1.0, transition_cost=0.5, foot_lock=true))]
     fn walk<'py>(
         &self,
         py: Python<'py>,
@@ -243,24 +244,33 @@ impl PyMotionGraph {
         seed: u64,
         mismatch_cost: f64,
         transition_cost: f64,
+        foot_lock: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let costs = WalkCosts {
-            mismatch: mismatch_cost,
-            transition: transition_cost,
+        let options = WalkOptions {
+            costs: WalkCosts {
+                mismatch: mismatch_cost,
+                transition: transition_cost,
+            },
+            foot_lock,
         };
-        let walk = guarded(py, || self.inner.walk(&segments, costs, seed))?;
+        let walk = guarded(py, || self.inner.walk(&segments, &options, seed))?;
         walk_dict(py, walk)
     }
 
     /// A seeded random walk of `seconds`: the same dict as `walk`.
-    #[pyo3(signature = (seconds, seed=0))]
+    #[pyo3(signature = (seconds, seed=0, foot_lock=true))]
     fn random_walk<'py>(
         &self,
         py: Python<'py>,
         seconds: f64,
         seed: u64,
+        foot_lock: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let walk = guarded(py, || self.inner.random_walk(seconds, seed))?;
+        let options = WalkOptions {
+            foot_lock,
+            ..Default::default()
+        };
+        let walk = guarded(py, || self.inner.random_walk(seconds, seed, &options))?;
         walk_dict(py, walk)
     }
 

@@ -3,6 +3,7 @@
 
 mod database;
 mod distance;
+mod foot_lock;
 mod motion_graph;
 mod point_cloud;
 mod quality;
@@ -13,7 +14,10 @@ mod walk;
 
 pub use database::{Clip, ClipDatabase, FrameLabels};
 pub use distance::{Alignment, Band, DistanceInputs, BAND};
-pub use motion_graph::{BuildOptions, MotionGraph, Segment, Summary, Walk, FORMAT_VERSION};
+pub use foot_lock::{lock_feet, lock_targets, two_bone_ik, LegChain, LockLimits, EASE};
+pub use motion_graph::{
+    BuildOptions, MotionGraph, Segment, Summary, Walk, WalkOptions, FORMAT_VERSION,
+};
 pub use point_cloud::{default_joint_weight, default_weights, FrameSums, PointCloud, WindowSums};
 pub use quality::{assess, foot_joints, ContactRule, TransitionQuality};
 pub use structure::{Edge, EdgeKind, GraphStructure, Node};

@@ -5,10 +5,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::database::ClipDatabase;
+use super::foot_lock::lock_feet;
 use super::point_cloud::default_weights;
-use super::quality::{assess, ContactRule, TransitionQuality};
+use super::quality::{assess, foot_joints, ContactRule, TransitionQuality};
 use super::structure::{EdgeKind, GraphStructure};
-use super::synthesis::{render_blend, render_path, Placement};
+use super::synthesis::{render_blend, render_path, Frames, Placement};
 use super::transitions::{
     find_candidates, select, Histogram, SearchOptions, Threshold, Transition,
 };
@@ -58,6 +59,24 @@ pub struct Summary {
     pub transitions: usize,
     /// Labels with no edge left after pruning.
     pub labels_dropped: Vec<String>,
+}
+
+/// Options for playing a walk.
+#[derive(Clone, Copy, Debug)]
+pub struct WalkOptions {
+    /// Costs of the label-following search (`walk` only).
+    pub costs: WalkCosts,
+    /// Lock feet in contact on blended frames (two-bone IK on the legs).
+    pub foot_lock: bool,
+}
+
+impl Default for WalkOptions {
+    fn default() -> Self {
+        WalkOptions {
+            costs: WalkCosts::default(),
+            foot_lock: true,
+        }
+    }
 }
 
 /// One labelled stretch of a generated motion: frames `start..end`.
@@ -218,7 +237,7 @@ impl MotionGraph {
     pub fn walk(
         &self,
         segments: &[(String, f64)],
-        costs: WalkCosts,
+        options: &WalkOptions,
         seed: u64,
     ) -> Result<Walk, MotionError> {
         let fps = self.db.fps();
@@ -238,19 +257,77 @@ impl MotionGraph {
             let frames = (seconds * fps).round().max(1.0) as usize;
             target.extend(std::iter::repeat_n(id, frames));
         }
-        let plan = plan_walk(&self.graph, &self.db, self.window, &target, costs, seed)?;
-        self.play(&plan, target.len(), "walk")
+        let plan = plan_walk(
+            &self.graph,
+            &self.db,
+            self.window,
+            &target,
+            options.costs,
+            seed,
+        )?;
+        self.play(&plan, target.len(), "walk", options.foot_lock)
     }
 
-    /// A random walk of `seconds` from a seeded random node.
-    pub fn random_walk(&self, seconds: f64, seed: u64) -> Result<Walk, MotionError> {
+    /// A random walk of `seconds` from a seeded random node (`options.costs` unused).
+    pub fn random_walk(
+        &self,
+        seconds: f64,
+        seed: u64,
+        options: &WalkOptions,
+    ) -> Result<Walk, MotionError> {
         let frames = (seconds * self.db.fps()).round().max(1.0) as usize;
         let plan = random_walk(&self.graph, frames, seed)?;
-        self.play(&plan, frames, "random walk")
+        self.play(&plan, frames, "random walk", options.foot_lock)
     }
 
-    fn play(&self, plan: &WalkPlan, frames: usize, name: &str) -> Result<Walk, MotionError> {
-        let out = render_path(
+    /// Locks feet in contact (by the clips' contact rule, in both poses of a blend) on
+    /// the blended frames of `out`, rendered from this graph, carrying a lock at most one
+    /// window past its blend (see `lock_feet`); changes `out.rotations` only.
+    pub fn lock_feet(&self, out: &mut Frames) -> Result<(), MotionError> {
+        let clips: Vec<&Motion> = self.db.clips().iter().map(|c| &c.motion).collect();
+        let rule = ContactRule::fit(&clips);
+        let feet = foot_joints(clips[0].skeleton());
+        let per_clip: Vec<Vec<Vec<bool>>> = clips.iter().map(|m| rule.contacts(m, &feet)).collect();
+        let contacts: Vec<Vec<bool>> = out
+            .sources
+            .iter()
+            .zip(&out.blended)
+            .map(|(&(c, f), pair)| match pair {
+                Some([(ca, fa), (cb, fb)]) => per_clip[*ca][*fa]
+                    .iter()
+                    .zip(&per_clip[*cb][*fb])
+                    .map(|(a, b)| *a && *b)
+                    .collect(),
+                None => per_clip[c][f].clone(),
+            })
+            .collect();
+        let blended: Vec<bool> = out.blended.iter().map(Option::is_some).collect();
+        let unlocked = Motion::new(
+            "unlocked",
+            clips[0].skeleton().clone(),
+            self.db.fps(),
+            out.translations.clone(),
+            out.rotations.clone(),
+        )?;
+        lock_feet(
+            &unlocked,
+            &feet,
+            &contacts,
+            &blended,
+            self.window,
+            &mut out.rotations,
+        );
+        Ok(())
+    }
+
+    fn play(
+        &self,
+        plan: &WalkPlan,
+        frames: usize,
+        name: &str,
+        foot_lock: bool,
+    ) -> Result<Walk, MotionError> {
+        let mut out = render_path(
             &self.db,
             &self.graph,
             self.window,
@@ -258,6 +335,9 @@ impl MotionGraph {
             Placement::default(),
             frames,
         );
+        if foot_lock {
+            self.lock_feet(&mut out)?;
+        }
         let skeleton = self.db.clips()[0].motion.skeleton().clone();
         let motion = Motion::new(
             name,

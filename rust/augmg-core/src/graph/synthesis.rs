@@ -54,6 +54,8 @@ pub struct Frames {
     pub sources: Vec<(usize, usize)>,
     /// Output frame index where each transition of the path starts its blend.
     pub blend_starts: Vec<usize>,
+    /// For blended frames, the (clip, frame) of the source and of the target pose.
+    pub blended: Vec<Option<[(usize, usize); 2]>>,
 }
 
 fn push_frame(
@@ -141,6 +143,7 @@ pub fn render_path(
         labels: Vec::new(),
         sources: Vec::new(),
         blend_starts: Vec::new(),
+        blended: Vec::new(),
     };
     let mut place = start;
     'edges: for &e in path {
@@ -162,6 +165,7 @@ pub fn render_path(
                     );
                     out.labels.push(db.clips()[node.clip].labels[f]);
                     out.sources.push((node.clip, f));
+                    out.blended.push(None);
                 }
             }
             EdgeKind::Transition(ti) => {
@@ -187,6 +191,7 @@ pub fn render_path(
                     } else {
                         (t.to_clip, fb)
                     });
+                    out.blended.push(Some([(t.from_clip, fa), (t.to_clip, fb)]));
                 }
                 place = target;
             }
