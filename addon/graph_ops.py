@@ -636,6 +636,11 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
         description="Labels and their durations in seconds, e.g. walk:2, run:2, jump:1.5",
     )
     seed: IntProperty(name="Seed", description="Seed of the walk's random choices", min=0)
+    foot_lock: BoolProperty(
+        name="Foot Lock",
+        description="Keep feet planted on blended frames (two-bone IK on the legs)",
+        default=True,
+    )
     frame_start: IntProperty(
         name="Start Frame", description="Frame of the walk's first frame", default=1
     )
@@ -677,7 +682,9 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
                 raise ValueError("the scene has no motion graph; build or load one first")
             labels = [x for x, _ in items]
             check_labels(graph, labels)
-            walk = graph.walk_detailed(labels, [s for _, s in items], seed=self.seed)
+            walk = graph.walk_detailed(
+                labels, [s for _, s in items], seed=self.seed, foot_lock=self.foot_lock
+            )
         except Exception as err:
             return _fail(self, err)
 

@@ -21,6 +21,7 @@ CLIP_KINDS = (
 WALK_SETTINGS = (
     "sequence",
     "seed",
+    "foot_lock",
     "frame_start",
     "use_fps_scale",
     "update_scene_fps",
@@ -126,6 +127,11 @@ class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
         default="walk:2, run:2, jump:1.5, walk:2",
     )
     seed: IntProperty(name="Seed", description="Seed of the walk's random choices", min=0)
+    foot_lock: BoolProperty(
+        name="Foot Lock",
+        description="Keep feet planted on blended frames (two-bone IK on the legs)",
+        default=True,
+    )
     frame_start: IntProperty(
         name="Start Frame", description="Frame of the walk's first frame", default=1
     )

@@ -263,6 +263,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
     assert handed == {
         "sequence": "walk:1",
         "seed": 7,
+        "foot_lock": True,
         "frame_start": 11,
         "use_fps_scale": True,
         "update_scene_fps": False,
@@ -365,6 +366,24 @@ def test_walk_options_frames_rate_and_duration(blank, addon):
     assert scene.frame_end == 200 + n - 1
     assert len(scene.timeline_markers) == 8  # four more, the first four kept
     assert_follows(addon, bpy, obj, walk.motion, 200, [0, n // 2, n - 1])
+
+
+def test_foot_lock_setting_reaches_the_walk(blank, addon):
+    bpy = blank
+    scene = bpy.context.scene
+    obj = import_armature(bpy)
+    walk_settings(bpy)
+    assert scene.augmg_graph.foot_lock  # on by default
+    assert bpy.ops.augmg.graph_build() == {"FINISHED"}
+    graph = addon.graph_store.in_memory(scene)
+    snaps = {}
+    for lock in (True, False):
+        assert bpy.ops.augmg.graph_walk(sequence=SEQUENCE, seed=3, foot_lock=lock) == {"FINISHED"}
+        snaps[lock] = action_snapshot(obj.animation_data.action)[2]  # the curves
+        walk = graph.walk_detailed(WALK_LABELS, [2, 2, 1.5, 2], seed=3, foot_lock=lock)
+        frames = sorted({0, *(b + 3 for b in walk.blend_starts[:3])})
+        assert_follows(addon, bpy, obj, walk.motion, 1, frames)
+    assert snaps[True] != snaps[False]
 
 
 def test_build_from_actions_in_the_file(blank, addon):

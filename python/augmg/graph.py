@@ -125,21 +125,38 @@ class MotionGraph:
         return self._g.transition_quality()
 
     def walk_detailed(
-        self, labels: Sequence[str], durations_s: Sequence[float], seed: int = 0, **costs: float
+        self,
+        labels: Sequence[str],
+        durations_s: Sequence[float],
+        seed: int = 0,
+        foot_lock: bool = True,
+        **costs: float,
     ) -> Walk:
-        """The cheapest walk playing ``labels`` for ``durations_s`` seconds each, in order."""
+        """The cheapest walk playing ``labels`` for ``durations_s`` seconds each, in order.
+
+        ``foot_lock``: feet in contact in both poses of a blend stay planted (two-bone IK
+        on the legs, eased in and out); only leg rotations change, on blended frames and
+        at most ``window + 4`` frames after each blend.
+        """
         if len(labels) != len(durations_s):
             raise ValueError(f"{len(labels)} labels but {len(durations_s)} durations")
-        d = self._g.walk(list(zip(labels, map(float, durations_s), strict=True)), seed, **costs)
+        segments = list(zip(labels, map(float, durations_s), strict=True))
+        d = self._g.walk(segments, seed, foot_lock=foot_lock, **costs)
         return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
 
-    def walk(self, labels: Sequence[str], durations_s: Sequence[float], seed: int = 0) -> Motion:
+    def walk(
+        self,
+        labels: Sequence[str],
+        durations_s: Sequence[float],
+        seed: int = 0,
+        foot_lock: bool = True,
+    ) -> Motion:
         """``walk_detailed(...).motion``."""
-        return self.walk_detailed(labels, durations_s, seed).motion
+        return self.walk_detailed(labels, durations_s, seed, foot_lock).motion
 
-    def random_walk(self, seconds: float, seed: int = 0) -> Walk:
-        """A seeded random walk through the graph."""
-        d = self._g.random_walk(seconds, seed)
+    def random_walk(self, seconds: float, seed: int = 0, foot_lock: bool = True) -> Walk:
+        """A seeded random walk through the graph (``foot_lock`` as in ``walk_detailed``)."""
+        d = self._g.random_walk(seconds, seed, foot_lock)
         return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
 
     def summary(self) -> dict[str, Any]:
