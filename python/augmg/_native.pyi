@@ -151,6 +151,7 @@ class MotionGraph:
         mismatch_cost: float = 1.0,
         transition_cost: float = 0.5,
         augmented: str = "cost",
+        foot_lock: bool = True,
     ) -> dict[str, Any]:
         """``augmented``: "cost" (an augmented edge costs like its two blends), "prefer"
         (no transition cost) or "force" (plain edges making an A -> B change that an
@@ -208,7 +209,9 @@ class MotionGraph:
         """Index of the cheapest plain transition with this label pair, if any."""
     def candidate_quality(self, candidate: AugmentCandidate) -> dict[str, float]:
         """distance (enhanced total), foot_skate, contact_frames, root_velocity_jump."""
-    def random_walk(self, seconds: float, seed: int = 0) -> dict[str, Any]: ...
+    def random_walk(
+        self, seconds: float, seed: int = 0, foot_lock: bool = True
+    ) -> dict[str, Any]: ...
     def summary(self) -> dict[str, Any]: ...
     def histogram(self) -> tuple[list[float], list[int], list[int]]: ...
     @property

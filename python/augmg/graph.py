@@ -135,6 +135,7 @@ class MotionGraph:
         labels: Sequence[str],
         durations_s: Sequence[float],
         seed: int = 0,
+        foot_lock: bool = True,
         *,
         augmented: RouteUse = "cost",
         **costs: float,
@@ -144,12 +145,15 @@ class MotionGraph:
         ``costs``: ``mismatch_cost`` (per frame off the requested label, default 1) and
         ``transition_cost`` (of the dearest plain transition, default 0.5). ``augmented``
         (see ``RouteUse``) says how augmented transitions compete; their frames carry A's
-        label up to the reference pose and B's from it on.
+        label up to the reference pose and B's from it on. ``foot_lock``: feet in contact in
+        both poses of a blend stay planted (two-bone IK on the legs, eased in and out); only
+        leg rotations change, on blended frames and at most ``window + 4`` frames after each
+        blend.
         """
         if len(labels) != len(durations_s):
             raise ValueError(f"{len(labels)} labels but {len(durations_s)} durations")
         segments = list(zip(labels, map(float, durations_s), strict=True))
-        d = self._g.walk(segments, seed, augmented=augmented, **costs)
+        d = self._g.walk(segments, seed, augmented=augmented, foot_lock=foot_lock, **costs)
         return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
 
     def transition_clip(self, index: int, lead: int = 10) -> tuple[Motion, int]:
@@ -284,13 +288,19 @@ class MotionGraph:
         foot_skate and contact_frames over all its frames, root_velocity_jump at its ends."""
         return self._g.candidate_quality(candidate)
 
-    def walk(self, labels: Sequence[str], durations_s: Sequence[float], seed: int = 0) -> Motion:
+    def walk(
+        self,
+        labels: Sequence[str],
+        durations_s: Sequence[float],
+        seed: int = 0,
+        foot_lock: bool = True,
+    ) -> Motion:
         """``walk_detailed(...).motion``."""
-        return self.walk_detailed(labels, durations_s, seed).motion
+        return self.walk_detailed(labels, durations_s, seed, foot_lock).motion
 
-    def random_walk(self, seconds: float, seed: int = 0) -> Walk:
-        """A seeded random walk through the graph."""
-        d = self._g.random_walk(seconds, seed)
+    def random_walk(self, seconds: float, seed: int = 0, foot_lock: bool = True) -> Walk:
+        """A seeded random walk through the graph (``foot_lock`` as in ``walk_detailed``)."""
+        d = self._g.random_walk(seconds, seed, foot_lock)
         return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
 
     def summary(self) -> dict[str, Any]:

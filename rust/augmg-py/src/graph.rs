@@ -7,7 +7,7 @@ use std::sync::{Arc, RwLock, RwLockReadGuard, RwLockWriteGuard};
 use augmg_core::augment::{self, AugmentOptions, Side};
 use augmg_core::graph::{
     default_weights, BuildOptions, ClipDatabase, DistanceInputs, FrameLabels, MotionGraph,
-    PointCloud, Threshold, Walk, WalkCosts,
+    PointCloud, Threshold, Walk, WalkCosts, WalkOptions,
 };
 use augmg_core::progress::Progress;
 use numpy::ndarray::Array2;
@@ -259,8 +259,10 @@ impl PyMotionGraph {
     }
 
     /// Walk through `segments` of (label, seconds): dict with motion, labels, segments,
-    /// blend_starts, cost. `augmented`: "cost", "prefer" or "force" (see `RouteUse`).
-    #[pyo3(signature = (segments, seed=0, mismatch_cost=1.0, transition_cost=0.5, augmented="cost"))]
+    /// blend_starts, cost. `augmented`: "cost", "prefer" or "force" (see `RouteUse`);
+    /// `foot_lock` locks feet in contact on blended frames.
+    #[pyo3(signature = (segments, seed=0, mismatch_cost=1.0, transition_cost=0.5, augmented="cost", foot_lock=true))]
+    #[allow(clippy::too_many_arguments)]
     fn walk<'py>(
         &self,
         py: Python<'py>,
@@ -269,14 +271,18 @@ impl PyMotionGraph {
         mismatch_cost: f64,
         transition_cost: f64,
         augmented: &str,
+        foot_lock: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let costs = WalkCosts {
-            mismatch: mismatch_cost,
-            transition: transition_cost,
-            augmented: parse_route_use(augmented)?,
+        let options = WalkOptions {
+            costs: WalkCosts {
+                mismatch: mismatch_cost,
+                transition: transition_cost,
+                augmented: parse_route_use(augmented)?,
+            },
+            foot_lock,
         };
         let g = self.graph();
-        let walk = guarded(py, || g.walk(&segments, costs, seed))?;
+        let walk = guarded(py, || g.walk(&segments, &options, seed))?;
         walk_dict(py, walk)
     }
 
@@ -471,15 +477,20 @@ impl PyMotionGraph {
     }
 
     /// A seeded random walk of `seconds`: the same dict as `walk`.
-    #[pyo3(signature = (seconds, seed=0))]
+    #[pyo3(signature = (seconds, seed=0, foot_lock=true))]
     fn random_walk<'py>(
         &self,
         py: Python<'py>,
         seconds: f64,
         seed: u64,
+        foot_lock: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let options = WalkOptions {
+            foot_lock,
+            ..Default::default()
+        };
         let g = self.graph();
-        let walk = guarded(py, || g.random_walk(seconds, seed))?;
+        let walk = guarded(py, || g.random_walk(seconds, seed, &options))?;
         walk_dict(py, walk)
     }
 

@@ -55,6 +55,8 @@ pub struct Frames {
     pub sources: Vec<(usize, usize)>,
     /// Output frame index where each transition of the path starts its blend.
     pub blend_starts: Vec<usize>,
+    /// For blended frames, the (clip, frame) of the source and of the target pose.
+    pub blended: Vec<Option<[(usize, usize); 2]>>,
 }
 
 fn push_frame(
@@ -178,6 +180,19 @@ pub fn render_route(
     }
 }
 
+/// The (source, target) poses blended on frame `f` of a route (None on w's own frames).
+fn route_blend_pair(route: &Route, window: usize, f: usize) -> Option<[(usize, usize); 2]> {
+    let middle = route.leave(window) - route.enter(window);
+    let (t, p) = if f < window {
+        (&route.first, f)
+    } else if f >= window + middle {
+        (&route.second, f - window - middle)
+    } else {
+        return None;
+    };
+    Some([(t.from_clip, t.i + 1 - window + p), (t.to_clip, t.j + p)])
+}
+
 /// Plays `path` (edge indices) from `start` placement, stopping after `max_frames`.
 pub fn render_path(
     db: &ClipDatabase,
@@ -193,6 +208,7 @@ pub fn render_path(
         labels: Vec::new(),
         sources: Vec::new(),
         blend_starts: Vec::new(),
+        blended: Vec::new(),
     };
     let mut place = start;
     'edges: for &e in path {
@@ -214,6 +230,7 @@ pub fn render_path(
                     );
                     out.labels.push(db.clips()[node.clip].labels[f]);
                     out.sources.push((node.clip, f));
+                    out.blended.push(None);
                 }
             }
             EdgeKind::Transition(ti) => {
@@ -239,6 +256,7 @@ pub fn render_path(
                     } else {
                         (t.to_clip, fb)
                     });
+                    out.blended.push(Some([(t.from_clip, fa), (t.to_clip, fb)]));
                 }
                 place = target;
             }
@@ -267,6 +285,7 @@ pub fn render_path(
                         .extend_from_slice(&r[f * joints..(f + 1) * joints]);
                     out.labels.push(route.label(f, window));
                     out.sources.push(source);
+                    out.blended.push(route_blend_pair(route, window, f));
                 }
                 place = end;
             }
