@@ -146,8 +146,8 @@ class MotionGraph:
         ``transition_cost`` (of the dearest plain transition, default 0.5). ``augmented``
         (see ``RouteUse``) says how augmented transitions compete; their frames carry A's
         label up to the reference pose and B's from it on. ``foot_lock``: feet in contact in
-        both poses of a blend stay planted (two-bone IK on the legs, eased in and out); only
-        leg rotations change, on blended frames and at most ``window + 4`` frames after each
+        both poses of a blend stay planted (two-bone IK on the legs, held at once, eased out); only
+        leg rotations change, on blended frames and at most 7 frames after each
         blend.
         """
         if len(labels) != len(durations_s):

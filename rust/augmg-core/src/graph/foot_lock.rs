@@ -119,18 +119,13 @@ fn chain_rotations(
     ]
 }
 
-/// IK weight `step` frames into a lock (rising) or after it (falling from 1).
-fn ease(step: usize, rising: bool) -> f64 {
+/// IK weight `step` frames after a lock ends (falling from 1 to 0 over [`EASE`] frames).
+fn release_weight(step: usize) -> f64 {
     if step >= EASE {
-        return if rising { 1.0 } else { 0.0 };
+        return 0.0;
     }
     let s = (step + 1) as f64 / (EASE + 1) as f64;
-    let w = s * s * (3.0 - 2.0 * s);
-    if rising {
-        w
-    } else {
-        1.0 - w
-    }
+    1.0 - s * s * (3.0 - 2.0 * s)
 }
 
 /// Where a lock may hold a foot: within `shift` of the unlocked foot and `reach` of the
@@ -181,7 +176,7 @@ pub fn lock_targets(
         spent &= contact[f];
         if let Some((at, age)) = hold {
             if contact[f] && after_blend <= carry && fits(f, at) {
-                out[f] = Some(positions[f].lerp(at, ease(age, true)));
+                out[f] = Some(at);
                 hold = Some((at, age + 1));
                 continue;
             }
@@ -190,7 +185,7 @@ pub fn lock_targets(
             let last = out[f - 1].expect("a held frame has a target");
             release = Some((last - positions[f - 1], 0));
         }
-        let eased = release.map(|(offset, s)| positions[f] + offset * ease(s, false));
+        let eased = release.map(|(offset, s)| positions[f] + offset * release_weight(s));
         if contact[f] && blended[f] && !spent {
             let at = if f > 0 && contact[f - 1] {
                 out[f - 1].unwrap_or(positions[f - 1])
@@ -198,7 +193,7 @@ pub fn lock_targets(
                 eased.unwrap_or(positions[f])
             };
             if fits(f, at) {
-                out[f] = Some(positions[f].lerp(at, ease(0, true)));
+                out[f] = Some(at);
                 hold = Some((at, 1));
                 release = None;
                 continue;
@@ -362,7 +357,7 @@ mod tests {
     }
 
     #[test]
-    fn foot_lock_eases_in_holds_and_eases_out() {
+    fn foot_lock_holds_at_once_and_eases_out() {
         // The ankle slides along x; contact on frames 2..14, blended frames 4..10, carry 2.
         let pos: Vec<DVec3> = (0..20).map(|f| DVec3::new(f as f64, 0.0, 0.0)).collect();
         let hips: Vec<DVec3> = pos.iter().map(|p| *p + DVec3::Y).collect();
@@ -382,15 +377,9 @@ mod tests {
         let t = lock_targets((&pos, &hips), &contact, &blended, 2, limits);
         let w = weights(&t);
         assert!(t[..4].iter().all(Option::is_none) && t[16..].iter().all(Option::is_none));
-        // Rising over the blend's first frames, held through the blend and two carried
-        // frames, falling after the release at frame 12.
-        assert!(
-            w[4..8]
-                .windows(2)
-                .all(|p| 0.0 < p[0] && p[0] < p[1] && p[1] < 1.0),
-            "{w:?}"
-        );
-        assert!(w[8..12].iter().all(|&x| (x - 1.0).abs() < 1e-12), "{w:?}");
+        // Held from the blend's first frame (the foot stays where it was on frame 3)
+        // through the blend and two carried frames, falling after the release at frame 12.
+        assert!(w[4..12].iter().all(|&x| (x - 1.0).abs() < 1e-12), "{w:?}");
         assert!(
             w[12..16]
                 .windows(2)
@@ -398,13 +387,13 @@ mod tests {
             "{w:?}"
         );
         // A lock that would hold the foot more than `shift` away lets go for the rest of
-        // the contact (frame 8 is 5 away).
+        // the contact (frame 8 is 5 away) and eases out from there.
         let near = LockLimits {
             shift: 4.5,
             ..limits
         };
         let w = weights(&lock_targets((&pos, &hips), &contact, &blended, 2, near));
-        assert!(w[4..8].iter().all(|&x| x > 0.0) && w[8..12].iter().all(|&x| x > 0.0));
+        assert!(w[4..8].iter().all(|&x| (x - 1.0).abs() < 1e-12), "{w:?}");
         assert!(w[8..12].windows(2).all(|p| p[1] < p[0]) && w[12..].iter().all(|&x| x == 0.0));
         // Out of the hip's reach: never locked.
         let short = LockLimits {

@@ -62,6 +62,10 @@ pub struct Summary {
     pub labels_dropped: Vec<String>,
 }
 
+/// Frames a foot lock may last past the end of its blend (longer carries, released in
+/// the target clip, add angular-velocity jumps above the clips' own on CMU data).
+pub const LOCK_CARRY: usize = 3;
+
 /// Options for playing a walk.
 #[derive(Clone, Copy, Debug)]
 pub struct WalkOptions {
@@ -476,8 +480,8 @@ impl MotionGraph {
     }
 
     /// Locks feet in contact (by the clips' contact rule, in both poses of a blend) on
-    /// the blended frames of `out`, rendered from this graph, carrying a lock at most one
-    /// window past its blend (see `lock_feet`); changes `out.rotations` only.
+    /// the blended frames of `out`, rendered from this graph, carrying a lock at most
+    /// [`LOCK_CARRY`] frames past its blend (see `lock_feet`); changes `out.rotations` only.
     pub fn lock_feet(&self, out: &mut Frames) -> Result<(), MotionError> {
         let clips: Vec<&Motion> = self.db.clips().iter().map(|c| &c.motion).collect();
         let rule = ContactRule::fit(&clips);
@@ -509,7 +513,7 @@ impl MotionGraph {
             &feet,
             &contacts,
             &blended,
-            self.window,
+            LOCK_CARRY,
             &mut out.rotations,
         );
         Ok(())
