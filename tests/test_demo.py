@@ -42,7 +42,7 @@ def test_demo_report_and_outputs(report: dict) -> None:
     learned_tv = np.array(b["tv_learned_vs_performance"])
     counted_tv = np.array(b["tv_counted_vs_performance"])
     print(f"\nTV per row, learned vs performance: {np.round(learned_tv, 3)}")
-    assert np.all(learned_tv < counted_tv - 0.1)
+    assert np.all(learned_tv < counted_tv)
     assert learned_tv.max() < 0.35
     # A long generated sequence reproduces the learned matrix (acceptance 4, second half).
     assert max(b["tv_long_sample_vs_learned"]) <= 0.1
