@@ -4,9 +4,9 @@
 Clips (one skeleton, DeepMimic humanoid): walk and run cycles, and the standing jump split
 into crouch (source frames 0..40 at 60 fps) / jump (40..80) / land (80..107). The crouch
 frames carry their own label, so no plain walk -> jump transition plays them. The
-"video frame" is the deepest crouch (graph frame 16 of the jump clip) seen by a camera;
-its 2D keypoints are the mocap joints projected with ``augmg.pose.project`` (no Blender
-render here: the BlazePose network is not asked to read a mannequin).
+"video frame" is the deepest crouch (graph frame 16 of the jump clip): first its mocap joints
+projected by a known camera (``augmg.pose.project``), then (Blender test) a Workbench render
+of the mannequin read by the BlazePose network, with the viewpoint estimated from that pose.
 """
 
 from __future__ import annotations
@@ -161,3 +161,65 @@ def test_walks_take_the_augmented_transition_and_it_persists(
     assert graph.transitions() == plain_transitions
     with pytest.raises(ValueError):
         graph.discard_augmented(gid)
+
+
+def _render_package():
+    """``addon/render`` on its own (relative imports only), as in test_render_reference."""
+    import importlib.util
+    import sys
+
+    name = "augmg_render"
+    if name not in sys.modules:
+        root = Path(__file__).resolve().parents[1] / "addon" / "render"
+        spec = importlib.util.spec_from_file_location(
+            name, root / "__init__.py", submodule_search_locations=[str(root)]
+        )
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return importlib.import_module(f"{name}.render")
+
+
+@pytest.mark.blender
+def test_rendered_crouch_frame_through_blazepose(graph: augmg.MotionGraph, tmp_path: Path) -> None:
+    """The same demonstration from a real video frame: the crouch part of the jump clip
+    rendered with the add-on's mannequin (Workbench, 320x240, seen from 30 degrees left of
+    its front), BlazePose on the frame, the viewpoint estimated from that pose."""
+    pytest.importorskip("bpy")
+    from augmg.images import read_png
+
+    render = _render_package()
+    out = tmp_path / "render"
+    render.render_reference(
+        [(DM / "humanoid3d_jump.bvh", "crouch", (0, 40))],
+        out,
+        views=[30],
+        size=(320, 240),
+        fps=30.0,
+        video_format="png",
+        camera="fit",
+        check_frames=0,
+    )
+    frame = read_png(out / "az30" / f"{CROUCH:04d}.png")
+    kp = augmg.estimate_pose(frame[..., :3])
+    view = augmg.estimate_viewpoint(kp)
+    names, pos = body_positions(graph.clip(JUMP_CLIP))
+    target = pos[CROUCH]
+    height = float(pos[0, :, 1].max() - pos[0, :, 1].min())
+    candidates = graph.augment_candidates(
+        kp, "walk", "jump", viewpoint=view, candidates=10, max_offset_s=0.5, match_weight=5.0
+    )
+    assert candidates, "no augmented candidate from the rendered frame"
+    aug_motion, _ = graph.candidate_clip(candidates[0], lead=0)
+    aug_err, _ = _closest(aug_motion, target)
+    plain = graph.cheapest_transition("walk", "jump")
+    plain_motion, _ = graph.transition_clip(plain, lead=0)
+    plain_err, _ = _closest(plain_motion, target)
+    print(
+        f"\nrendered frame: viewpoint {view}, best {candidates[0]!r}; min pose error to the "
+        f"crouch: augmented {aug_err:.4f} m, plain {plain_err:.4f} m (threshold "
+        f"{0.05 * height:.3f} m)"
+    )
+    write_png(tmp_path / "rendered_keypoints.png", draw_keypoints(frame[..., :3].copy(), kp))
+    assert aug_err <= 0.05 * height
+    assert plain_err > 0.05 * height
