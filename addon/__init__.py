@@ -15,12 +15,17 @@ if "bpy" in locals():  # "Reload Scripts"
         importlib.reload(_mod)
     for _mod in (video_props, video_ops, video_panel):  # noqa: F821
         importlib.reload(_mod)
+    for _mod in (augment_props, augment_ops, augment_panel):  # noqa: F821
+        importlib.reload(_mod)
 
 import bpy
 
 from . import (
     action_io,
     armature_build,
+    augment_ops,
+    augment_panel,
+    augment_props,
     graph_ops,
     graph_panel,
     graph_props,
@@ -49,6 +54,9 @@ __all__ = [
     "action_to_motion",
     "apply_motion",
     "armature_build",
+    "augment_ops",
+    "augment_panel",
+    "augment_props",
     "graph_ops",
     "graph_panel",
     "graph_props",
@@ -86,6 +94,9 @@ _classes = (
     + video_props.classes
     + video_ops.classes
     + video_panel.classes
+    + augment_props.classes
+    + augment_ops.classes
+    + augment_panel.classes
 )
 
 
@@ -98,11 +109,15 @@ def register():
     store.register()
     style_props.register_properties()
     video_props.register_properties()
+    augment_props.register_properties()
+    augment_ops.register()
     bpy.types.TOPBAR_MT_file_import.append(operators.menu_import)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(operators.menu_import)
+    augment_ops.unregister()
+    augment_props.unregister_properties()
     video_props.unregister_properties()
     style_props.unregister_properties()
     jobs.unregister()

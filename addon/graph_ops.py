@@ -20,12 +20,14 @@ import bpy
 from bpy.props import (
     BoolProperty,
     CollectionProperty,
+    EnumProperty,
     IntProperty,
     StringProperty,
 )
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from . import action_io, histogram_image, importer, jobs, markers
+from .graph_props import AUGMENTED_USE
 from .jobs import fail
 from .space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP
 from .store import graphs
@@ -158,7 +160,7 @@ def action_labels(item, motion, scene, where):
         where += ", pose markers"
     else:
         marks = [(m.name, int(m.frame)) for m in scene.timeline_markers]
-        marks = [m for m in marks if first <= m[1] <= last]
+        marks = [m for m in marks if first <= m[1] <= last and not markers.is_annotation(m[0])]
         if not marks:
             raise ValueError(
                 f"{where}: no timeline marker lies within its keyed frames {first:g}..{last:g}"
@@ -650,6 +652,12 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
         description="Keep feet planted on blended frames (two-bone IK on the legs)",
         default=True,
     )
+    augmented: EnumProperty(
+        name="Augmented",
+        items=AUGMENTED_USE,
+        default="COST",
+        description="How the walk uses accepted augmented transitions (Augment section)",
+    )
     frame_start: IntProperty(
         name="Start Frame", description="Frame of the walk's first frame", default=1
     )
@@ -692,7 +700,11 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
             labels = [x for x, _ in items]
             check_labels(graph, labels)
             walk = graph.walk_detailed(
-                labels, [s for _, s in items], seed=self.seed, foot_lock=self.foot_lock
+                labels,
+                [s for _, s in items],
+                seed=self.seed,
+                foot_lock=self.foot_lock,
+                augmented=self.augmented.lower(),
             )
         except Exception as err:
             return fail(self, err)

@@ -191,6 +191,7 @@ class AUGMG_PT_motion_graph_walk(_GraphPanel, bpy.types.Panel):
         col.prop(s, "sequence")
         col.prop(s, "seed")
         col.prop(s, "foot_lock")
+        col.prop(s, "augmented")
         col = layout.column(heading="Animation")
         col.prop(s, "frame_start")
         col.prop(s, "use_fps_scale")

@@ -37,11 +37,19 @@ LABEL_SOURCES = (
     ),
 )
 
+#: How walks use the Augment section's accepted transitions (``MotionGraph.walk_detailed``).
+AUGMENTED_USE = (
+    ("COST", "Cost", "An augmented transition costs like its two blends", 0),
+    ("PREFER", "Prefer", "An augmented transition costs nothing", 1),
+    ("FORCE", "Force", "A label change an augmented transition makes takes it", 2),
+)
+
 #: Settings copied one to one onto ``augmg.graph_walk`` when the panel's button runs it.
 WALK_SETTINGS = (
     "sequence",
     "seed",
     "foot_lock",
+    "augmented",
     "frame_start",
     "use_fps_scale",
     "update_scene_fps",
@@ -160,6 +168,12 @@ class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
         name="Foot Lock",
         description="Keep feet planted on blended frames (two-bone IK on the legs)",
         default=True,
+    )
+    augmented: EnumProperty(
+        name="Augmented",
+        items=AUGMENTED_USE,
+        default="COST",
+        description="How the walk uses accepted augmented transitions (Augment section)",
     )
     frame_start: IntProperty(
         name="Start Frame", description="Frame of the walk's first frame", default=1

@@ -5,6 +5,16 @@ and remove only those this code added), and the labels that markers name."""
 PREFIX = "augmg:"
 
 
+#: Labels of the markers that annotate frames rather than start actions: the Augment
+#: section's transition frames and the markers its previews write.
+ANNOTATIONS = ("transition", "augmented in", "augmented pose", "augmented out", "plain blend")
+
+
+def is_annotation(name):
+    """True for an annotation marker (``augmg:transition``, a preview's markers)."""
+    return label_of(name) in ANNOTATIONS
+
+
 def label_of(name):
     """The label a marker names: its name, or ``<label>`` of ``augmg:<label>`` (stripped)."""
     name = name.strip()

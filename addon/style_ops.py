@@ -21,7 +21,7 @@ import bpy
 from bpy.props import BoolProperty, FloatProperty, IntProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from . import importer, jobs, style_props
+from . import importer, jobs, markers, style_props
 from .graph_ops import _active_armature, _collapse, check_labels, write_walk
 from .jobs import fail
 from .store import graphs
@@ -53,6 +53,8 @@ def action_markers(scene, source="AUTO"):
     tagged, plain = [], []
     for m in scene.timeline_markers:
         name = m.name.strip()
+        if markers.is_annotation(name):
+            continue
         if name.startswith(prefix):
             action = name[len(prefix) :].strip()
             if action:

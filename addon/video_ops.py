@@ -91,14 +91,16 @@ class ClipTiming:
 
 
 def is_recognised(name):
-    """True for the markers Recognise made."""
-    return name.startswith(PREFIX)
+    """True for the markers Recognise made (not the annotations, such as transition frames)."""
+    return name.startswith(PREFIX) and not markers.is_annotation(name)
 
 
 def label_markers(scene):
-    """(frame, name) of the scene's label markers (all but Recognise's), sorted."""
+    """(frame, name) of the scene's label markers (all but Recognise's and annotations)."""
     return sorted(
-        (int(m.frame), m.name.strip()) for m in scene.timeline_markers if not is_recognised(m.name)
+        (int(m.frame), m.name.strip())
+        for m in scene.timeline_markers
+        if not is_recognised(m.name) and not markers.is_annotation(m.name)
     )
 
 

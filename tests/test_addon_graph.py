@@ -254,7 +254,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
     ]
 
     s.sequence, s.seed, s.frame_start = "walk:1", 7, 11
-    s.use_fps_scale, s.update_scene_duration = True, True
+    s.use_fps_scale, s.update_scene_duration, s.augmented = True, True, "FORCE"
     log = draw(bpy, bpy.types.AUGMG_PT_motion_graph_walk, ctx)
     ops = [e for e in log if e[0] == "operator"]
     assert [e[1] for e in ops] == ["augmg.graph_walk"]
@@ -265,6 +265,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
         "sequence": "walk:1",
         "seed": 7,
         "foot_lock": True,
+        "augmented": "FORCE",
         "frame_start": 11,
         "use_fps_scale": True,
         "update_scene_fps": False,
@@ -376,7 +377,7 @@ def test_foot_lock_setting_reaches_the_walk(blank, addon):
     walk_settings(bpy)
     assert scene.augmg_graph.foot_lock  # on by default
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.graph_store.in_memory(scene)
+    graph = addon.store.graphs.in_memory(scene)
     snaps = {}
     for lock in (True, False):
         assert bpy.ops.augmg.graph_walk(sequence=SEQUENCE, seed=3, foot_lock=lock) == {"FINISHED"}

@@ -757,3 +757,14 @@ def test_add_the_clip_editors_clip_or_a_named_one(blank, addon, reference):
     assert bpy.ops.augmg.video_clip_remove() == {"FINISHED"}
     assert len(s.clips) == 3 and s.clip_index == 0
     assert len(bpy.data.movieclips) == 1  # the movie clip stays in the file
+
+
+def test_annotation_markers_are_neither_recognised_nor_labels(blank, addon):
+    scene = blank.context.scene
+    for name, frame in (("walk", 1), ("augmg:transition", 5), ("augmg:run", 9), ("jump", 12)):
+        scene.timeline_markers.new(name, frame=frame)
+    video_ops = addon.video_ops
+    assert video_ops.is_recognised("augmg:run") and not video_ops.is_recognised("augmg:transition")
+    assert addon.markers.is_annotation("augmg:plain blend")
+    assert video_ops.label_markers(scene) == [(1, "walk"), (12, "jump")]
+    assert [a for a, _ in addon.style_ops.action_markers(scene, "AUGMG")] == ["run"]

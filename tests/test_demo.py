@@ -35,15 +35,16 @@ def test_demo_report_and_outputs(report: dict) -> None:
     assert np.allclose(learned.sum(axis=1), 1)
     # The performance holds exactly the sampled chain's transitions.
     assert b["transitions_in_performance"] == 149
-    # Learned from the recognised video, every row is far closer to the transitions the
-    # performance really contains than counting the recognised segments. Measured (issue
-    # 5 note): 0.08 0.15 0.27 0.14 0.11 0.04 against counting's 0.36-0.66; acceptance 4's
-    # TV 0.1 is not met yet where whole walk segments filmed head-on are read as punches.
+    # Acceptance 4: learned from the recognised video, the behaviour is within TV 0.1 per
+    # row of the transitions the performance really contains, and far closer than counting
+    # the recognised segments.
     learned_tv = np.array(b["tv_learned_vs_performance"])
     counted_tv = np.array(b["tv_counted_vs_performance"])
     print(f"\nTV per row, learned vs performance: {np.round(learned_tv, 3)}")
+    print(f"TV per row, counting: {np.round(counted_tv, 3)}")
+    print(f"TV per row, frame confusion: {np.round(b['tv_frame_confusion_vs_performance'], 3)}")
+    assert learned_tv.max() <= 0.1
     assert np.all(learned_tv < counted_tv)
-    assert learned_tv.max() < 0.35
     # A long generated sequence reproduces the learned matrix (acceptance 4, second half).
     assert max(b["tv_long_sample_vs_learned"]) <= 0.1
     assert report["heldout"]["smoothed_accuracy"] >= 0.6

@@ -78,6 +78,13 @@ def test_rendered_dataset_accuracy(rendered: Path, trained: augmg.ActionRecogniz
     assert ev.raw.sum() == ev.smoothed.sum() == frames
     assert ev.smoothed_accuracy >= 0.70  # the thesis's figure; our goal is 0.90
     assert ev.smoothed_accuracy >= ev.raw_accuracy - 0.01
+    # The same matrices from predict() per video (what the demo measures readings with).
+    truth = [json.loads(p.read_text())["labels"] for p in labels]
+    again = augmg.recognition.Evaluation.of(
+        trained.labels, truth, [trained.predict(v) for v in videos]
+    )
+    np.testing.assert_array_equal(again.raw, ev.raw)
+    np.testing.assert_array_equal(again.smoothed, ev.smoothed)
 
 
 @pytest.mark.blender
@@ -178,3 +185,22 @@ def test_read_labels_forms(tmp_path: Path) -> None:
         read_labels([{"start": 4, "end": 1, "label": "x"}], 5)
     with pytest.raises(ValueError, match="frame 1"):
         read_labels(["a", 3], 2)
+
+
+def test_evaluation_of_predictions_counts_frames() -> None:
+    from augmg.recognition import Evaluation, Recognition
+
+    names = ["jump", "walk"]
+    rec = Recognition(
+        labels=["walk", "walk", "jump", "jump"],
+        raw=["walk", "jump", "jump", "walk"],
+        scores=np.zeros((4, 2)),
+    )
+    ev = Evaluation.of(names, [["walk", "walk", None, "jump"]], [rec])
+    np.testing.assert_array_equal(ev.smoothed, [[1, 0], [0, 2]])
+    np.testing.assert_array_equal(ev.raw, [[0, 1], [1, 1]])
+    assert ev.smoothed_accuracy == 1.0 and abs(ev.raw_accuracy - 1 / 3) < 1e-12
+    with pytest.raises(ValueError, match="3 true labels but 4 frames"):
+        Evaluation.of(names, [["walk"] * 3], [rec])
+    with pytest.raises(ValueError, match="'run' is not one of"):
+        Evaluation.of(names, [["run"] * 4], [rec])

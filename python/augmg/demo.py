@@ -6,11 +6,13 @@
    Markov chain, filmed by one camera while the actions turn the performer every way. Every
    take shows all of an action's performances (the walk has two styles), as footage of one
    performer would.
-2. Train the action recogniser on the training take; its confusion on the held-out take
-   becomes the behaviour model's emission matrix.
-3. Recognise the reference performance, learn the behaviour (explicit-duration HMM with
-   confusion emissions) from the recognised labels, and compare its transition matrix with
-   the chain and with the transitions the performance really contains.
+2. Train the action recogniser on the training take; on the held-out take measure its frame
+   confusion and its segment readings (how often a whole segment is read as another action,
+   and how the frames of a segment read as r are labelled).
+3. Recognise the reference performance, learn the behaviour (explicit-duration HMM through
+   the segment readings, no action shorter than ``--min-seconds``) from the recognised
+   labels, and compare its transition matrix with the chain, with the transitions the
+   performance really contains, with counting and with the frame-confusion model.
 4. Sample 30 s of new behaviour, realise it with a motion graph over the same clips, and
    write it onto an armature as a new Action with one timeline marker per action; save a
    .blend and Workbench check frames; print and save the report (``report.json``).
@@ -95,7 +97,8 @@ def _step(report: dict[str, Any], name: str, t0: float) -> None:
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Runs the demo; returns the report (also written to ``out/report.json``)."""
     import augmg
-    from augmg.behaviour import BehaviourModel
+    from augmg.behaviour import BehaviourModel, readings_from
+    from augmg.recognition import Evaluation
 
     addon = _load_addon(args.addon)
     dataset = importlib.import_module(f"{addon.__name__}.render.dataset")
@@ -109,7 +112,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     library = dataset.load_library()
     views = ("front", "left", "right", "back")
     takes = {
-        "train": dict(count=24, seed=1, variant=None, views=views),
+        "train": dict(count=48, seed=1, variant=None, views=views),
         "heldout": dict(count=12, seed=2, variant=None, views=views),
         "reference": dict(
             count=args.actions,
@@ -140,8 +143,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     t = time.perf_counter()
     model = augmg.ActionRecognizer.train(*pairs("train"))
     model.save(out / "recognizer.augmg")
-    heldout = model.evaluate(*pairs("heldout"))
+    held_videos, held_labels = pairs("heldout")
+    held_rec = [model.predict(v) for v in held_videos]
+    held_truth = [json.loads(p.read_text())["labels"] for p in held_labels]
+    heldout = Evaluation.of(model.labels, held_truth, held_rec)
     confusion = heldout.confusion(smoothed=True)
+    readings = readings_from(held_truth, [r.labels for r in held_rec], model.labels)
     heldout.save_png(out / "confusion_heldout.png")
     report["recognizer"] = model.summary()
     report["heldout"] = heldout.to_dict()
@@ -156,7 +163,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     _step(report, "recognise the reference performance", t)
 
     t = time.perf_counter()
-    behaviour = BehaviourModel.fit([rec.labels], confusion, fps=20, min_seconds=args.min_seconds)
+    behaviour = BehaviourModel.fit(
+        [rec.labels], fps=20, min_seconds=args.min_seconds, readings=readings
+    )
+    by_frames = BehaviourModel.fit([rec.labels], confusion, fps=20, min_seconds=args.min_seconds)
     behaviour.save(out / "behaviour.json")
     labels = behaviour.labels
     learned = behaviour.transition_matrix()
@@ -174,6 +184,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         "tv_learned_vs_performance": tv_rows(learned, empirical).tolist(),
         "tv_learned_vs_chain": tv_rows(learned, true_chain).tolist(),
         "tv_counted_vs_performance": tv_rows(counted, empirical).tolist(),
+        "tv_frame_confusion_vs_performance": tv_rows(
+            by_frames.transition_matrix(), empirical
+        ).tolist(),
+        "min_seconds": args.min_seconds,
         "frame_accuracy_decoded": float(
             np.mean([a == b for a, b in zip(behaviour.decode(rec.labels), truth, strict=True)])
         ),
@@ -239,6 +253,10 @@ def _print_report(r: dict[str, Any]) -> None:
         f"TV per row, counting recognised segments vs performance: "
         f"{fmt(b['tv_counted_vs_performance'])}"
     )
+    print(
+        f"TV per row, frame-confusion model vs performance: "
+        f"{fmt(b['tv_frame_confusion_vs_performance'])}"
+    )
     print(f"TV per row, long generated sequence vs learned: {fmt(b['tv_long_sample_vs_learned'])}")
     g = r["generated"]
     print(f"generated: {len(g['sampled'])} actions, {g['frames']} frames at {g['fps']:g} fps")
@@ -260,8 +278,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument(
         "--min-seconds",
         type=float,
-        default=1.0,
-        help="shortest action the behaviour model allows (the demo performs each action ~2 s)",
+        default=1.5,
+        help="shortest action the behaviour model allows (each demo action lasts >= 2 s)",
     )
     p.add_argument("--check-frames", type=int, default=4)
     p.add_argument("--rerender", action="store_true", help="render again even if cached")

@@ -135,6 +135,32 @@ class Evaluation:
     raw: npt.NDArray[np.int64]
     smoothed: npt.NDArray[np.int64]
 
+    @classmethod
+    def of(
+        cls,
+        labels: Sequence[str],
+        truth: Sequence[Sequence[str | None]],
+        recognised: Sequence[Recognition],
+    ) -> Evaluation:
+        """The matrices of :meth:`ActionRecognizer.predict` results against per-frame true
+        action names (``None``: unlabelled, not counted); ``labels`` orders the rows."""
+        if len(truth) != len(recognised):
+            raise ValueError(f"{len(truth)} true sequences but {len(recognised)} recognitions")
+        index = {a: i for i, a in enumerate(labels)}
+        raw = np.zeros((len(labels), len(labels)), np.int64)
+        smoothed = np.zeros_like(raw)
+        for k, (t, r) in enumerate(zip(truth, recognised, strict=True)):
+            if len(t) != len(r.labels):
+                raise ValueError(f"video {k}: {len(t)} true labels but {len(r.labels)} frames")
+            for a, x, y in zip(t, r.raw, r.labels, strict=True):
+                if a is None:
+                    continue
+                if a not in index:
+                    raise ValueError(f"video {k}: true action {a!r} is not one of {list(labels)}")
+                raw[index[a], index[x]] += 1
+                smoothed[index[a], index[y]] += 1
+        return cls(list(labels), raw, smoothed)
+
     @staticmethod
     def _accuracy(m: npt.NDArray[np.int64]) -> float:
         total = int(m.sum())
