@@ -625,7 +625,6 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph, keypoints_file):
     assert scene_state(bpy, addon) == before
 
 
-@pytest.mark.skipif(not VIDEO.is_file(), reason="needs the pose2sim recording")
 def test_find_from_a_reference_video_frame(blank, addon, graph):
     import augmg
 
