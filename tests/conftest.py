@@ -18,6 +18,9 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
+# The package finds the BlazePose models through AUGMG_DATA too (augmg.pose.pose_model_path),
+# also when the add-on asks for them: give it the same default the tests use.
+os.environ.setdefault("AUGMG_DATA", str(DATA.resolve()))
 ADDON_NAME = "augmg_addon"
 
 
