@@ -331,32 +331,36 @@ def _facing(names: list[str], pts: np.ndarray) -> np.ndarray:
 
 
 def test_viewpoint_on_projected_mocap(data_dir: Path) -> None:
+    """Each frame seen from exactly front / left / back / right of the body's facing, and
+    again with the camera turned by up to +-30 degrees and raised by up to 0.6 body heights."""
     views = {"front": 0.0, "left": 90.0, "back": 180.0, "right": -90.0}
-    correct = dict.fromkeys(views, 0)
-    total = dict.fromkeys(views, 0)
-    for rel in HELD_OUT:
-        motion = augmg.load_bvh(data_dir / "mocap" / rel)
-        names, pos = body_positions(motion)
-        height = pos[1:, :, 1].max() - pos[1:, :, 1].min()
-        for f in range(1, motion.frame_count, max(1, motion.frame_count // 40)):
-            pts = pos[f]
-            fwd = _facing(names, pts)
-            left = np.cross([0.0, 1.0, 0.0], fwd)
-            pelvis = pts[names.index("pelvis")]
-            for view, yaw in views.items():
-                a = np.radians(yaw)
-                eye = pelvis + (np.cos(a) * fwd + np.sin(a) * left) * 2.5 * height
-                eye[1] += 0.1 * height
-                cam = look_at(eye, pelvis, focal=140.0, size=(160, 120))
-                uv = project(cam, pts)
-                kp = Keypoints(names, uv, np.isfinite(uv).all(axis=1).astype(float))
-                total[view] += 1
-                correct[view] += augmg.estimate_viewpoint(kp) == view
-    rates = {v: correct[v] / total[v] for v in views}
-    print("viewpoint accuracy:", {v: f"{100 * r:.1f}% of {total[v]}" for v, r in rates.items()})
-    # Acceptance goal: >= 95% per class; measured here: front 100%, back 100%, left 92.8%,
-    # right 92.3% (issue 6 stays open on it).
-    assert min(rates.values()) >= 0.9, rates
+    rng = np.random.default_rng(3)
+    for jitter in (0.0, 30.0):
+        correct = dict.fromkeys(views, 0)
+        total = dict.fromkeys(views, 0)
+        for rel in HELD_OUT:
+            motion = augmg.load_bvh(data_dir / "mocap" / rel)
+            names, pos = body_positions(motion)
+            height = pos[1:, :, 1].max() - pos[1:, :, 1].min()
+            for f in range(1, motion.frame_count, max(1, motion.frame_count // 40)):
+                pts = pos[f]
+                fwd = _facing(names, pts)
+                left = np.cross([0.0, 1.0, 0.0], fwd)
+                pelvis = pts[names.index("pelvis")]
+                for view, yaw in views.items():
+                    a = np.radians(yaw + rng.uniform(-jitter, jitter))
+                    eye = pelvis + (np.cos(a) * fwd + np.sin(a) * left) * 2.5 * height
+                    eye[1] += (0.1 + (rng.uniform(0.0, 0.5) if jitter else 0.0)) * height
+                    cam = look_at(eye, pelvis, focal=140.0, size=(160, 120))
+                    uv = project(cam, pts)
+                    kp = Keypoints(names, uv, np.isfinite(uv).all(axis=1).astype(float))
+                    total[view] += 1
+                    correct[view] += augmg.estimate_viewpoint(kp) == view
+        rates = {v: correct[v] / total[v] for v in views}
+        shown = {v: f"{100 * r:.1f}% of {total[v]}" for v, r in rates.items()}
+        print(f"viewpoint accuracy, views +-{jitter:.0f} deg:", shown)
+        # Acceptance 2: >= 95% per class.
+        assert min(rates.values()) >= 0.95, (jitter, rates)
 
 
 def test_viewpoint_details_with_depth() -> None:

@@ -430,8 +430,10 @@ def viewpoint_details(kp: Keypoints | Mapping[str, Sequence[float]]) -> dict[str
     ``up`` turned a quarter clockwise on screen): the cosine is the mean of (left - right) . a
     over shoulders and hips divided by 0.6 T (a front view shows the left side on the image
     right); the sine comes from the facing cues, toes ahead of heels or ankles (/ 0.3 T) and the
-    nose ahead of the ears (/ 0.2 T), measured along ``a`` and negated, weighted by their
-    scores; with depth (BlazePose ``z``) it is the depth order of the same pairs instead,
+    nose ahead of the ears (/ 0.2 T), measured along ``a`` and negated, and the knees' forward
+    bend, ``cross(ankle - hip, knee - hip) / |ankle - hip|`` (/ 0.2 T); each cue is clipped to
+    [-1, 1] and weighted by its score times its strength (a straight knee shows nothing); with
+    depth (BlazePose ``z``) it is the depth order of the same pairs instead,
     ``yaw = atan2(-(zL - zR), (L - R) . a)``. ``yaw`` in (-45, 45] is front, (45, 135] left,
     (-135, -45] right, else back. Without any facing cue or depth only front/back are told.
     """

@@ -13,8 +13,13 @@
 //!   mean shoulder/hip width over torso height);
 //! - a sine from cues that point the way the person faces, each measured along `a` and
 //!   normalised by `T` and its typical length: toes ahead of heels (or of ankles; 0.3),
-//!   the nose ahead of the ears' midpoint (0.2); `s = -weighted mean` (facing image-left, a
-//!   negative component, is a left view), weights being the cue scores.
+//!   the nose ahead of the ears' midpoint (0.2); and from the knees, which bend forward: the
+//!   knee's signed offset from the hip-ankle line, `cross(ankle - hip, knee - hip) / |ankle -
+//!   hip|` (0.2; a cross product, so it holds for a raised or inverted leg too). Each cue
+//!   points left (facing image-left is a left view), is clipped to [-1, 1] (one cue can at
+//!   most say "side-on") and `s` is their mean weighted by score times strength `|cue|`: a
+//!   straight knee or a pointed foot shows nothing, which must not pull a side view to the
+//!   front.
 //!   When the points carry depth (BlazePose z) the sine comes instead from the depth order of
 //!   the same pairs, which needs no typical length: `theta = atan2(-(zL - zR), (L - R) . a)`.
 //!
@@ -99,6 +104,8 @@ pub const WIDTH_RATIO: f64 = 0.6;
 pub const TOE_RATIO: f64 = 0.3;
 /// Typical forward nose offset from the ears' midpoint over torso height.
 pub const NOSE_RATIO: f64 = 0.2;
+/// Typical forward knee offset from the hip-ankle line over torso height.
+pub const KNEE_RATIO: f64 = 0.2;
 
 /// What the viewpoint rules measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -121,6 +128,11 @@ fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 
 fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[0] + a[1] * b[1]
+}
+
+/// The 2D cross product, positive when `b` lies clockwise of `a` on screen (y down).
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
 }
 
 /// Estimates the viewpoint of a pose (any layout; it is mapped to the body model first).
@@ -188,7 +200,7 @@ pub fn estimate_viewpoint(kp: &Keypoints) -> Result<ViewpointEstimate, PoseError
         });
     }
     let cos = lateral / (WIDTH_RATIO * t);
-    // Facing cues: (forward component along a / (T * typical), weight).
+    // Facing cues: (leftward evidence / (T * typical), weight).
     let mut cues: Vec<(f64, f64)> = Vec::new();
     for side in ["left", "right"] {
         let toe = format!("{side}_toe");
@@ -200,21 +212,36 @@ pub fn estimate_viewpoint(kp: &Keypoints) -> Result<ViewpointEstimate, PoseError
             .or_else(|| get(&ankle).map(|p| (p, score(&ankle))));
         if let Some((bp, bs)) = base {
             let w = score(&toe).min(bs);
-            cues.push((dot(sub(tp, bp), a) / (TOE_RATIO * t), w));
+            cues.push((-dot(sub(tp, bp), a) / (TOE_RATIO * t), w));
+        }
+    }
+    for side in ["left", "right"] {
+        let [hip, knee, ankle] = [
+            format!("{side}_hip"),
+            format!("{side}_knee"),
+            format!("{side}_ankle"),
+        ];
+        let (Some(h), Some(k), Some(an)) = (get(&hip), get(&knee), get(&ankle)) else {
+            continue;
+        };
+        let leg = sub(an, h);
+        let len = dot(leg, leg).sqrt();
+        if len > 1e-9 * t {
+            let w = score(&hip).min(score(&knee)).min(score(&ankle));
+            cues.push((cross(leg, sub(k, h)) / (len * KNEE_RATIO * t), w));
         }
     }
     if let (Some(nose), Some(le), Some(re)) = (get("nose"), get("left_ear"), get("right_ear")) {
         let mid = [0.5 * (le[0] + re[0]), 0.5 * (le[1] + re[1])];
         let w = score("nose").min(score("left_ear")).min(score("right_ear"));
-        cues.push((dot(sub(nose, mid), a) / (NOSE_RATIO * t), w));
+        cues.push((-dot(sub(nose, mid), a) / (NOSE_RATIO * t), w));
     }
-    let total: f64 = cues.iter().map(|c| c.1).sum();
-    let has_side_cue = total > 0.0;
-    let sin = if has_side_cue {
-        -cues.iter().map(|(v, w)| v * w).sum::<f64>() / total
-    } else {
-        0.0
-    };
+    let has_side_cue = cues.iter().any(|c| c.1 > 0.0);
+    let (num, den) = cues.iter().fold((0.0, 0.0), |(num, den), &(v, w)| {
+        let v = v.clamp(-1.0, 1.0);
+        (num + v * v.abs() * w, den + v.abs() * w)
+    });
+    let sin = if den > 0.0 { num / den } else { 0.0 };
     let yaw = sin.atan2(cos).to_degrees();
     Ok(ViewpointEstimate {
         viewpoint: Viewpoint::from_yaw(yaw),
@@ -275,6 +302,34 @@ mod tests {
         ]);
         let e = estimate_viewpoint(&left).unwrap();
         assert_eq!(e.viewpoint, Viewpoint::Left, "{e:?}");
+        // No feet or face: a knee bent towards image-left (ahead of the hip-ankle line) says
+        // the same, and a kicking leg raised towards image-left keeps the cross-product sign.
+        let knees = |dx: f64| {
+            pose(&[
+                ("left_shoulder", 101.0, 100.0),
+                ("right_shoulder", 99.0, 100.0),
+                ("left_hip", 100.0, 170.0),
+                ("right_hip", 100.0, 170.0),
+                ("left_knee", 100.0 + dx, 230.0),
+                ("left_ankle", 100.0, 290.0),
+                ("right_knee", 60.0, 170.0 - dx.abs()),
+                ("right_ankle", 30.0, 170.0),
+            ])
+        };
+        let e = estimate_viewpoint(&knees(-20.0)).unwrap();
+        assert_eq!(e.viewpoint, Viewpoint::Left, "{e:?}");
+        let mirrored = Keypoints::new(
+            knees(-20.0).names.clone(),
+            knees(-20.0)
+                .xy
+                .iter()
+                .map(|p| [200.0 - p[0], p[1]])
+                .collect(),
+            vec![1.0; 8],
+            KeypointFormat::Named,
+        );
+        let e = estimate_viewpoint(&mirrored).unwrap();
+        assert_eq!(e.viewpoint, Viewpoint::Right, "{e:?}");
         assert_eq!(Viewpoint::from_yaw(-90.0), Viewpoint::Right);
         assert_eq!(Viewpoint::from_yaw(181.0), Viewpoint::Back);
     }
