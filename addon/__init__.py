@@ -110,13 +110,11 @@ def register():
     style_props.register_properties()
     video_props.register_properties()
     augment_props.register_properties()
-    augment_ops.register()
     bpy.types.TOPBAR_MT_file_import.append(operators.menu_import)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(operators.menu_import)
-    augment_ops.unregister()
     augment_props.unregister_properties()
     video_props.unregister_properties()
     style_props.unregister_properties()

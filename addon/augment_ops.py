@@ -9,7 +9,7 @@ current frame, mapped onto the clip's footage by the Reference Video section's f
 mapping), its pose estimated by the BlazePose network; or a pose of a keypoints JSON file.
 
 The candidates found live in memory (not bpy data): the scene's settings hold a key into
-:data:`candidate_sets` (a fresh one per search) and one summary row per candidate, so undo
+``store.searches`` (a fresh one per search) and one summary row per candidate, so undo
 brings an earlier search back. A search belongs to the graph it ran on: after the graph is
 rebuilt or reloaded its candidates cannot be accepted or previewed. Accepting changes the
 scene's motion graph in memory only (no bpy data, so undo does not take it back: Discard
@@ -18,26 +18,21 @@ does); Save Graph writes the augmented transitions into the graph file.
 
 import math
 import os
-import uuid
-from collections import OrderedDict
 from dataclasses import dataclass
 from types import SimpleNamespace
 
 import bpy
 import numpy as np
-from bpy.app.handlers import persistent
 from bpy.props import IntProperty
 
 from . import histogram_image, importer, jobs, markers, video_ops
-from .graph_ops import AUGMG_OT_graph_walk, check_labels, write_walk
-from .store import graphs
+from .graph_ops import AUGMG_OT_graph_walk, check_labels, refresh_counts, write_walk
+from .store import graphs, searches
 
 #: The person score below which a video frame counts as showing nobody.
 MIN_PERSON_SCORE = 0.5
 #: Body-model joints a pose needs (of 15) to count as a person.
 MIN_BODY_JOINTS = 6
-#: Searches kept in memory (the scenes' latest ones, and earlier ones undo can bring back).
-LIMIT = 16
 #: Name prefix of the preview markers (never action labels, see ``video_ops``).
 PREFIX = "augmg:"
 #: The thumbnails: tile size in pixels, tiles per row, candidates drawn, image name.
@@ -80,43 +75,9 @@ class CandidateSet:
     where: str
 
 
-candidate_sets = OrderedDict()  # key -> CandidateSet
-
-
-def put_set(result):
-    """Keep ``result`` in memory; returns its new key."""
-    key = uuid.uuid4().hex
-    candidate_sets[key] = result
-    while len(candidate_sets) > LIMIT:
-        candidate_sets.popitem(last=False)
-    return key
-
-
 def scene_set(scene):
     """The scene's last search (None when it has none in memory)."""
-    key = scene.augmg_augment.candidates_key
-    return candidate_sets.get(key) if key else None
-
-
-def clear():
-    candidate_sets.clear()
-
-
-@persistent
-def on_load_pre(*_args):
-    """``bpy.app.handlers.load_pre``: another file replaces this one's scenes."""
-    clear()
-
-
-def register():
-    if on_load_pre not in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.append(on_load_pre)
-
-
-def unregister():
-    if on_load_pre in bpy.app.handlers.load_pre:
-        bpy.app.handlers.load_pre.remove(on_load_pre)
-    clear()
+    return searches.get(scene.augmg_augment.candidates_key)
 
 
 def same_transition(a, b):
@@ -423,7 +384,7 @@ class FindJob(jobs.Job):
 def show_candidates(scene, result):
     """Make ``result`` the scene's search: a new key and one list row per candidate."""
     s = scene.augmg_augment
-    s.candidates_key = put_set(result)
+    s.candidates_key = searches.put(result)
     s.pose_viewpoint = result.viewpoint
     s.found.clear()
     names = result.graph.clip_names
@@ -592,6 +553,7 @@ class AUGMG_OT_augment_accept(_RowOperator, bpy.types.Operator):
             new_id = graph.add_augmented(candidate)
         except Exception as err:
             return jobs.fail(self, err)
+        refresh_counts(graph)
         self.report(
             {"INFO"},
             f"Augmented transition #{new_id}: {candidate.from_label} -> {candidate.to_label} "
@@ -657,6 +619,7 @@ class AUGMG_OT_augment_discard(bpy.types.Operator):
             graph.discard_augmented(int(self.id))
         except Exception as err:
             return jobs.fail(self, err)
+        refresh_counts(graph)
         self.report({"INFO"}, f"Discarded augmented transition #{self.id}")
         return {"FINISHED"}
 

@@ -155,7 +155,7 @@ class AUGMG_PG_augment_settings(bpy.types.PropertyGroup):
             "Weight of the 2D pose match cost: ranks down frames that only look like the pose "
             "from this viewpoint"
         ),
-        default=0.0,
+        default=2.0,
         min=0.0,
         soft_max=10.0,
     )

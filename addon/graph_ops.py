@@ -251,6 +251,35 @@ def prepare_build(scene):
     return BuildJob(clips, labels, save_path=save_path, **options)
 
 
+#: Motion Graph settings shown from a graph's ``summary()``: (setting, summary key).
+COUNTS = (
+    ("nodes", "nodes"),
+    ("edges", "edges"),
+    ("transitions", "transitions"),
+    ("augmented_count", "augmented"),
+    ("components", "components"),
+    ("nodes_before", "nodes_before"),
+    ("edges_before", "edges_before"),
+    ("components_before", "components_before"),
+    ("frames", "frames"),
+)
+
+
+def show_counts(settings, summary):
+    """Copy the counts of a graph's ``summary()`` into the Motion Graph settings."""
+    for name, key in COUNTS:
+        setattr(settings, name, int(summary.get(key, 0)))
+
+
+def refresh_counts(graph):
+    """Show ``graph``'s counts in every scene whose graph it is (after its augmented
+    transitions changed)."""
+    summary = graph.summary()
+    for scene in bpy.data.scenes:
+        if graphs.in_memory(scene) is graph:
+            show_counts(scene.augmg_graph, summary)
+
+
 def show_graph(scene, graph):
     """Make ``graph`` the scene's: keep it in memory under a new key, copy its summary into
     the scene settings and draw its histogram into the scene's histogram Image."""
@@ -262,17 +291,7 @@ def show_graph(scene, graph):
     rgba = histogram_image.render(edges, all_counts, minima, threshold)
     settings.histogram = histogram_image.store_image(rgba, settings.histogram)
     settings.graph_key = graphs.put(graph)
-    for name in (
-        "nodes",
-        "edges",
-        "transitions",
-        "components",
-        "nodes_before",
-        "edges_before",
-        "components_before",
-        "frames",
-    ):
-        setattr(settings, name, int(summary.get(name, 0)))
+    show_counts(settings, summary)
     settings.threshold_value = threshold if threshold == threshold and threshold < 3e38 else 0.0
     settings.labels = ", ".join(x for x in graph.labels if x not in dropped)
     settings.labels_dropped = ", ".join(dropped)

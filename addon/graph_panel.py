@@ -141,6 +141,8 @@ class AUGMG_PT_motion_graph_result(_GraphPanel, bpy.types.Panel):
         if s.graph_key or graph is not None:
             col = layout.column(align=True)
             col.label(text=f"Nodes {s.nodes}, edges {s.edges}, transitions {s.transitions}")
+            if s.augmented_count:
+                col.label(text=f"Augmented transitions: {s.augmented_count} (Augment section)")
             col.label(text=f"Strongly connected components: {s.components}")
             col.label(
                 text=(

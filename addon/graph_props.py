@@ -202,6 +202,7 @@ class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
     nodes: IntProperty(name="Nodes", options=set())
     edges: IntProperty(name="Edges", options=set())
     transitions: IntProperty(name="Transitions", options=set())
+    augmented_count: IntProperty(name="Augmented Transitions", options=set())
     components: IntProperty(name="Components", options=set())
     nodes_before: IntProperty(name="Nodes Before Pruning", options=set())
     edges_before: IntProperty(name="Edges Before Pruning", options=set())

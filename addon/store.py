@@ -1,10 +1,10 @@
-"""Python-side homes of what the add-on computes (not bpy data): the motion graphs and the
-action recognisers of the scenes.
+"""Python-side homes of what the add-on computes (not bpy data): the motion graphs, the
+action recognisers and the Augment section's candidate searches of the scenes.
 
 A scene's settings hold a key (a fresh one per result) into a store, so undo brings back the
 key, and with it the result, from before. After reopening a .blend the stores are empty: a
-result then comes from the file the scene's settings name (read when needed, cached by path,
-modification time and size).
+graph or recogniser then comes from the file the scene's settings name (read when needed,
+cached by path, modification time and size); a search must be run again.
 """
 
 import os
@@ -26,6 +26,35 @@ def _file_id(path):
     return (path, st.st_mtime_ns, st.st_size)
 
 
+class Memory:
+    """Results under fresh keys; the ``limit`` most recently used stay."""
+
+    def __init__(self, limit):
+        self.limit = limit
+        self._items = OrderedDict()  # key -> result
+
+    def put(self, result):
+        """Keep ``result``; returns its new key."""
+        key = uuid.uuid4().hex
+        self._items[key] = result
+        while len(self._items) > self.limit:
+            self._items.popitem(last=False)
+        return key
+
+    def get(self, key, touch=False):
+        """The result under ``key`` (None when it is gone); ``touch`` marks it used."""
+        result = self._items.get(key) if key else None
+        if result is not None and touch:
+            self._items.move_to_end(key)
+        return result
+
+    def __getitem__(self, key):
+        return self._items[key]
+
+    def clear(self):
+        self._items.clear()
+
+
 class SceneStore:
     """Results kept in memory under keys held by a scene's settings, backed by files.
 
@@ -35,8 +64,8 @@ class SceneStore:
 
     def __init__(self, settings, key_prop, path_prop, load, limit):
         self.settings, self.key_prop, self.path_prop = settings, key_prop, path_prop
-        self.load, self.limit = load, limit
-        self._items = OrderedDict()  # key -> result
+        self.load = load
+        self._memory = Memory(limit)
         self._files = {}  # (absolute path, mtime, size) -> result
 
     def _settings(self, scene):
@@ -49,16 +78,11 @@ class SceneStore:
 
     def put(self, result):
         """Keep ``result`` in memory; returns its new key."""
-        key = uuid.uuid4().hex
-        self._items[key] = result
-        while len(self._items) > self.limit:
-            self._items.popitem(last=False)
-        return key
+        return self._memory.put(result)
 
     def in_memory(self, scene):
         """The scene's result if it is in memory (never reads a file), else None."""
-        key = getattr(self._settings(scene), self.key_prop)
-        result = self._items.get(key) if key else None
+        result = self._memory.get(getattr(self._settings(scene), self.key_prop))
         if result is None:
             path = self.file(scene)
             if path and os.path.isfile(path):
@@ -77,9 +101,7 @@ class SceneStore:
         Raises when the file cannot be read."""
         result = self.in_memory(scene)
         if result is not None:
-            key = getattr(self._settings(scene), self.key_prop)
-            if key in self._items:
-                self._items.move_to_end(key)
+            self._memory.get(getattr(self._settings(scene), self.key_prop), touch=True)
             return result
         path = self.file(scene)
         if not path or not os.path.isfile(path):
@@ -99,7 +121,7 @@ class SceneStore:
 
     def clear(self):
         """Forget every result."""
-        self._items.clear()
+        self._memory.clear()
         self._files.clear()
 
 
@@ -113,10 +135,17 @@ recognisers = SceneStore(
 )
 
 
+#: The Augment section's candidate searches (``augment_ops.CandidateSet``), by the key in
+#: ``scene.augmg_augment.candidates_key``: the scenes' latest ones, and earlier ones undo can
+#: bring back.
+searches = Memory(16)
+
+
 def clear():
     """Forget every result (unregistering, or another file opening)."""
     graphs.clear()
     recognisers.clear()
+    searches.clear()
 
 
 @persistent

@@ -27,7 +27,7 @@ DM = DATA / "mocap" / "deepmimic" / "bvh"
 VIDEO = DATA / "video" / "pose2sim_single" / "cam01.mp4"
 CROUCH = 16  # graph frame of the jump clip with the lowest pelvis before take-off
 JUMP_CLIP = 2
-OPTIONS = {"candidates": 10, "max_offset_s": 0.5, "responsiveness": 0.5, "match_weight": 5.0}
+OPTIONS = {"candidates": 10, "max_offset_s": 0.5, "responsiveness": 0.5, "match_weight": 2.0}
 #: OpenPose BODY_25 points from body-model joints (the others are missing).
 BODY_25 = {
     0: "head",
@@ -220,7 +220,7 @@ def test_registered_in_the_augmg_tab(blank, addon):
     assert isinstance(
         bpy.context.scene.augmg_augment, addon.augment_props.AUGMG_PG_augment_settings
     )
-    assert addon.augment_ops.on_load_pre in bpy.app.handlers.load_pre
+    assert addon.store.on_load_pre in bpy.app.handlers.load_pre
     options = {cls.bl_idname: cls.bl_options for cls in addon.augment_ops.classes}
     # Accept and Discard change the graph in memory, not bpy data: no undo step.
     assert options["augmg.augment_accept"] == options["augmg.augment_discard"] == {"REGISTER"}
@@ -237,7 +237,7 @@ def test_registered_in_the_augmg_tab(blank, addon):
         "augmg:transition",
         "AUTO",
     )
-    assert (s.candidates, s.max_offset, s.responsiveness, s.match_weight) == (10, 0.5, 0.5, 0.0)
+    assert (s.candidates, s.max_offset, s.responsiveness, s.match_weight) == (10, 0.5, 0.5, 2.0)
 
 
 def test_find_from_a_keypoints_file_matches_the_api(blank, addon, graph, keypoints_file):
@@ -296,7 +296,7 @@ def test_find_from_a_keypoints_file_matches_the_api(blank, addon, graph, keypoin
     first = s.candidates_key
     s.viewpoint = "BACK"
     assert bpy.ops.augmg.augment_find() == {"FINISHED"}
-    assert addon.augment_ops.candidate_sets[first].viewpoint == view  # still in memory
+    assert addon.store.searches[first].viewpoint == view  # still in memory
 
 
 def test_accept_and_discard(blank, addon, graph, keypoints_file):
@@ -308,6 +308,9 @@ def test_accept_and_discard(blank, addon, graph, keypoints_file):
     result = addon.augment_ops.scene_set(scene)
     assert len(result.candidates) >= 2
     plain = graph.transitions()
+    counts = scene.augmg_graph
+    plain_edges = counts.edges
+    assert counts.augmented_count == 0 and plain_edges == graph.summary()["edges"]
 
     s.found_index = 1
     assert bpy.ops.augmg.augment_accept.poll()
@@ -322,6 +325,10 @@ def test_accept_and_discard(blank, addon, graph, keypoints_file):
     with pytest.raises(RuntimeError, match="already augmented transition"):
         bpy.ops.augmg.augment_accept(index=0)
     assert len(graph.augmented()) == 2
+    # The Motion Graph section's counts follow the graph walks use.
+    assert counts.augmented_count == 2 and counts.edges == graph.summary()["edges"] > plain_edges
+    log = draw(bpy, bpy.types.AUGMG_PT_motion_graph_result, bpy.context)
+    assert "Augmented transitions: 2 (Augment section)" in labels_in(log)
 
     # The accepted list shows them, each with Discard; the rows show their ids.
     log = draw(bpy, bpy.types.AUGMG_PT_augment_accepted, bpy.context)
@@ -344,6 +351,7 @@ def test_accept_and_discard(blank, addon, graph, keypoints_file):
         bpy.ops.augmg.augment_discard(id=ids[0])
     assert bpy.ops.augmg.augment_discard(id=ids[1]) == {"FINISHED"}
     assert graph.augmented() == [] and graph.transitions() == plain
+    assert counts.augmented_count == 0 and counts.edges == plain_edges
 
     # Discarding a candidate row only shortens the list.
     n = len(s.found)

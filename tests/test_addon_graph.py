@@ -82,6 +82,7 @@ SUMMARY_PROPS = (
     "nodes",
     "edges",
     "transitions",
+    "augmented_count",
     "components",
     "nodes_before",
     "edges_before",

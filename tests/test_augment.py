@@ -84,10 +84,10 @@ def test_augmented_walk_to_jump_passes_the_seen_crouch(
     uv = project(camera, target)
     kp = Keypoints.from_dict({n: tuple(uv[i]) for i, n in enumerate(names)})
 
-    # match_weight 5: walk frames whose projection looks like the crouch (2D false positives)
-    # would otherwise win with D = 0 into themselves; the match cost ranks them down.
+    # The default match_weight (2) ranks down walk frames whose projection looks like the
+    # crouch (2D false positives), which would otherwise win with D = 0 into themselves.
     candidates = graph.augment_candidates(
-        kp, "walk", "jump", camera=camera, candidates=10, max_offset_s=0.5, match_weight=5.0
+        kp, "walk", "jump", camera=camera, candidates=10, max_offset_s=0.5
     )
     assert candidates, "no augmented candidate"
     totals = [c.total for c in candidates]
@@ -132,12 +132,21 @@ def test_walks_take_the_augmented_transition_and_it_persists(
     graph: augmg.MotionGraph, tmp_path: Path
 ) -> None:
     plain_transitions = graph.transitions()
+    plain_summary = graph.summary()
+    assert plain_summary["augmented"] == 0
     names, pos = body_positions(graph.clip(JUMP_CLIP))
     target = pos[CROUCH]
     candidate = graph.enhanced_candidates([(JUMP_CLIP, CROUCH, 0.0)], "walk", "jump")[0]
     assert candidate.reference == (JUMP_CLIP, CROUCH)
     gid = graph.add_augmented(candidate)
     try:
+        # The counts are the walks' graph: one more edge (and its departure and arrival
+        # nodes when they were not nodes yet); the plain transitions stay as they were.
+        summary = graph.summary()
+        assert summary["augmented"] == 1
+        assert summary["edges"] > plain_summary["edges"]
+        assert summary["nodes"] >= plain_summary["nodes"]
+        assert summary["transitions"] == plain_summary["transitions"]
         listed = graph.augmented()
         assert [a.id for a in listed] == [gid] and listed[0].reference == candidate.reference
         walk = graph.walk_detailed(["walk", "jump"], [2.0, 1.0], augmented="force")
@@ -159,6 +168,7 @@ def test_walks_take_the_augmented_transition_and_it_persists(
         graph.discard_augmented(gid)
     assert graph.augmented() == []
     assert graph.transitions() == plain_transitions
+    assert graph.summary() == plain_summary
     with pytest.raises(ValueError):
         graph.discard_augmented(gid)
 
@@ -207,7 +217,7 @@ def test_rendered_crouch_frame_through_blazepose(graph: augmg.MotionGraph, tmp_p
     target = pos[CROUCH]
     height = float(pos[0, :, 1].max() - pos[0, :, 1].min())
     candidates = graph.augment_candidates(
-        kp, "walk", "jump", viewpoint=view, candidates=10, max_offset_s=0.5, match_weight=5.0
+        kp, "walk", "jump", viewpoint=view, candidates=10, max_offset_s=0.5
     )
     assert candidates, "no augmented candidate from the rendered frame"
     aug_motion, _ = graph.candidate_clip(candidates[0], lead=0)

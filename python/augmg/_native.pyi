@@ -169,7 +169,7 @@ class MotionGraph:
         max_enter: int = 15,
         max_leave: int = 15,
         responsiveness: float = 0.5,
-        match_weight: float = 0.0,
+        match_weight: float = 2.0,
         format: str | None = None,
         z: npt.NDArray[np.float64] | None = None,
         mapping: dict[str, str] | None = None,
@@ -187,7 +187,7 @@ class MotionGraph:
         max_enter: int = 15,
         max_leave: int = 15,
         responsiveness: float = 0.5,
-        match_weight: float = 0.0,
+        match_weight: float = 2.0,
         from_frames: tuple[int, int, int] | None = None,
         to_frames: tuple[int, int, int] | None = None,
     ) -> list[AugmentCandidate]:

@@ -184,7 +184,7 @@ class MotionGraph:
         candidates: int = 10,
         max_offset_s: float | tuple[float, float] = 0.5,
         responsiveness: float = 0.5,
-        match_weight: float = 0.0,
+        match_weight: float = 2.0,
         *,
         mapping: Mapping[str, str] | None = None,
         length_weight: float = 0.25,
@@ -240,7 +240,7 @@ class MotionGraph:
         to_label: str,
         max_offset_s: float | tuple[float, float] = 0.5,
         responsiveness: float = 0.5,
-        match_weight: float = 0.0,
+        match_weight: float = 2.0,
         *,
         from_frames: ClipFrames | None = None,
         to_frames: ClipFrames | None = None,
@@ -304,7 +304,9 @@ class MotionGraph:
         return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
 
     def summary(self) -> dict[str, Any]:
-        """Node, edge, transition and component counts before and after pruning."""
+        """Counts before and after pruning (``nodes_before`` ...), the threshold and dropped
+        labels; ``nodes``, ``edges`` and ``components`` count the graph walks use, with the
+        ``augmented`` transitions accepted so far."""
         return self._g.summary()
 
     def histogram(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

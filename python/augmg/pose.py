@@ -434,8 +434,9 @@ def viewpoint_details(kp: Keypoints | Mapping[str, Sequence[float]]) -> dict[str
     bend, ``cross(ankle - hip, knee - hip) / |ankle - hip|`` (/ 0.2 T); each cue is clipped to
     [-1, 1] and weighted by its score times its strength (a straight knee shows nothing); with
     depth (BlazePose ``z``) it is the depth order of the same pairs instead,
-    ``yaw = atan2(-(zL - zR), (L - R) . a)``. ``yaw`` in (-45, 45] is front, (45, 135] left,
-    (-135, -45] right, else back. Without any facing cue or depth only front/back are told.
+    ``yaw = atan2(-0.3 (zL - zR), (L - R) . a)`` (BlazePose's z over-states depth). ``yaw``
+    in (-45, 45] is front, (45, 135] left, (-135, -45] right, else back. Without any facing
+    cue or depth only front/back are told.
     """
     k = _as_keypoints(kp)
     return dict(_native.estimate_viewpoint(k.names, k.xy, k.scores, k.format, k.z))

@@ -288,7 +288,7 @@ impl PyMotionGraph {
 
     /// Candidate two-part transitions for the 2D pose (names, xy, scores as `match_pose`)
     /// of an annotated transition frame, cheapest enhanced distance first.
-    #[pyo3(signature = (names, xy, scores, from_label, to_label, viewpoint=None, camera=None, candidates=10, max_enter=15, max_leave=15, responsiveness=0.5, match_weight=0.0, format=None, z=None, mapping=None, length_weight=0.25, from_frames=None, to_frames=None))]
+    #[pyo3(signature = (names, xy, scores, from_label, to_label, viewpoint=None, camera=None, candidates=10, max_enter=15, max_leave=15, responsiveness=0.5, match_weight=2.0, format=None, z=None, mapping=None, length_weight=0.25, from_frames=None, to_frames=None))]
     #[allow(clippy::too_many_arguments)]
     fn augment_candidates(
         &self,
@@ -347,7 +347,7 @@ impl PyMotionGraph {
     }
 
     /// Enhanced-distance candidates for given reference frames [(clip, frame, match_cost)].
-    #[pyo3(signature = (references, from_label, to_label, max_enter=15, max_leave=15, responsiveness=0.5, match_weight=0.0, from_frames=None, to_frames=None))]
+    #[pyo3(signature = (references, from_label, to_label, max_enter=15, max_leave=15, responsiveness=0.5, match_weight=2.0, from_frames=None, to_frames=None))]
     #[allow(clippy::too_many_arguments)]
     fn enhanced_candidates(
         &self,
@@ -494,10 +494,13 @@ impl PyMotionGraph {
         walk_dict(py, walk)
     }
 
-    /// Counts before and after pruning, the threshold, dropped labels.
+    /// Counts before and after pruning, the threshold, dropped labels; `nodes`, `edges` and
+    /// `components` count the graph walks use (with the accepted augmented transitions,
+    /// `augmented`).
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let g = self.graph();
         let s = g.summary();
+        let active = g.structure();
         let d = PyDict::new(py);
         d.set_item("clips", s.clips)?;
         d.set_item("frames", s.frames)?;
@@ -507,10 +510,11 @@ impl PyMotionGraph {
         d.set_item("nodes_before", s.nodes_before)?;
         d.set_item("edges_before", s.edges_before)?;
         d.set_item("components_before", s.components_before)?;
-        d.set_item("nodes", s.nodes)?;
-        d.set_item("edges", s.edges)?;
+        d.set_item("nodes", active.nodes.len())?;
+        d.set_item("edges", active.edges.len())?;
         d.set_item("transitions", s.transitions)?;
-        d.set_item("components", g.structure().components().len())?;
+        d.set_item("augmented", g.augmented().len())?;
+        d.set_item("components", active.components().len())?;
         d.set_item("labels_dropped", s.labels_dropped.clone())?;
         d.set_item("notes", g.database().notes.clone())?;
         Ok(d)

@@ -67,7 +67,9 @@ pub struct AugmentOptions {
     /// lambda: cost of one second spent in w, in units of the graph's transition threshold.
     pub responsiveness: f64,
     /// mu: weight of the 2D match cost, in units of the graph's transition threshold
-    /// (0: the match cost ranks nothing and is only reported).
+    /// (0: the match cost ranks nothing and is only reported, so a frame that merely looks
+    /// like the pose from this viewpoint can win on graph distance alone; default 2, the
+    /// middle of the 1..5 range where the chosen transition passes the seen pose).
     pub match_weight: f64,
     /// Settings of the 2D match.
     pub matching: MatchOptions,
@@ -80,7 +82,7 @@ impl Default for AugmentOptions {
             max_enter: 15,
             max_leave: 15,
             responsiveness: 0.5,
-            match_weight: 0.0,
+            match_weight: 2.0,
             matching: MatchOptions::default(),
         }
     }

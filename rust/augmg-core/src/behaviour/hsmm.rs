@@ -61,6 +61,34 @@ impl Default for HsmmFitOptions {
     }
 }
 
+/// EM's outer loop: `step(model)` returns the data's log-likelihood under `model` and the
+/// next model; stops after `options.max_iter` steps or when the relative gain falls below
+/// `options.tol`.
+pub(crate) fn em(
+    init: Hsmm,
+    options: &HsmmFitOptions,
+    mut step: impl FnMut(&Hsmm) -> Result<(f64, Hsmm), BehaviourError>,
+) -> Result<HsmmFit, BehaviourError> {
+    let mut model = init;
+    let mut history: Vec<f64> = Vec::new();
+    let mut converged = false;
+    for _ in 0..options.max_iter {
+        let (ll, next) = step(&model)?;
+        history.push(ll);
+        model = next;
+        let h = history.len();
+        if h >= 2 && history[h - 1] - history[h - 2] < options.tol * history[h - 1].abs().max(1.0) {
+            converged = true;
+            break;
+        }
+    }
+    Ok(HsmmFit {
+        model,
+        history,
+        converged,
+    })
+}
+
 /// A fitted HSMM and how EM went.
 #[derive(Clone, Debug)]
 pub struct HsmmFit {
@@ -494,26 +522,9 @@ impl Hsmm {
         sequences: &[Vec<usize>],
         options: &HsmmFitOptions,
     ) -> Result<HsmmFit, BehaviourError> {
-        let mut model = self.clone();
-        let mut history: Vec<f64> = Vec::new();
-        let mut converged = false;
-        for _ in 0..options.max_iter {
+        em(self.clone(), options, |model| {
             let counts = model.counts(sequences)?;
-            let ll = counts.log_likelihood;
-            history.push(ll);
-            model = model.m_step(counts);
-            let h = history.len();
-            if h >= 2
-                && history[h - 1] - history[h - 2] < options.tol * history[h - 1].abs().max(1.0)
-            {
-                converged = true;
-                break;
-            }
-        }
-        Ok(HsmmFit {
-            model,
-            history,
-            converged,
+            Ok((counts.log_likelihood, model.m_step(counts)))
         })
     }
 

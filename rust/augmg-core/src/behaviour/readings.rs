@@ -92,25 +92,9 @@ impl Readings {
         sequences: &[Vec<usize>],
         options: &HsmmFitOptions,
     ) -> Result<HsmmFit, BehaviourError> {
-        let mut model = init.clone();
-        let mut history: Vec<f64> = Vec::new();
-        let mut converged = false;
-        for _ in 0..options.max_iter {
-            let counts = self.expand(&model).counts(sequences)?;
-            history.push(counts.log_likelihood);
-            model = self.collapse(&model, &counts);
-            let h = history.len();
-            if h >= 2
-                && history[h - 1] - history[h - 2] < options.tol * history[h - 1].abs().max(1.0)
-            {
-                converged = true;
-                break;
-            }
-        }
-        Ok(HsmmFit {
-            model,
-            history,
-            converged,
+        super::hsmm::em(init.clone(), options, |model| {
+            let counts = self.expand(model).counts(sequences)?;
+            Ok((counts.log_likelihood, self.collapse(model, &counts)))
         })
     }
 

@@ -31,6 +31,6 @@ pub use matching::{
 };
 pub use mocap::{facing, project_body, viewpoint_camera, Camera, SkeletonBodyMap, SkeletonPoint};
 pub use viewpoint::{
-    estimate_viewpoint, Viewpoint, ViewpointEstimate, KNEE_RATIO, NOSE_RATIO, TOE_RATIO,
-    WIDTH_RATIO,
+    estimate_viewpoint, Viewpoint, ViewpointEstimate, DEPTH_SCALE, KNEE_RATIO, NOSE_RATIO,
+    TOE_RATIO, WIDTH_RATIO,
 };

@@ -21,7 +21,7 @@
 //!   straight knee or a pointed foot shows nothing, which must not pull a side view to the
 //!   front.
 //!   When the points carry depth (BlazePose z) the sine comes instead from the depth order of
-//!   the same pairs, which needs no typical length: `theta = atan2(-(zL - zR), (L - R) . a)`.
+//!   the same pairs: `theta = atan2(-k (zL - zR), (L - R) . a)` with `k` = [`DEPTH_SCALE`].
 //!
 //! `theta` in (-45, 45] is front, (45, 135] left, (-135, -45] right, the rest back. Without
 //! any sine cue only front and back can be told apart. The left/right labels of the points
@@ -104,6 +104,10 @@ pub const WIDTH_RATIO: f64 = 0.6;
 pub const TOE_RATIO: f64 = 0.3;
 /// Typical forward nose offset from the ears' midpoint over torso height.
 pub const NOSE_RATIO: f64 = 0.2;
+/// BlazePose's z over-states depth differences against x: on mannequin renders of the
+/// tuning clips (walk, run, punch; 12 azimuths) scaling it by 0.3 brings the median yaw error
+/// from 27.8 to 13.9 degrees (checked on the calibrated four-camera real video: 28.6 to 12.7).
+pub const DEPTH_SCALE: f64 = 0.3;
 /// Typical forward knee offset from the hip-ankle line over torso height.
 pub const KNEE_RATIO: f64 = 0.2;
 
@@ -188,7 +192,7 @@ pub fn estimate_viewpoint(kp: &Keypoints) -> Result<ViewpointEstimate, PoseError
         .filter_map(|(l, r)| Some(depth(l)? - depth(r)?))
         .collect();
     if !zpairs.is_empty() {
-        let dz = zpairs.iter().sum::<f64>() / zpairs.len() as f64;
+        let dz = DEPTH_SCALE * zpairs.iter().sum::<f64>() / zpairs.len() as f64;
         let yaw = (-dz).atan2(lateral).to_degrees();
         let w = WIDTH_RATIO * t;
         return Ok(ViewpointEstimate {
