@@ -551,14 +551,17 @@ class AUGMG_OT_graph_save(bpy.types.Operator, ExportHelper):
         graph = graphs.in_memory(context.scene)
         if graph is None:
             return fail(self, "the scene has no motion graph in memory; build one first")
+        if not self.filepath:
+            return fail(self, f"choose a file to save the graph to ({GRAPH_EXT})")
+        path = os.path.abspath(bpy.path.abspath(self.filepath))
         try:
-            graph.save(self.filepath)
+            graph.save(path)
         except Exception as err:
             return fail(self, err)
         s = _settings(context)
         s.graph_path = self.filepath
-        s.status = f"Saved to {self.filepath}"
-        self.report({"INFO"}, f"Wrote {self.filepath}")
+        s.status = f"Saved to {path}"
+        self.report({"INFO"}, f"Wrote {path}")
         return {"FINISHED"}
 
 

@@ -3,7 +3,8 @@
 #   1. Debian packages (bpy's headless X/GL/EGL libraries, FFmpeg and clang for the Rust core)
 #   2. .venv (bpy 5.0.1 + tools) and .venv-bpy45 (bpy 4.5 LTS), each from scripts/requirements-*.txt
 #   3. the augmg wheel (maturin --zig, abi3-py311, manylinux_2_28), installed into both venvs
-#   4. the Blender extension zip (scripts/build_extension.sh)
+#   4. the BlazePose landmark model in ~/.cache/augmg/models (once: mediapipe wheel -> tf2onnx)
+#   5. the Blender extension zip (scripts/build_extension.sh)
 # Safe to re-run: each step skips what is already in place.
 set -euo pipefail
 
@@ -110,7 +111,20 @@ for v in .venv .venv-bpy45; do
   "$v/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps "${wheels[0]}"
 done
 
-# --- 4. Blender extension -----------------------------------------------------------------
+# --- 4. BlazePose landmark model ------------------------------------------------------------
+# augmg.datasets.fetch_pose_model: the mediapipe wheel's .tflite from PyPI, converted once with
+# tf2onnx in a throwaway venv (TensorFlow is 600 MB) and checked against TFLite's output.
+if ! .venv/bin/python -c "from augmg.datasets import fetch_pose_model as f; f(download_if_missing=False)" 2>/dev/null; then
+  log "making the BlazePose landmark model (mediapipe 0.10.14 wheel, tf2onnx 1.17.0)"
+  conv="$ROOT/.venv-convert"
+  rm -rf "$conv"
+  "$PY311" -m venv "$conv"
+  "$conv/bin/python" -m pip install -q --disable-pip-version-check -r scripts/requirements-convert.txt
+  .venv/bin/python -c "from augmg.datasets import fetch_pose_model as f; print(f(converter='$conv/bin/python'))"
+  rm -rf "$conv"
+fi
+
+# --- 5. Blender extension -----------------------------------------------------------------
 bash "$ROOT/scripts/build_extension.sh"
 
 log "done in $(($(now) - T0)) s"

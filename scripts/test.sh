@@ -52,11 +52,12 @@ elif ((rc)); then
   exit "$rc"
 fi
 
-step "examples: import demo, graph walk, style, headless"
+step "examples: import demo, graph walk, style, augment, headless"
 .venv/bin/python examples/demo.py --out "$out/demo"
 .venv/bin/python examples/graph_walk.py --out "$out/walk.blend"
 .venv/bin/python examples/style_generate.py --out "$out/style"
-ls "$out"/demo/check_*.png >/dev/null
+.venv/bin/python examples/augment_transition.py --out "$out/augment.blend"
+ls "$out"/demo/check_*.png "$out"/augment.blend "$out"/augment_candidates.png >/dev/null
 rm -rf "$out"
 
 step "all checks passed in $(($(date +%s) - T0)) s"

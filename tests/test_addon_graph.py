@@ -670,6 +670,8 @@ def test_save_and_load_graph_and_save_histogram(blank, addon, tmp_path):
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
     summary = {k: getattr(s, k) for k in ("nodes", "edges", "transitions", "labels")}
     assert bpy.ops.augmg.graph_save.poll()
+    with pytest.raises(RuntimeError, match="choose a file"):
+        bpy.ops.augmg.graph_save(filepath="")
     path = tmp_path / "g.mgraph"
     assert bpy.ops.augmg.graph_save(filepath=str(path)) == {"FINISHED"}
     assert path.is_file() and s.graph_path == str(path)

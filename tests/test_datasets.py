@@ -134,3 +134,34 @@ def test_missing_apt_get_is_a_clear_error(tmp_path: Path, monkeypatch: pytest.Mo
     monkeypatch.setattr(shutil, "which", lambda tool: None)
     with pytest.raises(datasets.FetchError, match="apt-get and dpkg-deb not found"):
         datasets.fetch_assimp_bvh(tmp_path)
+
+
+def test_pose_model_from_the_registry_matches_the_shared_one() -> None:
+    """scripts/setup.sh made the model from the mediapipe wheel (fetch_pose_model): the same
+    network as the shared data's ONNX, so the same outputs, and TFLite's within 1e-2."""
+    from augmg import _native
+
+    path = datasets.fetch_pose_model(download_if_missing=False)
+    record = path.with_name(path.name + ".json")
+    assert record.is_file(), f"{path} was not made by fetch_pose_model"
+    tflite = path.with_name("pose_landmark_full.tflite")
+    assert datasets._file_sha256(tflite) == datasets._POSE_TFLITE_SHA256
+    models = DATA / "models"
+    crop = np.fromfile(models / "crop50.f32", dtype="<f4").reshape(256, 256, 3)
+    ref = np.load(models / "pose_landmark_full_ref.npy").reshape(-1)
+    ours, person = _native.pose_landmarks(str(path), crop)
+    shared, shared_person = _native.pose_landmarks(str(models / "pose_landmark_full.onnx"), crop)
+    print(f"registry vs shared ONNX: max abs {np.abs(ours - shared).max():.3g}")
+    assert np.abs(ours - shared).max() <= 1e-5 and abs(person - shared_person) <= 1e-6
+    assert np.abs(ours.astype(np.float64) - ref).max() < 1e-2
+
+
+def test_pose_model_errors_name_what_is_missing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    with pytest.raises(datasets.FetchError, match="pose_landmark_full.onnx"):
+        datasets.fetch_pose_model(tmp_path, download_if_missing=False)
+    monkeypatch.delenv("AUGMG_CONVERTER_PYTHON", raising=False)
+    with pytest.raises(datasets.FetchError, match="tf2onnx"):
+        datasets.fetch_pose_model(tmp_path)
+    assert not (tmp_path / "models" / "pose_landmark_full.onnx").exists()

@@ -9,6 +9,9 @@ here, and on later calls returns the folder straight away.
   PyPI (zlib licence; the wheel's ``LICENSE.txt`` is kept beside the clips).
 * :func:`fetch_assimp_bvh` - the BVH files of Debian's ``assimp-testmodels`` package (two CMU
   clips in the cgspeed conversion and ``Boxing_Toes.bvh``; BSD-3-Clause, CMU terms).
+* :func:`fetch_pose_model` - the BlazePose GHUM landmark network (full), taken as TFLite
+  from the ``mediapipe==0.10.14`` wheel on PyPI (Apache-2.0) and converted to ONNX with
+  tf2onnx 1.17.0, as the shared data's README describes (``scripts/setup.sh`` does it).
 * :func:`load_deepmimic` reads a clip; :func:`default_clip` reads a cached clip by name,
   fetching the data first if needed.
 
@@ -20,6 +23,7 @@ and to the Debian mirrors (through ``apt-get``).
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import shutil
 import subprocess
@@ -40,6 +44,7 @@ __all__ = [
     "default_clip",
     "fetch_assimp_bvh",
     "fetch_deepmimic",
+    "fetch_pose_model",
     "get_data_home",
     "load_deepmimic",
 ]
@@ -109,6 +114,30 @@ DEEPMIMIC_CLIPS: tuple[str, ...] = tuple(
     for name in _DEEPMIMIC_SHA256
     if name.endswith(".txt") and name != "LICENSE.txt"
 )
+
+# --- the BlazePose landmark model from the mediapipe wheel --------------------------------
+
+_MEDIAPIPE_REQUIREMENT = "mediapipe==0.10.14"
+_MEDIAPIPE_WHEEL = "mediapipe-0.10.14-cp311-cp311-manylinux_2_17_x86_64.manylinux2014_x86_64.whl"
+_MEDIAPIPE_WHEEL_SHA256 = "a807328339e7356fda0bb14df12fedbf1d33bdf81649c5f8666b0026b1cc30b4"
+_POSE_TFLITE_MEMBER = "mediapipe/modules/pose_landmark/pose_landmark_full.tflite"
+_POSE_TFLITE_SHA256 = "e9a5c5cb17f736fafd4c2ec1da3b3d331d6edbe8a0d32395855aeb2cdfd64b9f"
+#: The converted model must give the TFLite interpreter's outputs within these, absolute and
+#: relative to max(|value|, 1) (measured on the seeded check input: 9.1e-4 and 3.9e-4; a
+#: wrong layout or op is off by pixels).
+_POSE_MAX_ABS, _POSE_MAX_REL = 1e-2, 1e-3
+# Runs in the converter's Python: the TFLite interpreter's landmark output on an input.
+_TFLITE_RUN = """
+import sys, numpy as np, tensorflow as tf
+model, crop, out = sys.argv[1:4]
+interp = tf.lite.Interpreter(model_path=model)
+interp.allocate_tensors()
+x = np.load(crop)[None]
+interp.set_tensor(interp.get_input_details()[0]["index"], x)
+interp.invoke()
+by_name = {d["name"]: d["index"] for d in interp.get_output_details()}
+np.save(out, interp.get_tensor(by_name["Identity"]).reshape(-1))
+"""
 
 # --- BVH files from Debian's assimp-testmodels -------------------------------------------
 
@@ -236,6 +265,11 @@ def fetch_deepmimic(
 
 
 def _download_pybullet_wheel(tmp: Path) -> Path:
+    return _download_wheel(tmp, _PYBULLET_REQUIREMENT, _PYBULLET_WHEEL, _PYBULLET_WHEEL_SHA256)
+
+
+def _download_wheel(tmp: Path, requirement: str, wheel_name: str, sha256: str) -> Path:
+    """``pip download`` of ``requirement`` for the pinned platform into ``tmp``, checked."""
     python, implementation, abi, platform = _PYBULLET_PLATFORM
     command = [
         sys.executable,
@@ -256,9 +290,9 @@ def _download_pybullet_wheel(tmp: Path) -> Path:
         "--no-input",
         "-d",
         str(tmp),
-        _PYBULLET_REQUIREMENT,
+        requirement,
     ]
-    what = f"downloading {_PYBULLET_REQUIREMENT} from PyPI"
+    what = f"downloading {requirement} from PyPI"
     result = _run(command, tmp, what)
     if result.returncode != 0:
         output = result.stderr + result.stdout
@@ -271,15 +305,15 @@ def _download_pybullet_wheel(tmp: Path) -> Path:
             f"{what} failed (pip exit status {result.returncode}); is PyPI reachable?\n"
             f"{_tail(output)}"
         )
-    wheels = sorted(tmp.glob("pybullet-*.whl"))
+    project = requirement.split("==")[0]
+    wheels = sorted(tmp.glob(f"{project}-*.whl"))
     if not wheels:
         raise FetchError(f"{what}: pip reported success but left no wheel in {tmp}")
     wheel = wheels[0]
     got = _file_sha256(wheel)
-    if wheel.name != _PYBULLET_WHEEL or got != _PYBULLET_WHEEL_SHA256:
+    if wheel.name != wheel_name or got != sha256:
         raise FetchError(
-            f"{what}: got {wheel.name} with SHA-256 {got}, expected {_PYBULLET_WHEEL} "
-            f"with {_PYBULLET_WHEEL_SHA256}"
+            f"{what}: got {wheel.name} with SHA-256 {got}, expected {wheel_name} with {sha256}"
         )
     return wheel
 
@@ -334,6 +368,102 @@ def default_clip(name: str = "walk", data_home: _PathLike | None = None) -> Moti
     folder = fetch_deepmimic(data_home)
     file = short + ".txt" if short.startswith("walker/") else f"humanoid3d_{short}.txt"
     return load_deepmimic(folder / file, folder / "humanoid.urdf")
+
+
+# --- BlazePose -----------------------------------------------------------------------------
+
+
+def fetch_pose_model(
+    data_home: _PathLike | None = None,
+    *,
+    download_if_missing: bool = True,
+    converter: _PathLike | None = None,
+) -> Path:
+    """``<data_home>/models/pose_landmark_full.onnx``, made once: the BlazePose GHUM landmark
+    network (full) that :func:`augmg.estimate_pose` runs.
+
+    Downloads the ``mediapipe==0.10.14`` wheel from PyPI with ``pip download`` (36 MB, into a
+    temporary folder), checks its SHA-256 and that of ``pose_landmark_full.tflite`` inside it
+    (kept beside the ONNX), converts it with ``tf2onnx.convert --opset 13`` run by
+    ``converter`` (a Python with ``tensorflow`` and ``tf2onnx==1.17.0``; default
+    ``$AUGMG_CONVERTER_PYTHON``; ``scripts/setup.sh`` makes one and removes it afterwards)
+    and accepts the result only if its landmark output matches the TFLite interpreter's on a
+    fixed input (max abs 1e-2, max relative 1e-3; ``pose_landmark_full.onnx.json`` records
+    the check). An ONNX already there is returned as is.
+
+    Raises :class:`FetchError` when pip or the converter is missing, a checksum differs, the
+    conversion fails or its output does not match.
+    """
+    folder = get_data_home(data_home) / "models"
+    target = folder / "pose_landmark_full.onnx"
+    if target.is_file():
+        return target
+    if not download_if_missing:
+        raise _not_cached(folder, [target.name])
+    python = converter if converter is not None else os.environ.get("AUGMG_CONVERTER_PYTHON")
+    if not python:
+        raise FetchError(
+            f"{target} is missing and converting it needs a Python with tensorflow and "
+            "tf2onnx==1.17.0: pass converter= or set AUGMG_CONVERTER_PYTHON (scripts/setup.sh "
+            "does this)"
+        )
+    folder.mkdir(parents=True, exist_ok=True)
+    tflite = folder / "pose_landmark_full.tflite"
+    with tempfile.TemporaryDirectory(prefix=".convert-", dir=folder) as tmp_name:
+        tmp = Path(tmp_name)
+        if _missing(folder, {tflite.name: _POSE_TFLITE_SHA256}):
+            wheel = _download_wheel(
+                tmp, _MEDIAPIPE_REQUIREMENT, _MEDIAPIPE_WHEEL, _MEDIAPIPE_WHEEL_SHA256
+            )
+            try:
+                with zipfile.ZipFile(wheel) as z:
+                    data = z.read(_POSE_TFLITE_MEMBER)
+            except (KeyError, zipfile.BadZipFile) as e:
+                raise FetchError(f"{wheel}: no {_POSE_TFLITE_MEMBER}: {e}") from e
+            _store(folder, tflite.name, data, _POSE_TFLITE_SHA256, f"{wheel.name}")
+        onnx = tmp / target.name
+        what = f"converting {tflite} with {python} -m tf2onnx.convert"
+        command = [os.fspath(python), "-m", "tf2onnx.convert", "--tflite", str(tflite)]
+        result = _run([*command, "--output", str(onnx), "--opset", "13"], tmp, what)
+        if result.returncode != 0 or not onnx.is_file():
+            raise FetchError(f"{what} failed:\n{_tail(result.stderr + result.stdout)}")
+        check = _check_pose_model(onnx, tflite, Path(os.fspath(python)), tmp)
+        os.replace(onnx, target)
+    (folder / (target.name + ".json")).write_text(json.dumps(check, indent=1) + "\n")
+    return target
+
+
+def _check_pose_model(onnx: Path, tflite: Path, python: Path, tmp: Path) -> dict[str, object]:
+    """Landmarks of the ONNX (tract) against the TFLite interpreter's on a fixed input."""
+    import numpy as np
+
+    from augmg._native import pose_landmarks
+
+    rng = np.random.default_rng(0)
+    crop = rng.random((256, 256, 3), dtype=np.float32)
+    np.save(tmp / "crop.npy", crop)
+    what = f"running {tflite.name} with {python}'s TensorFlow Lite"
+    result = _run([str(python), "-c", _TFLITE_RUN, str(tflite), "crop.npy", "ref.npy"], tmp, what)
+    if result.returncode != 0:
+        raise FetchError(f"{what} failed:\n{_tail(result.stderr + result.stdout)}")
+    ref = np.load(tmp / "ref.npy").astype(np.float64)
+    got, _ = pose_landmarks(str(onnx), crop)
+    err = np.abs(np.asarray(got, np.float64) - ref)
+    max_abs = float(err.max())
+    max_rel = float((err / np.maximum(np.abs(ref), 1.0)).max())
+    if not (max_abs <= _POSE_MAX_ABS and max_rel <= _POSE_MAX_REL):
+        raise FetchError(
+            f"{onnx.name} converted from {tflite} differs from TensorFlow Lite: max abs "
+            f"{max_abs:.3g}, max relative {max_rel:.3g}"
+        )
+    return {
+        "source": f"{_MEDIAPIPE_REQUIREMENT} ({_MEDIAPIPE_WHEEL}) {_POSE_TFLITE_MEMBER}",
+        "tflite_sha256": _POSE_TFLITE_SHA256,
+        "converter": "tf2onnx.convert --opset 13",
+        "check": "landmarks on a seeded random 256x256 input vs tf.lite.Interpreter",
+        "max_abs": max_abs,
+        "max_rel": max_rel,
+    }
 
 
 # --- assimp BVH ---------------------------------------------------------------------------
