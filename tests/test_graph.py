@@ -151,6 +151,22 @@ def test_load_rejects_other_files(tmp_path: Path) -> None:
         augmg.MotionGraph.load(bad)
 
 
+def test_load_names_a_damaged_file_and_walks_stay_bounded(tmp_path: Path) -> None:
+    g = augmg.MotionGraph.build([clip("walk").looped(2), clip("run").looped(2)], ["walk", "run"])
+    path = tmp_path / "g.augmg"
+    g.save(path)
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x40
+    damaged = tmp_path / "damaged.augmg"
+    damaged.write_bytes(bytes(data))
+    with pytest.raises(ValueError, match=r"damaged\.augmg: the motion graph file is damaged"):
+        augmg.MotionGraph.load(damaged)
+    with pytest.raises(ValueError, match="at most 3600"):
+        g.random_walk(1e12)
+    with pytest.raises(ValueError, match="at most 3600"):
+        g.walk(["walk", "run"], [3000.0, 3000.0])
+
+
 def test_cancelled_build_raises() -> None:
     progress = augmg.Progress()
     progress.cancel()

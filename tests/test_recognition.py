@@ -108,6 +108,12 @@ def test_predict_save_load_and_cli(
     back = augmg.ActionRecognizer.load(path)
     assert back == trained
     assert back.predict(video).raw == rec.raw
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    damaged = tmp_path / "damaged.augmg"
+    damaged.write_bytes(bytes(data))
+    with pytest.raises(ValueError, match="damaged"):
+        augmg.ActionRecognizer.load(damaged)
 
     out = tmp_path / "pred.json"
     env = dict(os.environ)

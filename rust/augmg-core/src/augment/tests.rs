@@ -339,8 +339,10 @@ fn augment_insert_discard_save_load_and_walk() {
     let mut without = MotionGraph::load(&path).unwrap();
     without.discard_augmented(id).unwrap();
     without.save(&path).unwrap();
-    let mut bytes = std::fs::read(&path).unwrap();
-    bytes.truncate(bytes.len() - 2); // empty list (0) and the id counter (1), one byte each
+    let saved = std::fs::read(&path).unwrap();
+    // Version 1: no checksum (bytes 12..16), no empty list (0) and id counter (1) at the end.
+    let mut bytes = saved[..12].to_vec();
+    bytes.extend_from_slice(&saved[16..saved.len() - 2]);
     bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
     let v1 = dir.join("v1.augmg");
     std::fs::write(&v1, bytes).unwrap();

@@ -50,6 +50,49 @@ impl ClipDatabase {
         })
     }
 
+    /// Checks a database read from a file: a positive rate, clips on one skeleton, one
+    /// known label per frame.
+    pub(crate) fn check(&self) -> Result<(), String> {
+        if !(self.fps.is_finite() && self.fps > 0.0 && self.fps <= 1000.0) {
+            return Err(format!("frame rate {}", self.fps));
+        }
+        let parents = |c: &Clip| -> Vec<Option<usize>> {
+            c.motion
+                .skeleton()
+                .joints()
+                .iter()
+                .map(|j| j.parent)
+                .collect()
+        };
+        let first = self.clips.first().map(parents);
+        for (i, c) in self.clips.iter().enumerate() {
+            if Some(parents(c)) != first {
+                return Err(format!("clip {i} ({}) has another skeleton", c.name));
+            }
+            if c.motion.fps() != self.fps {
+                return Err(format!(
+                    "clip {i} ({}) is not at the graph's frame rate",
+                    c.name
+                ));
+            }
+            if c.labels.len() != c.motion.frame_count() {
+                return Err(format!(
+                    "clip {i} ({}): {} labels for {} frames",
+                    c.name,
+                    c.labels.len(),
+                    c.motion.frame_count()
+                ));
+            }
+            if c.labels
+                .iter()
+                .any(|&l| l as usize >= self.label_names.len())
+            {
+                return Err(format!("clip {i} ({}) has a label without a name", c.name));
+            }
+        }
+        Ok(())
+    }
+
     /// The common frame rate.
     pub fn fps(&self) -> f64 {
         self.fps

@@ -18,6 +18,7 @@ pub use distance::{Alignment, Band, DistanceInputs, BAND};
 pub use foot_lock::{lock_feet, lock_targets, two_bone_ik, LegChain, LockLimits, EASE};
 pub use motion_graph::{
     BuildOptions, MotionGraph, Segment, Summary, Walk, WalkOptions, FORMAT_VERSION,
+    MAX_WALK_SECONDS,
 };
 pub use point_cloud::{default_joint_weight, default_weights, FrameSums, PointCloud, WindowSums};
 pub use quality::{assess, foot_joints, ContactRule, TransitionQuality};

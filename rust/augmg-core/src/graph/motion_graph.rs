@@ -62,6 +62,10 @@ pub struct Summary {
     pub labels_dropped: Vec<String>,
 }
 
+/// The longest walk, seconds: its frames are held in memory (an hour of a 100-joint
+/// skeleton at 30 fps is about 600 MB).
+pub const MAX_WALK_SECONDS: f64 = 3600.0;
+
 /// Frames a foot lock may last past the end of its blend (longer carries, released in
 /// the target clip, add angular-velocity jumps above the clips' own on CMU data).
 pub const LOCK_CARRY: usize = 3;
@@ -133,8 +137,9 @@ struct StoredV1 {
 
 const MAGIC: &[u8; 8] = b"AUGMGGRF";
 /// Version of the saved format; bump on any change of the serialised types. Version 2 adds
-/// augmented transitions; version 1 files still load.
-pub const FORMAT_VERSION: u32 = 2;
+/// augmented transitions, version 3 a CRC-32 of the body after the version; version 1 and 2
+/// files still load.
+pub const FORMAT_VERSION: u32 = 3;
 
 impl MotionGraph {
     /// Finds transitions between all clips, selects them by threshold and prunes.
@@ -272,6 +277,19 @@ impl MotionGraph {
     fn refresh(&mut self) {
         let routes: Vec<Route> = self.augmented.iter().map(|a| a.route).collect();
         self.active = self.graph.with_routes(&routes, self.window);
+    }
+
+    /// What `load` checks beyond the encoding: the clips, the window and weights, the graph.
+    fn check_loaded(&self) -> Result<(), String> {
+        self.db.check()?;
+        let joints = self.db.clips().first().map(|c| c.motion.joint_count());
+        if self.window == 0 || joints.is_some_and(|j| self.weights.len() != j) {
+            return Err("window or joint weights do not fit the clips".into());
+        }
+        if self.weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+            return Err("joint weights must be finite and non-negative".into());
+        }
+        self.graph.check(&self.db, self.window)
     }
 
     fn check_route(&self, r: &Route) -> Result<(), MotionError> {
@@ -455,6 +473,11 @@ impl MotionGraph {
             }
             let frames = (seconds * fps).round().max(1.0) as usize;
             target.extend(std::iter::repeat_n(id, frames));
+            if target.len() as f64 > MAX_WALK_SECONDS * fps {
+                return Err(MotionError::Invalid(format!(
+                    "a walk lasts at most {MAX_WALK_SECONDS} s"
+                )));
+            }
         }
         let plan = plan_walk(
             &self.active,
@@ -474,6 +497,11 @@ impl MotionGraph {
         seed: u64,
         options: &WalkOptions,
     ) -> Result<Walk, MotionError> {
+        if !(seconds.is_finite() && seconds > 0.0 && seconds <= MAX_WALK_SECONDS) {
+            return Err(MotionError::Invalid(format!(
+                "a random walk lasts more than 0 and at most {MAX_WALK_SECONDS} s, got {seconds}"
+            )));
+        }
         let frames = (seconds * self.db.fps()).round().max(1.0) as usize;
         let plan = random_walk(&self.active, frames, seed)?;
         self.play(&plan, frames, "random walk", options.foot_lock)
@@ -675,9 +703,10 @@ impl MotionGraph {
     pub fn save(&self, path: &Path) -> Result<(), MotionError> {
         let body = postcard::to_stdvec(self)
             .map_err(|e| MotionError::Invalid(format!("cannot encode graph: {e}")))?;
-        let mut bytes = Vec::with_capacity(body.len() + 12);
+        let mut bytes = Vec::with_capacity(body.len() + 16);
         bytes.extend_from_slice(MAGIC);
         bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        bytes.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
         bytes.extend_from_slice(&body);
         std::fs::write(path, bytes).map_err(|source| MotionError::Io {
             path: path.to_path_buf(),
@@ -716,13 +745,27 @@ impl MotionGraph {
                     active: GraphStructure::default(),
                 }
             }
-            FORMAT_VERSION => postcard::from_bytes(&bytes[12..]).map_err(corrupt)?,
+            2 => postcard::from_bytes(&bytes[12..]).map_err(corrupt)?,
+            FORMAT_VERSION => {
+                let (Some(stored), Some(body)) = (bytes.get(12..16), bytes.get(16..)) else {
+                    return Err(MotionError::Invalid(format!("{shown}: truncated motion graph")));
+                };
+                if crc32fast::hash(body).to_le_bytes() != stored {
+                    return Err(MotionError::Invalid(format!(
+                        "{shown}: the motion graph file is damaged (checksum mismatch)"
+                    )));
+                }
+                postcard::from_bytes(body).map_err(corrupt)?
+            }
             _ => {
                 return Err(MotionError::Invalid(format!(
                     "{shown}: motion graph format version {version}, this build reads versions 1 to {FORMAT_VERSION}"
                 )))
             }
         };
+        graph
+            .check_loaded()
+            .map_err(|e| MotionError::Invalid(format!("{shown}: corrupt motion graph: {e}")))?;
         for a in &graph.augmented {
             graph.check_route(&a.route).map_err(|e| {
                 MotionError::Invalid(format!("{shown}: augmented transition {}: {e}", a.id))

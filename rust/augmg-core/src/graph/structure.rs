@@ -106,6 +106,69 @@ impl GraphStructure {
         GraphStructure::from_parts(nodes, edges, transitions.to_vec())
     }
 
+    /// Checks a structure read from a file against its clips: nodes inside the clips, each
+    /// edge between the nodes it plays (a segment within one clip, a transition from the
+    /// start of its first blend window to the end of its second, inside both clips), the
+    /// out-edge lists those of the edges, and a way on from every node.
+    pub(crate) fn check(&self, db: &ClipDatabase, window: usize) -> Result<(), String> {
+        let len = |c: usize| db.clips().get(c).map(|c| c.motion.frame_count());
+        for (k, n) in self.nodes.iter().enumerate() {
+            if len(n.clip).is_none_or(|l| n.frame > l) {
+                return Err(format!(
+                    "node {k} (clip {}, frame {}) is outside the clips",
+                    n.clip, n.frame
+                ));
+            }
+        }
+        for (k, t) in self.transitions.iter().enumerate() {
+            let (Some(na), Some(nb)) = (len(t.from_clip), len(t.to_clip)) else {
+                return Err(format!("transition {k} names a clip that does not exist"));
+            };
+            let a = &t.alignment;
+            let finite = [t.cost, a.theta, a.x0, a.z0].iter().all(|v| v.is_finite());
+            if t.i + 1 < window || t.i >= na || t.j + window > nb || !finite {
+                return Err(format!("transition {k} leaves its clips or is not finite"));
+            }
+        }
+        let node = |i: usize| self.nodes.get(i).copied();
+        for (k, e) in self.edges.iter().enumerate() {
+            let (Some(a), Some(b)) = (node(e.from), node(e.to)) else {
+                return Err(format!("edge {k} joins nodes that do not exist"));
+            };
+            let fits = match e.kind {
+                EdgeKind::Segment => {
+                    a.clip == b.clip && a.frame < b.frame && e.frames == b.frame - a.frame
+                }
+                EdgeKind::Transition(t) => self.transitions.get(t).is_some_and(|t| {
+                    a == Node {
+                        clip: t.from_clip,
+                        frame: t.i + 1 - window,
+                    } && b
+                        == Node {
+                            clip: t.to_clip,
+                            frame: t.j + window,
+                        }
+                        && e.frames == window
+                }),
+                EdgeKind::Augmented(_) => false,
+            };
+            if !fits {
+                return Err(format!("edge {k} does not play what its nodes say"));
+            }
+        }
+        let mut out_edges = vec![Vec::new(); self.nodes.len()];
+        for (k, e) in self.edges.iter().enumerate() {
+            out_edges[e.from].push(k);
+        }
+        if out_edges != self.out_edges {
+            return Err("the out-edge lists do not match the edges".into());
+        }
+        if let Some(n) = out_edges.iter().position(Vec::is_empty) {
+            return Err(format!("node {n} has no edge leaving it"));
+        }
+        Ok(())
+    }
+
     fn from_parts(
         nodes: Vec<Node>,
         edges: Vec<Edge>,

@@ -1,36 +1,44 @@
-//! Versioned binary model files: a magic tag, the model kind, a format version, then the model
-//! in `postcard` (compact serde) encoding.
+//! Versioned binary model files: a magic tag, the model kind, a format version, a CRC-32 of
+//! the body, then the model in `postcard` (compact serde) encoding. Files of the first
+//! container (magic `AUGMG\0`, no checksum) still load.
 
 use super::LearnError;
 use serde::{de::DeserializeOwned, Serialize};
 
-const MAGIC: &[u8; 6] = b"AUGMG\0";
+/// The checksummed container.
+const MAGIC: &[u8; 6] = b"AUGMG\x01";
+/// The first container, without a checksum (read only).
+const MAGIC_V0: &[u8; 6] = b"AUGMG\0";
 
 /// Encodes `value` as a model of `kind` at format `version`.
 pub fn encode<T: Serialize>(kind: &str, version: u32, value: &T) -> Vec<u8> {
-    let mut out = Vec::with_capacity(64);
+    let body = postcard::to_allocvec(value).expect("postcard encoding of an in-memory model");
+    let mut out = Vec::with_capacity(body.len() + kind.len() + 15);
     out.extend_from_slice(MAGIC);
     out.push(kind.len() as u8);
     out.extend_from_slice(kind.as_bytes());
     out.extend_from_slice(&version.to_le_bytes());
-    let body = postcard::to_allocvec(value).expect("postcard encoding of an in-memory model");
+    out.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
     out.extend_from_slice(&body);
     out
 }
 
-/// Decodes a model of `kind`; refuses other kinds and versions newer than `version`.
+/// Decodes a model of `kind`; refuses other kinds, versions newer than `version` and bodies
+/// whose checksum differs (a damaged file).
 pub fn decode<T: DeserializeOwned>(
     kind: &str,
     version: u32,
     bytes: &[u8],
 ) -> Result<T, LearnError> {
     let bad = |m: String| LearnError::Format(m);
-    if bytes.len() < MAGIC.len() + 1 || &bytes[..MAGIC.len()] != MAGIC {
+    let checked = bytes.starts_with(MAGIC);
+    if bytes.len() < MAGIC.len() + 1 || !(checked || bytes.starts_with(MAGIC_V0)) {
         return Err(bad("not an AugMG model (bad magic)".into()));
     }
     let n = bytes[MAGIC.len()] as usize;
     let kind_start = MAGIC.len() + 1;
-    let body_start = kind_start + n + 4;
+    let version_end = kind_start + n + 4;
+    let body_start = version_end + if checked { 4 } else { 0 };
     if bytes.len() < body_start {
         return Err(bad("truncated header".into()));
     }
@@ -38,13 +46,22 @@ pub fn decode<T: DeserializeOwned>(
     if found != kind {
         return Err(bad(format!("expected a {kind} model, found {found}")));
     }
-    let v = u32::from_le_bytes(bytes[kind_start + n..body_start].try_into().unwrap());
+    let v = u32::from_le_bytes(bytes[kind_start + n..version_end].try_into().unwrap());
     if v > version {
         return Err(bad(format!(
             "{kind} format version {v} is newer than this build reads ({version})"
         )));
     }
-    postcard::from_bytes(&bytes[body_start..]).map_err(|e| bad(format!("{kind}: {e}")))
+    let body = &bytes[body_start..];
+    if checked {
+        let stored = u32::from_le_bytes(bytes[version_end..body_start].try_into().unwrap());
+        if crc32fast::hash(body) != stored {
+            return Err(bad(format!(
+                "{kind}: the file is damaged (checksum mismatch)"
+            )));
+        }
+    }
+    postcard::from_bytes(body).map_err(|e| bad(format!("{kind}: {e}")))
 }
 
 /// Writes encoded model bytes to `path`.
@@ -61,4 +78,33 @@ pub fn load(path: &std::path::Path) -> Result<Vec<u8>, LearnError> {
         path: path.display().to_string(),
         source,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_old_container_and_damage() {
+        let value: Vec<f64> = vec![1.5, -2.0, 3.25];
+        let bytes = encode("demo", 3, &value);
+        assert_eq!(decode::<Vec<f64>>("demo", 3, &bytes).unwrap(), value);
+        // The first container: no checksum.
+        let mut old = MAGIC_V0.to_vec();
+        old.push(4);
+        old.extend_from_slice(b"demo");
+        old.extend_from_slice(&3u32.to_le_bytes());
+        old.extend_from_slice(&postcard::to_allocvec(&value).unwrap());
+        assert_eq!(decode::<Vec<f64>>("demo", 3, &old).unwrap(), value);
+        // Any changed byte of the body is caught.
+        for i in 19..bytes.len() {
+            let mut damaged = bytes.clone();
+            damaged[i] ^= 0x10;
+            let err = decode::<Vec<f64>>("demo", 3, &damaged).unwrap_err();
+            assert!(err.to_string().contains("damaged"), "{err}");
+        }
+        assert!(decode::<Vec<f64>>("other", 3, &bytes).is_err());
+        assert!(decode::<Vec<f64>>("demo", 2, &bytes).is_err());
+        assert!(decode::<Vec<f64>>("demo", 3, &bytes[..12]).is_err());
+    }
 }

@@ -11,6 +11,7 @@ use super::skeleton::Skeleton;
 /// channels (BVH convention, the root included). Rotations are unit quaternions local
 /// to the parent. Storage is frame-major and contiguous.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "MotionFields")]
 pub struct Motion {
     /// A display name, usually the source file's stem.
     pub name: String,
@@ -21,6 +22,45 @@ pub struct Motion {
     frames: usize,
     translations: Vec<DVec3>,
     rotations: Vec<DQuat>,
+}
+
+/// A stored motion, checked like [`Motion::new`] when read (rotations must already be unit
+/// quaternions: they are kept bit for bit).
+#[derive(serde::Deserialize)]
+struct MotionFields {
+    name: String,
+    warnings: Vec<String>,
+    skeleton: Skeleton,
+    fps: f64,
+    frames: usize,
+    translations: Vec<DVec3>,
+    rotations: Vec<DQuat>,
+}
+
+impl TryFrom<MotionFields> for Motion {
+    type Error = MotionError;
+
+    fn try_from(f: MotionFields) -> Result<Self, MotionError> {
+        let stored = f.rotations.clone();
+        let mut m = Motion::new(f.name, f.skeleton, f.fps, f.translations, f.rotations)?;
+        if m.frames != f.frames {
+            return Err(MotionError::Invalid(format!(
+                "{}: {} frames stored, the data holds {}",
+                m.name, f.frames, m.frames
+            )));
+        }
+        if let Some(i) = stored.iter().position(|q| (q.length() - 1.0).abs() > 1e-6) {
+            return Err(MotionError::Invalid(format!(
+                "{}: rotation at frame {}, joint {} is not a unit quaternion",
+                m.name,
+                i / m.skeleton.len(),
+                i % m.skeleton.len()
+            )));
+        }
+        m.rotations = stored;
+        m.warnings = f.warnings;
+        Ok(m)
+    }
 }
 
 impl Motion {

@@ -38,8 +38,23 @@ impl Joint {
 
 /// A joint hierarchy in which every parent precedes its children.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "SkeletonFields")]
 pub struct Skeleton {
     joints: Vec<Joint>,
+}
+
+/// A stored skeleton, validated by [`Skeleton::new`] when read.
+#[derive(serde::Deserialize)]
+struct SkeletonFields {
+    joints: Vec<Joint>,
+}
+
+impl TryFrom<SkeletonFields> for Skeleton {
+    type Error = MotionError;
+
+    fn try_from(f: SkeletonFields) -> Result<Self, MotionError> {
+        Skeleton::new(f.joints)
+    }
 }
 
 impl Skeleton {
