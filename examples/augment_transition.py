@@ -30,6 +30,8 @@ from augmg import datasets
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+from example_ops import run  # noqa: E402  (examples/example_ops.py)
+
 import addon  # noqa: E402  (the Blender add-on, imported from the repository)
 from addon.render.render import render_reference  # noqa: E402
 
@@ -37,16 +39,6 @@ from addon.render.render import render_reference  # noqa: E402
 JUMP_PARTS = (("crouch", 0), ("jump", 40), ("land", 80))
 #: Frame of the rendered crouch (30 fps) with the lowest pelvis.
 CROUCH_FRAME = 16
-
-
-def run(op, **kwargs):
-    """Call an operator; exit with its message when it fails."""
-    try:
-        result = op(**kwargs)
-    except RuntimeError as err:
-        raise SystemExit(f"{op.idname_py()} failed: {err}") from None
-    if result != {"FINISHED"}:
-        raise SystemExit(f"{op.idname_py()} returned {result}")
 
 
 def import_bvh(motion: augmg.Motion, name: str, tmp: Path) -> bpy.types.Object:

@@ -28,6 +28,8 @@ from augmg import datasets
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+from example_ops import run  # noqa: E402  (examples/example_ops.py)
+
 import addon  # noqa: E402  (the Blender add-on, imported from the repository)
 
 #: label -> loop cycles (walk and run are single gait cycles: unroll them).
@@ -48,16 +50,6 @@ KNOWN = [
     ("walk", 1.0),
 ]
 FPS = 30
-
-
-def run(op, **kwargs):
-    """Call an operator; exit with its message when it fails."""
-    try:
-        result = op(**kwargs)
-    except RuntimeError as err:
-        raise SystemExit(f"{op.idname_py()} failed: {err}") from None
-    if result != {"FINISHED"}:
-        raise SystemExit(f"{op.idname_py()} returned {result}")
 
 
 def check(ok, message):
