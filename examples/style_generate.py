@@ -64,7 +64,7 @@ def label_timeline(scene, known, fps):
     labels = []
     for action, seconds in known:
         frames = round(seconds * fps)
-        scene.timeline_markers.new(f"{addon.style_props.MARKER_PREFIX}{action}", frame=frame)
+        scene.timeline_markers.new(f"{addon.common.markers.PREFIX}{action}", frame=frame)
         labels += [action] * frames
         frame += frames
     scene.frame_start, scene.frame_end = 1, frame - 1
@@ -134,7 +134,7 @@ def main() -> None:
         labels = label_timeline(scene, KNOWN, FPS)
         run(bpy.ops.augmg.style_learn)
         style = scene.augmg_style
-        model = addon.style_props.model_of(style)
+        model = addon.style.props.model_of(style)
         print(f"style: {style.status}")
         print_matrix(model)
         counted = augmg.behaviour.count_transitions([labels], model.labels)

@@ -105,8 +105,8 @@ def keypoints_file(graph, tmp_path):
 
 def use_graph(addon, scene, graph):
     """Make ``graph`` the scene's, as Build does."""
-    addon.graph_ops.show_graph(scene, graph)
-    assert addon.store.graphs.in_memory(scene) is graph
+    addon.graph.jobs.show_graph(scene, graph)
+    assert addon.common.store.graphs.in_memory(scene) is graph
 
 
 def file_settings(scene, path, from_label="walk", to_label="jump"):
@@ -180,7 +180,7 @@ def scene_state(bpy, addon):
     each object's active Action and every Action's keys, the graph's augmented transitions."""
     scene = bpy.context.scene
     s = scene.augmg_augment
-    graph = addon.store.graphs.in_memory(scene)
+    graph = addon.common.store.graphs.in_memory(scene)
     return {
         "counts": {k: len(getattr(bpy.data, k)) for k in ("objects", "actions", "images")},
         "markers": sorted((m.name, m.frame) for m in scene.timeline_markers),
@@ -218,10 +218,10 @@ def test_registered_in_the_augmg_tab(blank, addon):
         assert getattr(bpy.types, name).bl_parent_id == "AUGMG_PT_augment"
     assert hasattr(bpy.types, "AUGMG_UL_augment_candidates")
     assert isinstance(
-        bpy.context.scene.augmg_augment, addon.augment_props.AUGMG_PG_augment_settings
+        bpy.context.scene.augmg_augment, addon.augment.props.AUGMG_PG_augment_settings
     )
-    assert addon.store.on_load_pre in bpy.app.handlers.load_pre
-    options = {cls.bl_idname: cls.bl_options for cls in addon.augment_ops.classes}
+    assert addon.common.store.on_load_pre in bpy.app.handlers.load_pre
+    options = {cls.bl_idname: cls.bl_options for cls in addon.augment.ops.classes}
     # Accept and Discard change the graph in memory, not bpy data: no undo step.
     assert options["augmg.augment_accept"] == options["augmg.augment_discard"] == {"REGISTER"}
     for idname in ("augmg.augment_find", "augmg.augment_remove", "augmg.augment_preview"):
@@ -248,14 +248,14 @@ def test_find_from_a_keypoints_file_matches_the_api(blank, addon, graph, keypoin
     use_graph(addon, scene, graph)
     s = file_settings(scene, keypoints_file)
     # The From / To fields offer the graph's labels.
-    assert addon.augment_props.graph_labels(bpy.context) == graph.labels
+    assert addon.augment.props.graph_labels(bpy.context) == graph.labels
 
     assert bpy.ops.augmg.augment_find.poll()
     assert bpy.ops.augmg.augment_find() == {"FINISHED"}
     kp = augmg.load_keypoints(keypoints_file)[0]
     want, view = direct(graph, kp)
     assert want, "the API finds no candidate"
-    result = addon.augment_ops.scene_set(scene)
+    result = addon.augment.jobs.scene_set(scene)
     assert result is not None and result.graph is graph
     assert [key_of(c) for c in result.candidates] == [key_of(c) for c in want]
     assert [c.total for c in result.candidates] == [c.total for c in want]
@@ -267,12 +267,16 @@ def test_find_from_a_keypoints_file_matches_the_api(blank, addon, graph, keypoin
 
     # Thumbnails: the seen pose (red), then each candidate's reference pose (green).
     img = s.thumbnails
-    assert img is not None and img.name == addon.augment_ops.THUMBNAIL_IMAGE
-    tiles = 1 + min(len(want), addon.augment_ops.MAX_THUMBNAILS)
-    w, h, cols = addon.augment_ops.TILE_W, addon.augment_ops.TILE_H, addon.augment_ops.TILE_COLUMNS
+    assert img is not None and img.name == addon.augment.thumbnails.THUMBNAIL_IMAGE
+    tiles = 1 + min(len(want), addon.augment.thumbnails.MAX_THUMBNAILS)
+    w, h, cols = (
+        addon.augment.thumbnails.TILE_W,
+        addon.augment.thumbnails.TILE_H,
+        addon.augment.thumbnails.TILE_COLUMNS,
+    )
     assert tuple(img.size) == (min(tiles, cols) * w, -(-tiles // cols) * h)
-    rgba = addon.histogram_image.image_rgba(img)
-    addon.histogram_image.write_png(str(keypoints_file.with_suffix(".png")), rgba)
+    rgba = addon.common.images.image_rgba(img)
+    addon.common.images.write_png(str(keypoints_file.with_suffix(".png")), rgba)
     for k in range(tiles):
         r, c = divmod(k, cols)
         tile = rgba[r * h : (r + 1) * h, c * w : (c + 1) * w, :3]
@@ -296,7 +300,7 @@ def test_find_from_a_keypoints_file_matches_the_api(blank, addon, graph, keypoin
     first = s.candidates_key
     s.viewpoint = "BACK"
     assert bpy.ops.augmg.augment_find() == {"FINISHED"}
-    assert addon.store.searches[first].viewpoint == view  # still in memory
+    assert addon.common.store.searches[first].viewpoint == view  # still in memory
 
 
 def test_accept_and_discard(blank, addon, graph, keypoints_file):
@@ -305,7 +309,7 @@ def test_accept_and_discard(blank, addon, graph, keypoints_file):
     use_graph(addon, scene, graph)
     s = file_settings(scene, keypoints_file)
     assert bpy.ops.augmg.augment_find() == {"FINISHED"}
-    result = addon.augment_ops.scene_set(scene)
+    result = addon.augment.jobs.scene_set(scene)
     assert len(result.candidates) >= 2
     plain = graph.transitions()
     counts = scene.augmg_graph
@@ -320,7 +324,7 @@ def test_accept_and_discard(blank, addon, graph, keypoints_file):
     assert [key_of(a) for a in accepted] == [key_of(result.candidates[k]) for k in (1, 0)]
     assert [a.total for a in accepted] == [result.candidates[k].total for k in (1, 0)]
     ids = [a.id for a in accepted]
-    assert addon.augment_ops.accepted_id(graph, result.candidates[0]) == ids[1]
+    assert addon.augment.jobs.accepted_id(graph, result.candidates[0]) == ids[1]
     # Accepting one twice is refused.
     with pytest.raises(RuntimeError, match="already augmented transition"):
         bpy.ops.augmg.augment_accept(index=0)
@@ -378,7 +382,7 @@ def test_preview_writes_new_actions_and_markers(blank, addon, graph, keypoints_f
     use_graph(addon, scene, graph)
     s = file_settings(scene, keypoints_file)
     assert bpy.ops.augmg.augment_find() == {"FINISHED"}
-    result = addon.augment_ops.scene_set(scene)
+    result = addon.augment.jobs.scene_set(scene)
     c = result.candidates[0]
     s.lead, s.frame_start = 6, 11
     markers_before = len(scene.timeline_markers)
@@ -413,7 +417,7 @@ def test_preview_writes_new_actions_and_markers(blank, addon, graph, keypoints_f
     names = [pb.name for pb in obj.pose.bones]
     scene.frame_set(11 + start + c.reference_offset)
     root = obj.pose.bones[names[0]].head.copy()
-    basis = addon.space.conversion_matrix("-Z", "Y")
+    basis = addon.common.space.conversion_matrix("-Z", "Y")
     want = basis @ motion.world_positions()[start + c.reference_offset][0]
     assert np.allclose(np.array(root), want, atol=1e-4 * motion.rest_height())
 
@@ -489,7 +493,7 @@ def test_panels_draw(blank, addon, graph, keypoints_file):
     assert "Make the target armature active" in labels_in(log)
     row = s.found[0]
     assert f"1. Reference: {row.reference_clip} frame {row.reference_frame}" in labels_in(log)
-    assert ("icon_of", addon.augment_ops.THUMBNAIL_IMAGE) in log
+    assert ("icon_of", addon.augment.thumbnails.THUMBNAIL_IMAGE) in log
     row_log = []
     for layout_type in ("DEFAULT", "GRID"):
         bpy.types.AUGMG_UL_augment_candidates.draw_item(
@@ -506,8 +510,8 @@ def test_panels_draw(blank, addon, graph, keypoints_file):
     assert labels_in(log) == ["None yet: accept a candidate"]
 
     # While a search runs: its progress and Cancel instead of Find; the graph stays as it is.
-    job = addon.augment_ops.prepare_find(scene)
-    addon.jobs.add(scene, job)
+    job = addon.augment.jobs.prepare_find(scene)
+    addon.common.jobs.add(scene, job)
     try:
         log = draw(bpy, bpy.types.AUGMG_PT_augment, ctx)
         assert any(e[0] == "progress" for e in log)
@@ -517,7 +521,7 @@ def test_panels_draw(blank, addon, graph, keypoints_file):
         assert not bpy.ops.augmg.augment_accept.poll()
         assert not bpy.ops.augmg.augment_discard.poll()
     finally:
-        addon.jobs.remove(job)
+        addon.common.jobs.remove(job)
 
     # The reference video source shows the clip and the frame it reads.
     s.source = "CLIP"
@@ -544,7 +548,7 @@ def test_bad_input_reports_an_error_and_changes_nothing(blank, addon, graph, tmp
     # No graph: the button is off and says why; the job cannot be made either.
     assert not bpy.ops.augmg.augment_find.poll()
     with pytest.raises(ValueError, match="no motion graph"):
-        addon.augment_ops.prepare_find(scene)
+        addon.augment.jobs.prepare_find(scene)
     scene.augmg_graph.graph_path = str(tmp_path / "missing.mgraph")
     assert not bpy.ops.augmg.augment_find.poll()
     scene.augmg_graph.graph_path = ""
@@ -609,8 +613,8 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph, keypoints_file):
     op = SimpleNamespace(report=lambda kind, msg: reports.append((kind, msg)))
 
     scene.augmg_augment.viewpoint = "RIGHT"
-    job = addon.augment_ops.prepare_find(scene)
-    addon.jobs.add(scene, job)
+    job = addon.augment.jobs.prepare_find(scene)
+    addon.common.jobs.add(scene, job)
     try:
         assert bpy.ops.augmg.augment_cancel() == {"FINISHED"}
         assert job.progress.cancelled
@@ -618,18 +622,18 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph, keypoints_file):
         job.join(60)
         assert job.done and job.cancelled and job.error is None
     finally:
-        addon.jobs.remove(job)
-    assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
+        addon.common.jobs.remove(job)
+    assert addon.common.jobs.apply(op, scene, job) == {"CANCELLED"}
     assert reports and "cancelled" in reports[0][1]
     scene.augmg_augment.viewpoint = "AUTO"
     assert scene_state(bpy, addon) == before
 
     # Cancelled after the work ended (the search cannot stop part way): dropped too.
-    job = addon.augment_ops.prepare_find(scene)
+    job = addon.augment.jobs.prepare_find(scene)
     job.run()
     assert job.candidates
     job.cancel()
-    assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
+    assert addon.common.jobs.apply(op, scene, job) == {"CANCELLED"}
     assert scene_state(bpy, addon) == before
 
 
@@ -655,7 +659,7 @@ def test_find_from_a_reference_video_frame(blank, addon, graph):
     assert bpy.ops.augmg.augment_find() == {"FINISHED"}
     kp = augmg.estimate_pose_in_video(VIDEO, 30)
     want, view = direct(graph, kp)
-    result = addon.augment_ops.scene_set(scene)
+    result = addon.augment.jobs.scene_set(scene)
     assert [key_of(c) for c in result.candidates] == [key_of(c) for c in want]
     assert_rows_match(s, graph, want)
     assert s.pose_viewpoint == view
@@ -663,10 +667,10 @@ def test_find_from_a_reference_video_frame(blank, addon, graph):
 
     # The Clip Frames mapping: scene frame 13 shows footage frame 12.
     scene.augmg_video.frame_mapping = "CLIP"
-    pose = addon.augment_ops.read_pose_input(scene, s)
+    pose = addon.augment.jobs.read_pose_input(scene, s)
     assert pose.index == 12
     s.frame_source = "CURRENT"
-    assert addon.augment_ops.read_pose_input(scene, s).index == 19
+    assert addon.augment.jobs.read_pose_input(scene, s).index == 19
 
 
 def test_modal_search_polls_progress_and_esc_cancels(blank, addon, graph, keypoints_file):
@@ -684,25 +688,25 @@ def test_modal_search_polls_progress_and_esc_cancels(blank, addon, graph, keypoi
             _job=job, _timer=None, _scene_uid=scene.session_uid, report=lambda *a: reports.append(a)
         )
         op._end = lambda context: find._end(op, context)
-        addon.jobs.add(scene, job)
+        addon.common.jobs.add(scene, job)
         job.start()
         results = [find.modal(op, bpy.context, event) for event in events]
         if results[-1] == {"PASS_THROUGH"}:
             job.join(60)
             timer = SimpleNamespace(type="TIMER", value="NOTHING")
             results.append(find.modal(op, bpy.context, timer))
-        assert addon.augment_ops.job_for(scene) is None  # the panel's progress goes away
+        assert addon.augment.jobs.job_for(scene) is None  # the panel's progress goes away
         return results, reports
 
     esc = SimpleNamespace(type="ESC", value="PRESS")
-    results, reports = modal_run(addon.augment_ops.prepare_find(scene), [esc])
+    results, reports = modal_run(addon.augment.jobs.prepare_find(scene), [esc])
     assert results == [{"CANCELLED"}] and "cancelled" in reports[-1][1]  # gives back at once
     assert scene_state(bpy, addon) == before
 
-    job = addon.augment_ops.prepare_find(scene)
+    job = addon.augment.jobs.prepare_find(scene)
     results, reports = modal_run(job, [SimpleNamespace(type="TIMER", value="NOTHING")])
     assert results[-1] == {"FINISHED"} and job.candidates
-    assert addon.augment_ops.scene_set(scene).candidates == job.candidates
+    assert addon.augment.jobs.scene_set(scene).candidates == job.candidates
     assert len(scene.augmg_augment.found) == len(job.candidates)
 
 
@@ -727,6 +731,6 @@ def test_undo_and_redo_of_a_search(blank, addon, graph, keypoints_file):
     s = bpy.context.scene.augmg_augment
     assert (s.candidates_key, len(s.found)) == first
     # The undone graph key names the same graph in memory: the list is usable again.
-    assert addon.augment_ops.usable(bpy.context.scene)
+    assert addon.augment.jobs.usable(bpy.context.scene)
     assert bpy.ops.augmg.augment_accept(index=0) == {"FINISHED"}
     assert len(graph.augmented()) == 1

@@ -138,7 +138,7 @@ def pose_heads(obj, scene, frames):
 
 
 def blender_positions(addon, motion, scale=1.0):
-    basis = addon.space.conversion_matrix("-Z", "Y")
+    basis = addon.common.space.conversion_matrix("-Z", "Y")
     return scale * np.einsum("ij,fkj->fki", basis, motion.world_positions())
 
 
@@ -178,11 +178,11 @@ def test_registered_in_the_augmg_tab(blank, addon):
     for name in names[1:]:
         assert getattr(bpy.types, name).bl_parent_id == "AUGMG_PT_motion_graph"
     assert hasattr(bpy.types, "AUGMG_UL_graph_clips") and hasattr(bpy.types, "AUGMG_UL_graph_pairs")
-    assert isinstance(bpy.context.scene.augmg_graph, addon.graph_props.AUGMG_PG_graph_settings)
-    for cls in addon.graph_ops.classes:
+    assert isinstance(bpy.context.scene.augmg_graph, addon.graph.props.AUGMG_PG_graph_settings)
+    for cls in addon.graph.ops.classes:
         if cls.__name__ != "AUGMG_OT_graph_build_cancel" and "save_histogram" not in cls.bl_idname:
             assert cls.bl_options == {"REGISTER", "UNDO"}, cls.bl_idname
-    assert addon.store.on_load_pre in bpy.app.handlers.load_pre
+    assert addon.common.store.on_load_pre in bpy.app.handlers.load_pre
     # Nothing to walk with, remove, cancel or save yet.
     assert not bpy.ops.augmg.graph_walk.poll()
     assert not bpy.ops.augmg.graph_clip_remove.poll()
@@ -235,8 +235,8 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
     assert operators_in(log) == ["augmg.graph_pair_add", "augmg.graph_pair_remove"]
 
     # While a build runs the panel shows its progress and a Cancel button instead of Build.
-    job = addon.graph_ops.prepare_build(ctx.scene)
-    addon.jobs.add(ctx.scene, job)
+    job = addon.graph.jobs.prepare_build(ctx.scene)
+    addon.common.jobs.add(ctx.scene, job)
     try:
         log = draw(bpy, bpy.types.AUGMG_PT_motion_graph, ctx)
         assert any(e[0] == "progress" for e in log)
@@ -244,7 +244,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
         assert "augmg.graph_build" not in operators_in(log)
         assert not bpy.ops.augmg.graph_build.poll()  # one build per scene at a time
     finally:
-        addon.jobs.remove(job)
+        addon.common.jobs.remove(job)
 
     log = draw(bpy, bpy.types.AUGMG_PT_motion_graph_result, ctx)
     assert ("label", "No graph yet") in log
@@ -260,7 +260,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
     ops = [e for e in log if e[0] == "operator"]
     assert [e[1] for e in ops] == ["augmg.graph_walk"]
     handed = vars(ops[0][2])
-    assert set(handed) == set(addon.graph_props.WALK_SETTINGS)
+    assert set(handed) == set(addon.graph.props.WALK_SETTINGS)
     assert set(handed) <= set(bpy.ops.augmg.graph_walk.get_rna_type().properties.keys())
     assert handed == {
         "sequence": "walk:1",
@@ -272,7 +272,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
         "update_scene_fps": False,
         "update_scene_duration": True,
     }
-    assert {e[1] for e in log if e[0] == "prop"} == set(addon.graph_props.WALK_SETTINGS)
+    assert {e[1] for e in log if e[0] == "prop"} == set(addon.graph.props.WALK_SETTINGS)
     assert ("label", "Make the target armature active") in log
 
 
@@ -285,7 +285,7 @@ def test_build_from_files_then_walk_onto_an_imported_armature(blank, addon):
     settings = walk_settings(bpy)
 
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.store.graphs.in_memory(scene)
+    graph = addon.common.store.graphs.in_memory(scene)
     assert graph is not None
     summary = graph.summary()
     for name in ("nodes", "edges", "transitions", "components", "nodes_before", "frames"):
@@ -299,19 +299,19 @@ def test_build_from_files_then_walk_onto_an_imported_armature(blank, addon):
     # The histogram: the right size, bars, the red threshold line, packed into the file.
     img = settings.histogram
     assert img is not None and tuple(img.size) == (
-        addon.histogram_image.WIDTH,
-        addon.histogram_image.HEIGHT,
+        addon.graph.histogram.WIDTH,
+        addon.graph.histogram.HEIGHT,
     )
     assert img.packed_file is not None
-    rgba = addon.histogram_image.image_rgba(img)
+    rgba = addon.common.images.image_rgba(img)
     colours = {tuple(c) for c in np.round(rgba.reshape(-1, 4)[:, :3] * 20).astype(int)}
     assert len(colours) >= 5
     red = (rgba[..., 0] > 0.8) & (rgba[..., 1] < 0.3)
     red_cols = np.flatnonzero(red.any(axis=0))
     edges = graph.histogram()[0]
-    x = addon.histogram_image.threshold_position(edges, summary["threshold"])
-    plot_w = addon.histogram_image.WIDTH - 2 * addon.histogram_image._MARGIN
-    assert abs(red_cols.mean() - (addon.histogram_image._MARGIN + x * (plot_w - 1))) <= 1.5
+    x = addon.graph.histogram.threshold_position(edges, summary["threshold"])
+    plot_w = addon.graph.histogram.WIDTH - 2 * addon.graph.histogram._MARGIN
+    assert abs(red_cols.mean() - (addon.graph.histogram._MARGIN + x * (plot_w - 1))) <= 1.5
     log = draw(bpy, bpy.types.AUGMG_PT_motion_graph_result, bpy.context)
     assert ("icon_of", img.name) in log and any(e[0] == "icon" for e in log)
     assert any(e[0] == "label" and e[1].startswith(f"Nodes {settings.nodes}") for e in log)
@@ -341,7 +341,7 @@ def test_walk_options_frames_rate_and_duration(blank, addon):
     obj = import_armature(bpy)
     walk_settings(bpy)
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.store.graphs.in_memory(scene)
+    graph = addon.common.store.graphs.in_memory(scene)
     walk = graph.walk_detailed(WALK_LABELS, [2, 2, 1.5, 2], seed=0)
     n = walk.motion.frame_count
     assert scene.render.fps == 24 and scene.frame_end == 250
@@ -378,7 +378,7 @@ def test_foot_lock_setting_reaches_the_walk(blank, addon):
     walk_settings(bpy)
     assert scene.augmg_graph.foot_lock  # on by default
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.store.graphs.in_memory(scene)
+    graph = addon.common.store.graphs.in_memory(scene)
     snaps = {}
     for lock in (True, False):
         assert bpy.ops.augmg.graph_walk(sequence=SEQUENCE, seed=3, foot_lock=lock) == {"FINISHED"}
@@ -411,7 +411,7 @@ def test_build_from_actions_in_the_file(blank, addon):
     snaps = {a.name: action_snapshot(a) for a in bpy.data.actions}
 
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.store.graphs.in_memory(scene)
+    graph = addon.common.store.graphs.in_memory(scene)
     assert graph.clip_names == ["humanoid3d_walk", "humanoid3d_run", "humanoid3d_jump"]
     assert graph.labels == ["walk", "run", "jump"] and settings.labels_dropped == ""
     assert {a.name: action_snapshot(a) for a in bpy.data.actions} == snaps  # only read
@@ -499,11 +499,11 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon):
     walk_settings(bpy)
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}  # a graph to keep
     before = scene_state(bpy)
-    graph = addon.store.graphs.in_memory(scene)
+    graph = addon.common.store.graphs.in_memory(scene)
 
     # The panel's Cancel button stops the build running for the scene...
-    job = addon.graph_ops.prepare_build(scene)
-    addon.jobs.add(scene, job)
+    job = addon.graph.jobs.prepare_build(scene)
+    addon.common.jobs.add(scene, job)
     try:
         assert bpy.ops.augmg.graph_build_cancel.poll()
         assert bpy.ops.augmg.graph_build_cancel() == {"FINISHED"}
@@ -512,16 +512,16 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon):
         job.join(30)
         assert job.done and job.cancelled and job.graph is None and job.error is None
     finally:
-        addon.jobs.remove(job)
+        addon.common.jobs.remove(job)
     reports = []
     op = SimpleNamespace(report=lambda kind, msg: reports.append((kind, msg)))
-    assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
+    assert addon.common.jobs.apply(op, scene, job) == {"CANCELLED"}
     assert reports and "cancelled" in reports[0][1]
     assert scene_state(bpy) == before
-    assert addon.store.graphs.in_memory(scene) is graph
+    assert addon.common.store.graphs.in_memory(scene) is graph
 
     # Cancelled while it runs (the native build checks its Progress as it goes).
-    big = addon.graph_ops.prepare_build(scene)
+    big = addon.graph.jobs.prepare_build(scene)
     big.clips = [c.looped(6) for c in big.clips]  # about half a second of work
     big.start()
     deadline = time.monotonic() + 30
@@ -531,7 +531,7 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon):
     big.cancel()
     big.join(60)
     assert big.done and big.cancelled and big.graph is None
-    assert addon.jobs.apply(op, scene, big) == {"CANCELLED"}
+    assert addon.common.jobs.apply(op, scene, big) == {"CANCELLED"}
     assert scene_state(bpy) == before
 
 
@@ -550,7 +550,7 @@ def test_modal_build_polls_progress_and_esc_cancels(blank, addon):
             _job=job, _timer=None, _scene_uid=scene.session_uid, report=lambda *a: reports.append(a)
         )
         op._end = lambda context: build._end(op, context)
-        addon.jobs.add(scene, job)
+        addon.common.jobs.add(scene, job)
         job.start()
         results = []
         for event in events:
@@ -562,10 +562,10 @@ def test_modal_build_polls_progress_and_esc_cancels(blank, addon):
             results.append(
                 build.modal(op, bpy.context, SimpleNamespace(type="TIMER", value="NOTHING"))
             )
-        assert addon.graph_ops.job_for(scene) is None  # the panel's progress goes away
+        assert addon.graph.jobs.job_for(scene) is None  # the panel's progress goes away
         return results, reports
 
-    job = addon.graph_ops.prepare_build(scene)
+    job = addon.graph.jobs.prepare_build(scene)
     job.clips = [c.looped(6) for c in job.clips]
     esc = SimpleNamespace(type="ESC", value="PRESS")
     timer = SimpleNamespace(type="TIMER", value="NOTHING")
@@ -575,10 +575,10 @@ def test_modal_build_polls_progress_and_esc_cancels(blank, addon):
     assert scene_state(bpy) == before
 
     scene.augmg_graph.threshold = "90%"
-    job = addon.graph_ops.prepare_build(scene)
+    job = addon.graph.jobs.prepare_build(scene)
     results, reports = modal_run(job, [timer])
     assert results[-1] == {"FINISHED"} and job.graph is not None
-    assert addon.store.graphs.in_memory(scene) is job.graph
+    assert addon.common.store.graphs.in_memory(scene) is job.graph
     assert scene.augmg_graph.nodes == job.graph.summary()["nodes"]
 
 
@@ -644,17 +644,17 @@ def test_graph_file_survives_reopening_the_blend(blank, addon, tmp_path):
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
     assert (tmp_path / "walk.mgraph").is_file() and "saved to" in s.status
     nodes = s.nodes
-    pixels = addon.histogram_image.image_rgba(s.histogram).copy()
+    pixels = addon.common.images.image_rgba(s.histogram).copy()
     import_armature(bpy)
     blend = tmp_path / "scene.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
 
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     s = bpy.context.scene.augmg_graph
-    assert addon.store.graphs.in_memory(bpy.context.scene) is None  # a new session's memory
-    assert addon.store.graphs.available(bpy.context.scene)
+    assert addon.common.store.graphs.in_memory(bpy.context.scene) is None  # a new session's memory
+    assert addon.common.store.graphs.available(bpy.context.scene)
     assert s.nodes == nodes and s.histogram is not None
-    np.testing.assert_allclose(addon.histogram_image.image_rgba(s.histogram), pixels, atol=1e-6)
+    np.testing.assert_allclose(addon.common.images.image_rgba(s.histogram), pixels, atol=1e-6)
     log = draw(bpy, bpy.types.AUGMG_PT_motion_graph_result, bpy.context)
     assert ("label", "Not in memory: loaded from the graph file when needed") in log
     bpy.context.view_layer.objects.active = bpy.data.objects["humanoid3d_walk"]
@@ -681,10 +681,10 @@ def test_save_and_load_graph_and_save_histogram(blank, addon, tmp_path):
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     width, height = struct.unpack(">II", data[16:24])
-    assert (width, height) == (addon.histogram_image.WIDTH, addon.histogram_image.HEIGHT)
+    assert (width, height) == (addon.graph.histogram.WIDTH, addon.graph.histogram.HEIGHT)
     idat = data[data.index(b"IDAT") + 4 : data.index(b"IEND") - 8]
     rows = np.frombuffer(zlib.decompress(idat), np.uint8).reshape(height, 1 + 4 * width)[:, 1:]
-    want = np.round(addon.histogram_image.image_rgba(s.histogram) * 255)
+    want = np.round(addon.common.images.image_rgba(s.histogram) * 255)
     np.testing.assert_array_equal(rows.reshape(height, width, 4), want.astype(np.uint8))
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -695,7 +695,7 @@ def test_save_and_load_graph_and_save_histogram(blank, addon, tmp_path):
     assert bpy.ops.augmg.graph_load(filepath=str(path)) == {"FINISHED"}
     assert {k: getattr(s, k) for k in summary} == summary
     assert s.histogram is not None and s.graph_path == str(path)
-    assert addon.store.graphs.in_memory(bpy.context.scene) is not None
+    assert addon.common.store.graphs.in_memory(bpy.context.scene) is not None
     (tmp_path / "bad.mgraph").write_bytes(b"not a graph")
     before = scene_state(bpy)
     with pytest.raises(RuntimeError):
@@ -704,7 +704,7 @@ def test_save_and_load_graph_and_save_histogram(blank, addon, tmp_path):
 
 
 def test_parsing_and_histogram_drawing(addon):
-    ops = addon.graph_ops
+    ops = addon.graph.ops
     assert ops.parse_sequence(SEQUENCE) == [
         ("walk", 2.0),
         ("run", 2.0),
@@ -713,15 +713,22 @@ def test_parsing_and_histogram_drawing(addon):
     ]
     assert ops.parse_sequence("a b:1;\nc:0.5,") == [("a b", 1.0), ("c", 0.5)]
     assert (
-        ops.parse_threshold("") is None and ops.parse_threshold(" 25 % ".replace(" ", "")) == "25%"
+        addon.graph.jobs.parse_threshold("") is None
+        and addon.graph.jobs.parse_threshold(" 25 % ".replace(" ", "")) == "25%"
     )
-    assert ops.parse_threshold("1.5") == 1.5 and ops.parse_threshold("100%") == "100%"
+    assert (
+        addon.graph.jobs.parse_threshold("1.5") == 1.5
+        and addon.graph.jobs.parse_threshold("100%") == "100%"
+    )
     for bad in ("-1", "x%", "101%", "abc"):
         with pytest.raises(ValueError):
-            ops.parse_threshold(bad)
-    assert addon.markers.segment_frames([("a", 0, 5), ("b", 5, 9)], 3, 0.8) == [("a", 3), ("b", 7)]
+            addon.graph.jobs.parse_threshold(bad)
+    assert addon.common.markers.segment_frames([("a", 0, 5), ("b", 5, 9)], 3, 0.8) == [
+        ("a", 3),
+        ("b", 7),
+    ]
 
-    hist = addon.histogram_image
+    hist = addon.graph.histogram
     edges = np.geomspace(0.01, 100.0, 65)
     counts = np.arange(64)
     img = hist.render(edges, counts, counts[::-1], 1.0, 200, 100)
@@ -753,9 +760,9 @@ def test_action_clips_labelled_by_markers(blank, addon):
     walk_settings(bpy)
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
     assert bpy.ops.augmg.graph_walk(sequence="walk:2, run:2", seed=1) == {"FINISHED"}
-    walk = addon.store.graphs.in_memory(scene).walk_detailed(["walk", "run"], [2, 2], seed=1)
+    walk = addon.common.store.graphs.in_memory(scene).walk_detailed(["walk", "run"], [2, 2], seed=1)
     action = obj.animation_data.action
-    assert addon.action_io.key_range(obj, action) == (1, walk.motion.frame_count)
+    assert addon.common.actions.key_range(obj, action) == (1, walk.motion.frame_count)
     segment_labels = [x for x, a, b in walk.segments for _ in range(b - a)]
     assert [(m.name, m.frame) for m in scene.timeline_markers] == [
         (x, 1 + a) for x, a, _ in walk.segments
@@ -770,7 +777,7 @@ def test_action_clips_labelled_by_markers(blank, addon):
     item.label_source = "SCENE_MARKERS"
     s.threshold = "90%"
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-    graph = addon.store.graphs.in_memory(scene)
+    graph = addon.common.store.graphs.in_memory(scene)
     assert graph.clip_labels(0) == segment_labels
     # The panel shows the source in the clip's details and a marker icon in its row.
     assert ("prop", "label_source") in draw(bpy, bpy.types.AUGMG_PT_motion_graph, bpy.context)
@@ -794,7 +801,7 @@ def test_action_clips_labelled_by_markers(blank, addon):
 
     def built_labels():
         assert bpy.ops.augmg.graph_build() == {"FINISHED"}
-        return addon.store.graphs.in_memory(scene).clip_labels(0)
+        return addon.common.store.graphs.in_memory(scene).clip_labels(0)
 
     labels = built_labels()
     assert labels == _resampled(source, 30.0 / 20.0, len(labels))

@@ -12,7 +12,7 @@ pytestmark = pytest.mark.blender
 
 @pytest.fixture(scope="module")
 def mx(addon):
-    return addon.maths
+    return addon.common.maths
 
 
 def random_quats(rng, shape):

@@ -62,8 +62,8 @@ def test_heads_match_blender_importer_and_fk(blank, addon, path):
     ours = bpy.context.object
     assert ours is not theirs and ours.type == "ARMATURE"
 
-    motion = addon.importer.load_motion(path)
-    basis = addon.space.conversion_matrix("-Z", "Y")
+    motion = addon.common.native.load_motion(path)
+    basis = addon.common.space.conversion_matrix("-Z", "Y")
     height = motion.rest_height()
     n = motion.frame_count
 

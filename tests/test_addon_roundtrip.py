@@ -63,7 +63,7 @@ def pose_heads(obj, scene, frames):
 
 
 def blender_space_fk(addon, motion, scale=1.0):
-    basis = addon.space.conversion_matrix("-Z", "Y")
+    basis = addon.common.space.conversion_matrix("-Z", "Y")
     return scale * np.einsum("ij,fkj->fki", basis, motion.world_positions())
 
 
@@ -72,7 +72,7 @@ def blender_space_fk(addon, motion, scale=1.0):
 def test_motion_action_motion_round_trip(blank, addon, name, rotation_mode):
     bpy = blank
     path = MOCAP / name
-    motion = addon.importer.load_motion(path)
+    motion = addon.common.native.load_motion(path)
     obj = addon.import_mocap(bpy.context, path, rotation_mode=rotation_mode)
     back = addon.action_to_motion(obj)
     compare_motions(motion, back)
@@ -91,7 +91,7 @@ def test_apply_motion_to_blender_imported_armature(blank, addon, name):
     obj = bpy.context.object
     old_action = obj.animation_data.action
     old_keys = {fc.data_path + str(fc.array_index) for fc in _fcurves(obj, old_action)}
-    motion = addon.importer.load_motion(path)
+    motion = addon.common.native.load_motion(path)
     action = addon.apply_motion(obj, motion, frame_start=5, name="applied")
     assert action is obj.animation_data.action and action is not old_action
     assert action.name == "applied" and action.frame_range[:] == (5.0, 4.0 + motion.frame_count)
@@ -120,7 +120,7 @@ def test_action_to_motion_reads_blender_euler_actions(blank, addon, name):
     obj = bpy.context.object
     assert obj.pose.bones[0].rotation_mode != "QUATERNION"
     scene = bpy.context.scene
-    motion = addon.importer.load_motion(path)
+    motion = addon.common.native.load_motion(path)
     # Not an AugMG action: its frames run at the scene's rate, so say what that is.
     scene.render.fps = round(motion.fps)
     back = addon.action_to_motion(obj)
@@ -143,11 +143,11 @@ def test_euler_import_matches_quaternion_import_and_is_continuous(blank, addon):
     quat = addon.import_mocap(bpy.context, path)
     euler = addon.import_mocap(bpy.context, path, rotation_mode="XYZ")
     assert {pb.rotation_mode for pb in euler.pose.bones} == {"XYZ"}
-    n = addon.importer.load_motion(path).frame_count
+    n = addon.common.native.load_motion(path).frame_count
     frames = range(1, n + 1, 11)
     scene = bpy.context.scene
     a, b = pose_heads(quat, scene, frames), pose_heads(euler, scene, frames)
-    height = addon.importer.load_motion(path).rest_height()
+    height = addon.common.native.load_motion(path).rest_height()
     assert np.abs(a - b).max() / height < 1e-5
     adt = euler.animation_data
     bag = adt.action.layers[0].strips[0].channelbag(adt.action_slot)
@@ -163,7 +163,7 @@ def test_scale_axes_and_fps_options(blank, addon):
     bpy = blank
     scene = bpy.context.scene
     path = MOCAP / "cmu_cgspeed/01_01.bvh"  # 120 fps (Frame Time 0.0083333)
-    motion = addon.importer.load_motion(path)
+    motion = addon.common.native.load_motion(path)
     assert scene.render.fps == 24
 
     obj = addon.import_mocap(bpy.context, path, global_scale=0.05, use_fps_scale=True)
@@ -205,8 +205,8 @@ def test_export_operator_writes_the_action_as_bvh(blank, addon, tmp_path):
     out = tmp_path / "out.bvh"
     assert bpy.ops.augmg.import_mocap(filepath=str(path), global_scale=0.01) == {"FINISHED"}
     assert bpy.ops.augmg.export_bvh(filepath=str(out)) == {"FINISHED"}
-    motion = addon.importer.load_motion(path)
-    written = addon.importer.load_motion(out)
+    motion = addon.common.native.load_motion(path)
+    written = addon.common.native.load_motion(out)
     assert written.joint_names == motion.joint_names
     assert written.channels() == motion.channels()
     assert written.end_sites() == motion.end_sites()
@@ -225,8 +225,8 @@ def test_apply_operator_on_the_active_armature(blank, addon):
     assert obj.animation_data.action is not first
     assert obj.animation_data.action.name == "humanoid3d_run"
     assert first.use_fake_user  # the replaced action is kept in the file
-    compare_motions(addon.importer.load_motion(run), addon.action_to_motion(obj))
-    compare_motions(addon.importer.load_motion(walk), addon.action_to_motion(obj, first))
+    compare_motions(addon.common.native.load_motion(run), addon.action_to_motion(obj))
+    compare_motions(addon.common.native.load_motion(walk), addon.action_to_motion(obj, first))
 
     # A motion whose joints are not bones of the armature: an error report, nothing changes.
     n_actions = len(bpy.data.actions)

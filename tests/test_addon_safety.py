@@ -201,7 +201,7 @@ def run_execute(addon, bpy, **props):
     op = SimpleNamespace(
         **{**defaults, **props}, report=lambda kind, msg: reports.append((kind, msg))
     )
-    result = addon.operators.AUGMG_OT_import_mocap.execute(op, bpy.context)
+    result = addon.mocap.ops.AUGMG_OT_import_mocap.execute(op, bpy.context)
     return result, reports
 
 
@@ -227,7 +227,7 @@ def test_failure_after_the_armature_exists_cleans_up(blank, addon, tmp_path, mon
     def boom(*args, **kwargs):
         raise RuntimeError("simulated failure while writing keys")
 
-    monkeypatch.setattr(addon.action_io, "write_fcurves", boom)
+    monkeypatch.setattr(addon.common.actions, "write_fcurves", boom)
     result, reports = run_execute(addon, bpy, filepath=str(WALK))
     assert result == {"CANCELLED"} and "simulated failure" in reports[0][1]
     assert id_counts(bpy) == counts
@@ -236,7 +236,7 @@ def test_failure_after_the_armature_exists_cleans_up(blank, addon, tmp_path, mon
         raise SystemError("native module failure")  # not a BvhError: caught all the same
 
     monkeypatch.undo()
-    monkeypatch.setattr(addon.importer, "load_motion", native_failure)
+    monkeypatch.setattr(addon.mocap.importer, "load_motion", native_failure)
     result, reports = run_execute(addon, bpy, filepath=str(WALK))
     assert result == {"CANCELLED"} and reports == [({"ERROR"}, "native module failure")]
     assert id_counts(bpy) == counts

@@ -83,7 +83,7 @@ def ready(bpy, graph_file):
 
 
 def model(addon, scene):
-    return addon.style_props.model_of(scene.augmg_style)
+    return addon.style.props.model_of(scene.augmg_style)
 
 
 def action_snapshot(action):
@@ -157,16 +157,16 @@ def test_registered_in_the_augmg_tab(blank, addon):
     assert bpy.types.AUGMG_PT_style.bl_label == "Style"
     for name in names[1:]:
         assert getattr(bpy.types, name).bl_parent_id == "AUGMG_PT_style"
-    assert isinstance(bpy.context.scene.augmg_style, addon.style_props.AUGMG_PG_style_settings)
-    for cls in addon.style_ops.classes:
+    assert isinstance(bpy.context.scene.augmg_style, addon.style.props.AUGMG_PG_style_settings)
+    for cls in addon.style.ops.classes:
         if cls.bl_idname in ("augmg.style_learn", "augmg.style_generate", "augmg.style_load"):
             assert cls.bl_options == {"REGISTER", "UNDO"}, cls.bl_idname
-    assert addon.jobs.on_load_pre in bpy.app.handlers.load_pre
+    assert addon.common.jobs.on_load_pre in bpy.app.handlers.load_pre
     assert bpy.ops.augmg.style_learn.poll()
     assert not bpy.ops.augmg.style_generate.poll()  # no armature, style or graph
     assert not bpy.ops.augmg.style_save.poll()
     assert not bpy.ops.augmg.style_cancel.poll()
-    assert bpy.context.scene.augmg_style.start == addon.style_props.START_ANY
+    assert bpy.context.scene.augmg_style.start == addon.style.props.START_ANY
 
 
 def test_learn_from_plain_markers_counts_the_transitions(blank, addon):
@@ -202,7 +202,7 @@ def test_learn_from_plain_markers_counts_the_transitions(blank, addon):
     for name, frame in [("run", 5), ("walk", 15), ("walk", 20), ("run", 30), ("kick", 200)]:
         scene.timeline_markers.new(name, frame=frame)
     scene.frame_start, scene.frame_end = 10, 44
-    assert addon.style_ops.marked_segments(scene) == [
+    assert addon.common.markers.marked_segments(scene) == [
         ("run", 10, 15),
         ("walk", 15, 30),
         ("run", 30, 45),
@@ -219,7 +219,7 @@ def test_augmg_markers_come_first_and_sources_choose(blank, addon):
     end = scene.frame_end
     mark(scene)  # plain markers over the same frames (and a longer range)
     s = scene.augmg_style
-    segs = addon.style_ops.marked_segments
+    segs = addon.common.markers.marked_segments
     assert [x[0] for x in segs(scene, "AUTO")][:4] == ["punch", "kick", "punch", "kick"]
     assert [x[0] for x in segs(scene, "AUGMG")] == ["punch", "kick", "punch", "kick"]
     assert segs(scene, "AUGMG")[-1][2] == scene.frame_end + 1  # the range ends the last one
@@ -303,11 +303,11 @@ def test_panels_draw_and_hand_generate_settings_to_the_operator(blank, addon, gr
     assert any(t.startswith("Starts: walk 1") for t in shown)
     # Past MAX_GRID actions: one line per action with its likeliest successors.
     lines = []
-    names = [f"action{k}" for k in range(addon.style_panel.MAX_GRID + 2)]
+    names = [f"action{k}" for k in range(addon.style.panel.MAX_GRID + 2)]
     n = len(names)
     mat = (np.ones((n, n)) - np.eye(n)) / (n - 1)
     icons = bpy.types.UILayout.bl_rna.functions["prop"].parameters["icon"].enum_items.keys()
-    addon.style_panel.draw_matrix(
+    addon.style.panel.draw_matrix(
         Recorder(set(icons), lines), names, mat, dict.fromkeys(names, 1.0)
     )
     assert [e[0] for e in lines] == ["label"] * n
@@ -330,16 +330,16 @@ def test_panels_draw_and_hand_generate_settings_to_the_operator(blank, addon, gr
         "update_scene_duration": True,
         "start": "run",
     }
-    assert {e[1] for e in log if e[0] == "prop"} == set(addon.style_props.GENERATE_SETTINGS) | {
+    assert {e[1] for e in log if e[0] == "prop"} == set(addon.style.props.GENERATE_SETTINGS) | {
         "start"
     }
-    s.start = addon.style_props.START_ANY
+    s.start = addon.style.props.START_ANY
     log = draw(bpy, bpy.types.AUGMG_PT_style_generate, ctx)
     assert vars(next(e[2] for e in log if e[0] == "operator"))["start"] == ""
 
     # While a job runs its section shows progress and Cancel instead of the button.
-    job = addon.style_ops.prepare_generate(ctx, "walk", 2.0, 0)
-    addon.jobs.add(scene, job)
+    job = addon.style.jobs.prepare_generate(ctx, "walk", 2.0, 0)
+    addon.common.jobs.add(scene, job)
     try:
         log = draw(bpy, bpy.types.AUGMG_PT_style_generate, ctx)
         assert any(e[0] == "progress" for e in log)
@@ -347,7 +347,7 @@ def test_panels_draw_and_hand_generate_settings_to_the_operator(blank, addon, gr
         assert operators_in(draw(bpy, bpy.types.AUGMG_PT_style, ctx)) == ["augmg.style_learn"]
         assert not bpy.ops.augmg.style_learn.poll() and not bpy.ops.augmg.style_generate.poll()
     finally:
-        addon.jobs.remove(job)
+        addon.common.jobs.remove(job)
 
 
 def test_generate_writes_a_new_action_with_markers_of_the_sampled_sequence(
@@ -359,7 +359,7 @@ def test_generate_writes_a_new_action_with_markers_of_the_sampled_sequence(
     before = scene_state(bpy)
     m = model(addon, scene)
     plan = m.sample("walk", 20.0, SEED)
-    graph = addon.store.graphs.get(scene)
+    graph = addon.common.store.graphs.get(scene)
     walk = graph.walk_detailed([a for a, _ in plan], [n / m.fps for _, n in plan], seed=SEED)
     assert [seg[0] for seg in walk.segments] == [a for a, _ in plan]  # the graph plays them all
 
@@ -380,11 +380,11 @@ def test_generate_writes_a_new_action_with_markers_of_the_sampled_sequence(
     # One new marker per segment, named by its action, where the walk's segment starts.
     added = new_markers(before["markers"], scene)
     assert [name for name, _ in added] == [a for a, _ in plan]
-    assert added == addon.markers.segment_frames(walk.segments, 1)
+    assert added == addon.common.markers.segment_frames(walk.segments, 1)
     assert tuple(map(int, new.frame_range)) == (1, walk.motion.frame_count)
     assert abs(walk.motion.frame_count / graph.fps - 20.0) < 0.1
     assert new["augmg_walk_seed"] == SEED and new["augmg_style_start"] == "walk"
-    assert new["augmg_walk_sequence"] == addon.style_ops.plan_text(plan, m.fps)
+    assert new["augmg_walk_sequence"] == addon.style.jobs.plan_text(plan, m.fps)
 
     # The graph's Walk operator given the same sequence and seed writes the same keys.
     snap = action_snapshot(new)
@@ -420,7 +420,7 @@ def test_same_seed_same_action(blank, addon, graph_file):
 def test_cancel_leaves_the_scene_unchanged(blank, addon, graph_file):
     bpy = blank
     scene, _ = ready(bpy, graph_file)
-    ops = addon.style_ops
+    ops = addon.style.ops
     before = scene_state(bpy)
     reports = []
     op = SimpleNamespace(report=lambda kind, msg: reports.append((kind, msg)))
@@ -430,7 +430,7 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph_file):
         ops.prepare_generate(bpy.context, "walk", 20.0, 0),
         ops.prepare_learn(scene),
     ):
-        addon.jobs.add(scene, job)
+        addon.common.jobs.add(scene, job)
         try:
             assert bpy.ops.augmg.style_cancel.poll()
             assert bpy.ops.augmg.style_cancel() == {"FINISHED"}
@@ -439,8 +439,8 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph_file):
             job.join(30)
             assert job.done and job.cancelled and job.result is None and job.error is None
         finally:
-            addon.jobs.remove(job)
-        assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
+            addon.common.jobs.remove(job)
+        assert addon.common.jobs.apply(op, scene, job) == {"CANCELLED"}
         assert reports[-1][0] == {"WARNING"} and "cancelled; nothing changed" in reports[-1][1]
         assert scene_state(bpy) == before
 
@@ -450,7 +450,7 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, graph_file):
     job.join(30)
     assert job.result is not None
     job.cancel()
-    assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
+    assert addon.common.jobs.apply(op, scene, job) == {"CANCELLED"}
     assert scene_state(bpy) == before
 
 
@@ -458,8 +458,8 @@ def test_modal_jobs_poll_and_esc_cancels(blank, addon, graph_file):
     """The modal loop, driven by hand (modal timers never fire without a window)."""
     bpy = blank
     scene, obj = ready(bpy, graph_file)
-    ops = addon.style_ops
-    base = addon.jobs.JobOperator
+    ops = addon.style.ops
+    base = addon.common.jobs.JobOperator
     assert bpy.ops.augmg.style_generate("INVOKE_DEFAULT", seed=2) == {"FINISHED"}  # sync here
     before = scene_state(bpy)
 
@@ -469,7 +469,7 @@ def test_modal_jobs_poll_and_esc_cancels(blank, addon, graph_file):
             _job=job, _timer=None, _scene_uid=scene.session_uid, report=lambda *a: reports.append(a)
         )
         op._end = lambda context: base._end(op, context)
-        addon.jobs.add(scene, job)
+        addon.common.jobs.add(scene, job)
         job.start()
         results = []
         for event in events:
@@ -513,9 +513,9 @@ def test_bad_input_reports_an_error_and_changes_nothing(blank, addon, graph_file
     reports = []
     op = SimpleNamespace(
         report=lambda kind, msg: reports.append((kind, msg)),
-        prepare=lambda context: addon.style_ops.prepare_learn(context.scene),
+        prepare=lambda context: addon.style.jobs.prepare_learn(context.scene),
     )
-    assert addon.jobs.JobOperator.execute(op, bpy.context) == {"CANCELLED"}
+    assert addon.common.jobs.JobOperator.execute(op, bpy.context) == {"CANCELLED"}
     assert reports == [({"ERROR"}, reports[0][1])]
     assert reports[0][1].startswith("the timeline has no action markers: add a marker named")
     scene.timeline_markers.new("F_01", frame=1).name = ""  # unnamed markers name no action
@@ -548,11 +548,11 @@ def test_bad_input_reports_an_error_and_changes_nothing(blank, addon, graph_file
     scene.augmg_graph.graph_path = ""
     assert not gen.poll()
     with pytest.raises(ValueError, match="no motion graph: build or load one"):
-        addon.style_ops.prepare_generate(bpy.context, "", 5.0, 0)
+        addon.style.jobs.prepare_generate(bpy.context, "", 5.0, 0)
     obj.select_set(False)
     bpy.context.view_layer.objects.active = None
     with pytest.raises(ValueError, match="make the target armature the active object"):
-        addon.style_ops.prepare_generate(bpy.context, "", 5.0, 0)
+        addon.style.jobs.prepare_generate(bpy.context, "", 5.0, 0)
 
 
 def test_save_and_load_the_style(blank, addon, graph_file, tmp_path):
@@ -568,7 +568,7 @@ def test_save_and_load_the_style(blank, addon, graph_file, tmp_path):
     blend = tmp_path / "scene.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    addon.style_props.forget_models()
+    addon.style.props.forget_models()
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     s = bpy.context.scene.augmg_style
     assert model(addon, bpy.context.scene) == m and s.start == "kick"
@@ -580,7 +580,7 @@ def test_save_and_load_the_style(blank, addon, graph_file, tmp_path):
     assert s.model_json == ""
     assert bpy.ops.augmg.style_load(filepath=str(path)) == {"FINISHED"}
     assert model(addon, bpy.context.scene) == m and s.status.startswith("Loaded")
-    assert s.start == addon.style_props.START_ANY  # a new scene's choice
+    assert s.start == addon.style.props.START_ANY  # a new scene's choice
     (tmp_path / "bad.json").write_text('{"format": "something else"}')
     before = scene_state(bpy)
     with pytest.raises(RuntimeError, match="bad.json"):

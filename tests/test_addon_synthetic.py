@@ -76,7 +76,7 @@ def heads(bpy, obj, frames):
 def test_edge_cases_follow_forward_kinematics(blank, addon, tmp_path, n_rows, rotation_mode):
     bpy = blank
     path = write_bvh(tmp_path, ROWS[:n_rows])
-    motion = addon.importer.load_motion(path)
+    motion = addon.common.native.load_motion(path)
     assert bpy.ops.augmg.import_mocap(filepath=str(path), rotation_mode=rotation_mode) == {
         "FINISHED"
     }
@@ -94,7 +94,7 @@ def test_edge_cases_follow_forward_kinematics(blank, addon, tmp_path, n_rows, ro
     assert not any(esc(LONG[:63]) in p for p in paths)  # CHANNELS 0: no curves
     assert adt.action.frame_range[0] == 1.0
 
-    basis = addon.space.conversion_matrix()
+    basis = addon.common.space.conversion_matrix()
     fk = np.einsum("ij,fkj->fki", basis, motion.world_positions())
     got = heads(bpy, obj, range(1, n_rows + 1))
     np.testing.assert_allclose(got, fk, atol=1e-4 * motion.rest_height())
@@ -120,7 +120,7 @@ def test_edge_cases_follow_forward_kinematics(blank, addon, tmp_path, n_rows, ro
 def test_apply_motion_rejects_other_skeletons(blank, addon, tmp_path):
     bpy = blank
     path = write_bvh(tmp_path, ROWS)
-    motion = addon.importer.load_motion(path)
+    motion = addon.common.native.load_motion(path)
     obj = addon.import_mocap(bpy.context, path)
     n_actions = len(bpy.data.actions)
     with pytest.raises(ValueError, match="needs an armature"):
@@ -128,7 +128,7 @@ def test_apply_motion_rejects_other_skeletons(blank, addon, tmp_path):
     other = write_bvh(tmp_path, ROWS, "other.bvh")
     other.write_text(other.read_text().replace("JOINT Foot", "JOINT Toe"))
     with pytest.raises(ValueError, match="no bones named 'Toe'"):
-        addon.apply_motion(obj, addon.importer.load_motion(other))
+        addon.apply_motion(obj, addon.common.native.load_motion(other))
     # Same names, another hierarchy: Foot under the second Spine instead of under the leg.
     moved = type(motion).from_arrays(
         list(motion.joint_names),

@@ -61,8 +61,8 @@ def test_classes_operators_and_menu_are_registered(blank, addon):
         "AUGMG_PT_armature_motion",
     ):
         assert hasattr(bpy.types, name), name
-    assert addon.props.AUGMG_PG_import_settings.is_registered
-    assert isinstance(bpy.context.scene.augmg_import, addon.props.AUGMG_PG_import_settings)
+    assert addon.mocap.props.AUGMG_PG_import_settings.is_registered
+    assert isinstance(bpy.context.scene.augmg_import, addon.mocap.props.AUGMG_PG_import_settings)
     op = bpy.types.AUGMG_OT_import_mocap
     assert op.bl_options == {"REGISTER", "UNDO", "PRESET"}
     rna = bpy.ops.augmg.import_mocap.get_rna_type()
@@ -75,7 +75,7 @@ def test_classes_operators_and_menu_are_registered(blank, addon):
             "AugMG",
         )
     assert bpy.types.AUGMG_PT_import_mocap.bl_label == "Import Mocap"
-    assert addon.operators.menu_import in bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
+    assert addon.mocap.ops.menu_import in bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
     assert not bpy.ops.augmg.export_bvh.poll()  # no armature: nothing to export
     assert not bpy.ops.augmg.apply_mocap.poll()
 
@@ -93,7 +93,7 @@ def test_import_panel_hands_its_settings_to_the_operator(blank, addon):
     ops = [entry for entry in log if entry[0] == "operator"]
     assert len(ops) == 1 and ops[0][1] == "augmg.import_mocap"
     handed = vars(ops[0][2])
-    assert set(handed) == set(addon.props.IMPORT_SETTINGS)
+    assert set(handed) == set(addon.mocap.props.IMPORT_SETTINGS)
     assert set(handed) <= set(bpy.ops.augmg.import_mocap.get_rna_type().properties.keys())
     assert handed["global_scale"] == pytest.approx(0.01)
     assert (handed["frame_start"], handed["use_fps_scale"], handed["rotation_mode"]) == (
@@ -103,7 +103,7 @@ def test_import_panel_hands_its_settings_to_the_operator(blank, addon):
     )
     assert (handed["axis_forward"], handed["axis_up"]) == ("Y", "Z")
     shown = {entry[1] for entry in log if entry[0] == "prop"}
-    assert shown == set(addon.props.IMPORT_SETTINGS)
+    assert shown == set(addon.mocap.props.IMPORT_SETTINGS)
 
 
 def test_armature_panel_shows_for_armatures_only(blank, addon, data_dir):

@@ -221,12 +221,12 @@ def test_registered_in_the_augmg_tab_of_both_editors(blank, addon):
             assert getattr(bpy.types, name).bl_parent_id == names[0]
     assert hasattr(bpy.types, "AUGMG_UL_video_clips")
     s = bpy.context.scene.augmg_video
-    assert isinstance(s, addon.video_props.AUGMG_PG_video_settings)
+    assert isinstance(s, addon.video.props.AUGMG_PG_video_settings)
     assert s.frame_mapping == "TIME" and s.accuracy == -1.0
-    for cls in addon.video_ops.classes:
+    for cls in addon.video.ops.classes:
         want = {"REGISTER"} if cls.bl_idname == "augmg.video_cancel" else {"REGISTER", "UNDO"}
         assert cls.bl_options == want, cls.bl_idname
-    assert addon.store.on_load_pre in bpy.app.handlers.load_pre
+    assert addon.common.store.on_load_pre in bpy.app.handlers.load_pre
     # Nothing to recognise with, remove, cancel, save or clear yet; training may be tried.
     assert bpy.ops.augmg.video_train.poll()
     for name in (
@@ -294,8 +294,8 @@ def test_panels_draw_in_both_editors(blank, addon, reference):
     assert any(t.startswith("Marked frames: ") for t in labels_in(log))
 
     # While a job runs the panel shows its progress and Cancel instead of Train / Recognise.
-    job = addon.video_ops.prepare_train(scene)
-    addon.jobs.add(scene, job)
+    job = addon.video.jobs.prepare_train(scene)
+    addon.common.jobs.add(scene, job)
     try:
         log = draw(bpy, bpy.types.AUGMG_PT_reference_video_recogniser, ctx)
         assert [e[2] for e in log if e[0] == "progress"] == ["Training 0%"]
@@ -304,11 +304,11 @@ def test_panels_draw_in_both_editors(blank, addon, reference):
         assert not bpy.ops.augmg.video_train.poll()  # one job per scene at a time
         assert bpy.ops.augmg.video_cancel.poll()
     finally:
-        addon.jobs.remove(job)
+        addon.common.jobs.remove(job)
 
 
 def test_frame_mapping_and_labels_from_markers(addon):
-    ops = addon.video_ops
+    ops = addon.video.ops
     time_map = ops.ClipTiming(
         start=1, offset=0, clip_fps=20.0, scene_fps=24.0, mapping="TIME", duration=100
     )
@@ -371,7 +371,7 @@ def test_mark_action_adds_renames_and_ends(blank, addon):
         ("kick", 3),
         ("run", 5),
     ]
-    assert addon.video_ops.label_markers(scene) == [(3, "kick"), (5, "run"), (9, "-")]
+    assert addon.common.markers.label_markers(scene) == [(3, "kick"), (5, "run"), (9, "-")]
     unchanged(bpy, "type the name", lambda: bpy.ops.augmg.video_mark_action(action="  "))
     unchanged(bpy, "must not start", lambda: bpy.ops.augmg.video_mark_action(action="augmg:x"))
 
@@ -399,7 +399,7 @@ def test_train_and_recognise_the_reference_video(blank, addon, reference, tmp_pa
     before = scene_state(bpy)
 
     assert bpy.ops.augmg.video_train() == {"FINISHED"}
-    model = addon.store.recognisers.in_memory(scene)
+    model = addon.common.store.recognisers.in_memory(scene)
     actions = sorted({seg["label"] for seg in segments})
     assert model is not None and model.labels == actions
     assert s.model_labels == ", ".join(actions) and s.model_frames == n
@@ -478,15 +478,15 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, reference, model_path):
     clip = load_clip(bpy, reference.path)
     mark_segments(bpy, clip, reference.info["segments"])
     assert bpy.ops.augmg.video_model_load(filepath=str(model_path)) == {"FINISHED"}
-    model = addon.store.recognisers.in_memory(scene)
+    model = addon.common.store.recognisers.in_memory(scene)
     before = scene_state(bpy)
     reports = []
     op = SimpleNamespace(report=lambda kind, msg: reports.append((kind, msg)))
 
     # The panel's Cancel button stops the job running for the scene...
-    for prepare in (addon.video_ops.prepare_train, addon.video_ops.prepare_recognise):
+    for prepare in (addon.video.jobs.prepare_train, addon.video.jobs.prepare_recognise):
         job = prepare(scene)
-        addon.jobs.add(scene, job)
+        addon.common.jobs.add(scene, job)
         try:
             assert bpy.ops.augmg.video_cancel() == {"FINISHED"}
             assert job.progress.cancelled
@@ -494,14 +494,14 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, reference, model_path):
             job.join(60)
             assert job.done and job.cancelled and job.error is None
         finally:
-            addon.jobs.remove(job)
+            addon.common.jobs.remove(job)
         reports.clear()
-        assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
+        assert addon.common.jobs.apply(op, scene, job) == {"CANCELLED"}
         assert reports and "cancelled" in reports[0][1]
         assert scene_state(bpy) == before
 
     # Cancelled while it trains (the native training checks its Progress as it goes).
-    job = addon.video_ops.prepare_train(scene)
+    job = addon.video.jobs.prepare_train(scene)
     job.start()
     deadline = time.monotonic() + 120
     while job.progress.fraction == 0.0 and not job.done and time.monotonic() < deadline:
@@ -510,9 +510,9 @@ def test_cancel_leaves_the_scene_unchanged(blank, addon, reference, model_path):
     job.cancel()
     job.join(60)
     assert job.done and job.cancelled and job.model is None
-    assert addon.jobs.apply(op, scene, job) == {"CANCELLED"}
+    assert addon.common.jobs.apply(op, scene, job) == {"CANCELLED"}
     assert scene_state(bpy) == before
-    assert addon.store.recognisers.in_memory(scene) is model
+    assert addon.common.store.recognisers.in_memory(scene) is model
 
 
 def test_modal_jobs_poll_progress_and_esc_cancels(blank, addon, reference, model_path):
@@ -532,7 +532,7 @@ def test_modal_jobs_poll_progress_and_esc_cancels(blank, addon, reference, model
             _job=job, _timer=None, _scene_uid=scene.session_uid, report=lambda *a: reports.append(a)
         )
         op._end = lambda context: cls._end(op, context)
-        addon.jobs.add(scene, job)
+        addon.common.jobs.add(scene, job)
         job.start()
         results = []
         for event in events:
@@ -542,12 +542,12 @@ def test_modal_jobs_poll_progress_and_esc_cancels(blank, addon, reference, model
         else:
             job.join(120)
             results.append(cls.modal(op, bpy.context, timer))
-        assert addon.video_ops.job_for(scene) is None  # the panel's progress goes away
+        assert addon.video.jobs.job_for(scene) is None  # the panel's progress goes away
         return results, reports
 
     # Esc gives the scene back at once, while the thread is still working.
     train = bpy.types.AUGMG_OT_video_train
-    job = addon.video_ops.prepare_train(scene)
+    job = addon.video.jobs.prepare_train(scene)
     results, reports = modal_run(train, job, [timer, esc])
     assert results == [{"PASS_THROUGH"}, {"CANCELLED"}]
     assert "cancelled" in reports[-1][1]
@@ -556,14 +556,14 @@ def test_modal_jobs_poll_progress_and_esc_cancels(blank, addon, reference, model
     assert scene_state(bpy) == before
 
     recognise = bpy.types.AUGMG_OT_video_recognise
-    job = addon.video_ops.prepare_recognise(scene)
+    job = addon.video.jobs.prepare_recognise(scene)
     results, reports = modal_run(recognise, job, [timer, esc])
     assert results[-1] == {"CANCELLED"}
     job.join(120)
     assert scene_state(bpy) == before
 
     # Run to the end: the markers arrive.
-    job = addon.video_ops.prepare_recognise(scene)
+    job = addon.video.jobs.prepare_recognise(scene)
     results, reports = modal_run(recognise, job, [timer])
     assert results[-1] == {"FINISHED"} and job.recognition is not None
     assert any(m.name.startswith(PREFIX) for m in scene.timeline_markers)
@@ -661,8 +661,8 @@ def test_save_and_load_model_round_trip(blank, addon, reference, model_path, tmp
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     scene = bpy.context.scene
     s = scene.augmg_video
-    assert addon.store.recognisers.in_memory(scene) is None
-    assert addon.store.recognisers.available(scene) and s.model_labels == labels
+    assert addon.common.store.recognisers.in_memory(scene) is None
+    assert addon.common.store.recognisers.available(scene) and s.model_labels == labels
     log = draw(bpy, bpy.types.AUGMG_PT_reference_video_recogniser, bpy.context)
     assert "Not in memory: loaded from the model file when needed" in labels_in(log)
     assert bpy.ops.augmg.video_recognise() == {"FINISHED"}
@@ -673,7 +673,7 @@ def test_save_and_load_model_round_trip(blank, addon, reference, model_path, tmp
     s = bpy.context.scene.augmg_video
     assert bpy.ops.augmg.video_model_load(filepath=str(out)) == {"FINISHED"}
     assert s.model_labels == labels
-    assert addon.store.recognisers.in_memory(bpy.context.scene) is not None
+    assert addon.common.store.recognisers.in_memory(bpy.context.scene) is not None
 
 
 def test_two_clips_at_their_own_frames_train_together(blank, addon, reference, tmp_path):
@@ -738,7 +738,7 @@ def test_undo_and_redo_of_recognise(blank, addon, reference, model_path):
     with bpy.context.temp_override(**screen):
         assert bpy.ops.ed.redo() == {"FINISHED"}
     assert scene_state(bpy) == after
-    assert addon.store.recognisers.in_memory(bpy.context.scene) is not None
+    assert addon.common.store.recognisers.in_memory(bpy.context.scene) is not None
 
 
 def test_add_the_clip_editors_clip_or_a_named_one(blank, addon, reference):
@@ -763,8 +763,8 @@ def test_annotation_markers_are_neither_recognised_nor_labels(blank, addon):
     scene = blank.context.scene
     for name, frame in (("walk", 1), ("augmg:transition", 5), ("augmg:run", 9), ("jump", 12)):
         scene.timeline_markers.new(name, frame=frame)
-    video_ops = addon.video_ops
+    video_ops = addon.video.ops
     assert video_ops.is_recognised("augmg:run") and not video_ops.is_recognised("augmg:transition")
-    assert addon.markers.is_annotation("augmg:plain blend")
+    assert addon.common.markers.is_annotation("augmg:plain blend")
     assert video_ops.label_markers(scene) == [(1, "walk"), (12, "jump")]
-    assert [a for a, _ in addon.style_ops.action_markers(scene, "AUGMG")] == ["run"]
+    assert [a for a, _ in addon.common.markers.action_markers(scene, "AUGMG")] == ["run"]

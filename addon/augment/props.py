@@ -1,0 +1,210 @@
+"""Scene settings of the sidebar's Augment section: where the pose of a transition frame comes
+from (a reference video frame or a keypoints file), the labels and search options of the
+candidate search, the candidates last found (a summary per candidate; the candidates
+themselves live in memory, see :mod:`.jobs`) and the preview options."""
+
+import bpy
+from bpy.props import (
+    BoolProperty,
+    CollectionProperty,
+    EnumProperty,
+    FloatProperty,
+    IntProperty,
+    PointerProperty,
+    StringProperty,
+)
+
+from ..common.graphs import kept_labels
+from ..common.store import graphs
+
+SOURCES = (
+    (
+        "CLIP",
+        "Reference Video",
+        "A frame of the Reference Video section's active movie clip (the pose is estimated "
+        "from its pixels)",
+        "FILE_MOVIE",
+        0,
+    ),
+    (
+        "FILE",
+        "Keypoints File",
+        "2D keypoints from a JSON file (OpenPose, COCO or MediaPipe)",
+        "FILE",
+        1,
+    ),
+)
+
+FRAME_SOURCES = (
+    (
+        "MARKER",
+        "Marker",
+        "The timeline marker named as below nearest the current frame",
+        "MARKER_HLT",
+        0,
+    ),
+    ("CURRENT", "Current Frame", "The scene's current frame", "TIME", 1),
+)
+
+VIEWPOINTS = (
+    ("AUTO", "Auto", "Estimated from the 2D pose", 0),
+    ("FRONT", "Front", "The camera faces the person", 1),
+    ("LEFT", "Left", "The camera sees the person's left side", 2),
+    ("RIGHT", "Right", "The camera sees the person's right side", 3),
+    ("BACK", "Back", "The camera is behind the person", 4),
+)
+
+#: Default name of the timeline markers at annotated transition frames.
+TRANSITION_MARKER = "augmg:transition"
+
+
+def graph_labels(context):
+    """The labels of the scene's motion graph in memory (none when it is not in memory)."""
+    graph = graphs.in_memory(context.scene)
+    return [] if graph is None else kept_labels(graph)
+
+
+def _search_labels(_self, context, edit_text):
+    text = edit_text.lower()
+    return [x for x in graph_labels(context) if text in x.lower()]
+
+
+def _label_property(name, description):
+    return StringProperty(name=name, description=description, search=_search_labels)
+
+
+class AUGMG_PG_augment_candidate(bpy.types.PropertyGroup):
+    """What the list shows of one candidate augmented transition (the candidate itself stays in
+    memory, under the settings' ``candidates_key``)."""
+
+    result: IntProperty(name="Result", description="Position in the search's results", min=0)
+    reference_clip: StringProperty(name="Reference Clip")
+    reference_frame: IntProperty(name="Reference Frame")
+    total: FloatProperty(name="Total Cost", description="The enhanced distance")
+    enter: FloatProperty(name="Enter Cost", description="Distance from the From frames into it")
+    leave: FloatProperty(name="Leave Cost", description="Distance from it into the To frames")
+    match_cost: FloatProperty(name="Match Cost", description="2D pose match cost")
+    responsiveness: FloatProperty(name="Responsiveness Cost")
+    frames: IntProperty(name="Frames", description="Frames the transition plays")
+
+
+class AUGMG_PG_augment_settings(bpy.types.PropertyGroup):
+    """Augment section: the transition frame, the search options, the candidates found."""
+
+    source: EnumProperty(
+        name="Pose From",
+        items=SOURCES,
+        default="CLIP",
+        description="Where the pose of the transition frame comes from",
+    )
+    frame_source: EnumProperty(
+        name="Frame",
+        items=FRAME_SOURCES,
+        default="MARKER",
+        description="Which scene frame of the reference video shows the transition",
+    )
+    marker: StringProperty(
+        name="Marker",
+        description="Name of the timeline markers at transition frames",
+        default=TRANSITION_MARKER,
+    )
+    keypoints_path: StringProperty(
+        name="Keypoints",
+        subtype="FILE_PATH",
+        description="A keypoints JSON file (OpenPose, COCO or MediaPipe), or a folder of them",
+    )
+    keypoints_index: IntProperty(
+        name="Pose",
+        description="Which pose of the file (0: the first; one per frame or annotation)",
+        min=0,
+    )
+    from_label: _label_property("From", "Label of the motion the transition leaves")
+    to_label: _label_property("To", "Label of the motion the transition enters")
+    candidates: IntProperty(
+        name="Candidates",
+        description="How many reference frames (the best 2D pose matches) to try",
+        default=10,
+        min=1,
+        soft_max=50,
+        max=1000,
+    )
+    max_offset: FloatProperty(
+        name="Max Offset",
+        description=(
+            "Seconds the transition may play before and after the matched frame before it "
+            "blends out of and into the labels' motion"
+        ),
+        default=0.5,
+        min=0.0,
+        soft_max=2.0,
+        max=60.0,
+        unit="TIME_ABSOLUTE",
+    )
+    responsiveness: FloatProperty(
+        name="Responsiveness",
+        description="Cost per second the transition plays around the matched frame",
+        default=0.5,
+        min=0.0,
+        soft_max=5.0,
+    )
+    match_weight: FloatProperty(
+        name="Match Weight",
+        description=(
+            "Weight of the 2D pose match cost: ranks down frames that only look like the pose "
+            "from this viewpoint"
+        ),
+        default=2.0,
+        min=0.0,
+        soft_max=10.0,
+    )
+    viewpoint: EnumProperty(
+        name="Viewpoint",
+        items=VIEWPOINTS,
+        default="AUTO",
+        description="Where the camera of the transition frame stands relative to the person",
+    )
+
+    # Preview options.
+    lead: IntProperty(
+        name="Lead",
+        description="Frames of the From motion before and of the To motion after a preview",
+        default=10,
+        min=0,
+        soft_max=60,
+        max=1000,
+    )
+    frame_start: IntProperty(
+        name="Start Frame", description="Frame of a preview's first frame", default=1
+    )
+    use_fps_scale: BoolProperty(
+        name="Scale FPS",
+        description="Resample previews to the scene's frame rate (keeps their real speed)",
+        default=False,
+    )
+
+    # The last search (read-only in the UI).
+    candidates_key: StringProperty(
+        name="Candidates Key",
+        description="Which in-memory candidate search belongs to this scene",
+        options=set(),
+    )
+    found: CollectionProperty(type=AUGMG_PG_augment_candidate, options=set())
+    found_index: IntProperty(name="Active Candidate", default=0)
+    status: StringProperty(name="Status", options=set())
+    pose_viewpoint: StringProperty(name="Viewpoint Used", options=set())
+    thumbnails: PointerProperty(
+        name="Thumbnails",
+        type=bpy.types.Image,
+        description="The seen pose and the candidates' reference poses",
+    )
+
+
+classes = (AUGMG_PG_augment_candidate, AUGMG_PG_augment_settings)
+
+
+def register_properties():
+    bpy.types.Scene.augmg_augment = PointerProperty(type=AUGMG_PG_augment_settings)
+
+
+def unregister_properties():
+    del bpy.types.Scene.augmg_augment

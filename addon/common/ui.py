@@ -1,0 +1,56 @@
+"""What the sidebar's panels share: their place, progress bars, option columns and list
+buttons."""
+
+import os
+
+from .jobs import fail
+
+
+class SidebarPanel:
+    """Mixin of a panel in the 3D viewport's sidebar (N panel) tab "AugMG"."""
+
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "AugMG"
+
+
+def draw_progress(layout, job, cancel_idname, text=None):
+    """The job's progress bar (``text``: default title and percentage) and a Cancel button."""
+    row = layout.row(align=True)
+    if text is None:
+        text = f"{job.title} {100 * job.fraction:.0f}%"
+    row.progress(factor=job.fraction, type="BAR", text=text)
+    row.operator(cancel_idname, text="", icon="CANCEL")
+
+
+def draw_columns(layout, settings, *groups, heading="Animation"):
+    """The properties of ``settings`` named by ``groups`` (tuples of names), one column per
+    group; columns after the first get ``heading``."""
+    for k, names in enumerate(groups):
+        col = layout.column(heading=heading) if k else layout.column()
+        for name in names:
+            col.prop(settings, name)
+
+
+def has_active(settings, items, index):
+    """True when ``settings.<index>`` points at an item of ``settings.<items>``."""
+    return 0 <= getattr(settings, index) < len(getattr(settings, items))
+
+
+def remove_active(op, settings, items, index, what):
+    """Remove the active item of a list property and keep the index inside the list."""
+    if not has_active(settings, items, index):
+        return fail(op, f"no {what} is selected")
+    collection = getattr(settings, items)
+    collection.remove(getattr(settings, index))
+    setattr(settings, index, min(getattr(settings, index), len(collection) - 1))
+    return {"FINISHED"}
+
+
+def chosen_paths(op):
+    """The paths a file browser operator was given (its ``files`` in ``directory``, else its
+    ``filepath``); [] when there are none."""
+    names = [f.name for f in op.files if f.name]
+    if names:
+        return [os.path.join(op.directory, n) for n in names]
+    return [op.filepath] if op.filepath else []

@@ -1,0 +1,397 @@
+"""Motion graph operators: edit the clip list, build the graph (in a background thread with
+progress and cancel, or synchronously in background mode and from scripts), save/load it,
+save its histogram, and generate a walk onto the active armature as a new Action with
+timeline markers per segment (see :mod:`.jobs` for the clips' labels and axes).
+"""
+
+import os
+import re
+
+import bpy
+from bpy.props import CollectionProperty, IntProperty, StringProperty
+from bpy_extras.io_utils import ExportHelper, ImportHelper
+
+from ..common import actions, jobs
+from ..common.armature import active_armature
+from ..common.graphs import check_labels
+from ..common.images import image_rgba, write_png
+from ..common.jobs import fail
+from ..common.markers import collapse_runs
+from ..common.options import OUTPUT_OPTIONS, with_options
+from ..common.store import graphs
+from ..common.ui import chosen_paths, has_active, remove_active
+from .jobs import BuildJob, prepare_build, show_graph
+from .props import walk_options
+
+#: File name extension of saved graphs (any name works for loading).
+GRAPH_EXT = ".mgraph"
+
+
+def _settings(context):
+    return context.scene.augmg_graph
+
+
+def parse_sequence(text):
+    """'walk:2, run:2, jump:1.5' -> [('walk', 2.0), ('run', 2.0), ('jump', 1.5)].
+
+    Items are separated by commas, semicolons or new lines; each is ``label:seconds``."""
+    items = []
+    for raw in re.split(r"[,;\n]", str(text)):
+        part = raw.strip()
+        if not part:
+            continue
+        label, sep, secs = part.rpartition(":")
+        label = label.strip()
+        if not sep or not label:
+            raise ValueError(f"{part!r}: write each item as label:seconds, e.g. walk:2")
+        try:
+            seconds = float(secs)
+        except ValueError:
+            raise ValueError(f"{part!r}: {secs.strip()!r} is not a number of seconds") from None
+        if not seconds > 0.0 or seconds == float("inf"):
+            raise ValueError(f"{part!r}: the duration must be a positive number of seconds")
+        items.append((label, seconds))
+    if not items:
+        raise ValueError("the label sequence is empty (write e.g. walk:2, run:2)")
+    return items
+
+
+# --------------------------------------------------------------------------------------------
+# Clip list
+
+
+class AUGMG_OT_graph_clip_add_action(bpy.types.Operator):
+    """Add the active armature's Action to the motion graph's clips"""
+
+    bl_idname = "augmg.graph_clip_add_action"
+    bl_label = "Add Action Clip"
+    bl_description = (
+        "Add the active armature's Action to the motion graph's clips (choose another Action "
+        "or armature in the list afterwards)"
+    )
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        obj = active_armature(context)
+        if obj is None or obj.animation_data is None or obj.animation_data.action is None:
+            cls.poll_message_set("Make an armature with an Action active")
+            return False
+        return True
+
+    def execute(self, context):
+        obj = active_armature(context)
+        if obj is None or obj.animation_data is None or obj.animation_data.action is None:
+            return fail(self, "the active object is not an armature with an Action")
+        settings = _settings(context)
+        item = settings.clips.add()
+        item.kind = "ACTION"
+        item.armature = obj
+        item.action = obj.animation_data.action
+        item.label = item.action.name
+        settings.clip_index = len(settings.clips) - 1
+        return {"FINISHED"}
+
+
+class AUGMG_OT_graph_clip_add_files(bpy.types.Operator, ImportHelper):
+    """Add BVH or DeepMimic motion files to the motion graph's clips"""
+
+    bl_idname = "augmg.graph_clip_add_files"
+    bl_label = "Add Mocap Files"
+    bl_description = (
+        "Add BVH files, or DeepMimic motion files (.txt, humanoid.urdf next to them), to the "
+        "motion graph's clips; each is labelled with its file name"
+    )
+    bl_options = {"REGISTER", "UNDO"}
+
+    filter_glob: StringProperty(default="*.bvh;*.txt;*.json", options={"HIDDEN"})
+    files: CollectionProperty(type=bpy.types.OperatorFileListElement, options={"HIDDEN"})
+    directory: StringProperty(subtype="DIR_PATH", options={"HIDDEN"})
+    loop_cycles: IntProperty(
+        name="Loop Cycles", description="Loop cycles of the new clips", default=1, min=1
+    )
+
+    def execute(self, context):
+        paths = chosen_paths(self)
+        if not paths:
+            return fail(self, "choose one or more files")
+        missing = [p for p in paths if not os.path.isfile(bpy.path.abspath(p))]
+        if missing:
+            return fail(self, f"no file {missing[0]}")
+        settings = _settings(context)
+        for path in paths:
+            item = settings.clips.add()
+            item.kind = "FILE"
+            item.filepath = path
+            item.label = bpy.path.display_name_from_filepath(path)
+            item.loop_cycles = self.loop_cycles
+        settings.clip_index = len(settings.clips) - 1
+        self.report({"INFO"}, f"Added {len(paths)} clip(s)")
+        return {"FINISHED"}
+
+
+class AUGMG_OT_graph_clip_remove(bpy.types.Operator):
+    """Remove the active clip from the motion graph's clips"""
+
+    bl_idname = "augmg.graph_clip_remove"
+    bl_label = "Remove Clip"
+    bl_description = "Remove the active clip from the motion graph's clips"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return has_active(_settings(context), "clips", "clip_index")
+
+    def execute(self, context):
+        return remove_active(self, _settings(context), "clips", "clip_index", "clip")
+
+
+class AUGMG_OT_graph_pair_add(bpy.types.Operator):
+    """Add a threshold for transitions from one label to another"""
+
+    bl_idname = "augmg.graph_pair_add"
+    bl_label = "Add Label Pair Threshold"
+    bl_description = (
+        "Add a threshold for transitions from one label to another, overriding the global "
+        "threshold (e.g. a looser one where clips meet rarely)"
+    )
+    bl_options = {"REGISTER", "UNDO"}
+
+    source: StringProperty(name="From")
+    target: StringProperty(name="To")
+    threshold: StringProperty(name="Threshold", default="100%")
+
+    def execute(self, context):
+        s = _settings(context)
+        pair = s.pairs.add()
+        pair.source, pair.target, pair.threshold = self.source, self.target, self.threshold
+        s.pair_index = len(s.pairs) - 1
+        return {"FINISHED"}
+
+
+class AUGMG_OT_graph_pair_remove(bpy.types.Operator):
+    """Remove the active label pair threshold"""
+
+    bl_idname = "augmg.graph_pair_remove"
+    bl_label = "Remove Label Pair Threshold"
+    bl_description = "Remove the active label pair threshold"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return has_active(_settings(context), "pairs", "pair_index")
+
+    def execute(self, context):
+        return remove_active(self, _settings(context), "pairs", "pair_index", "label pair")
+
+
+# --------------------------------------------------------------------------------------------
+# Build
+
+
+class AUGMG_OT_graph_build(jobs.JobOperator, bpy.types.Operator):
+    """Build the motion graph from the clip list"""
+
+    bl_idname = "augmg.graph_build"
+    bl_label = "Build Motion Graph"
+    bl_description = (
+        "Build the motion graph from the clip list (in the background: Esc or Cancel stops "
+        "it and leaves the scene as it was); shows its counts and distance histogram"
+    )
+
+    section = BuildJob.section
+    busy_message = "A motion graph build is running"
+
+    def prepare(self, context):
+        return prepare_build(context.scene)
+
+
+class AUGMG_OT_graph_build_cancel(jobs.CancelOperator, bpy.types.Operator):
+    """Stop the motion graph build running for this scene"""
+
+    bl_idname = "augmg.graph_build_cancel"
+    bl_label = "Cancel Build"
+    bl_description = "Stop the motion graph build running for this scene (nothing changes)"
+
+    section = BuildJob.section
+
+
+# --------------------------------------------------------------------------------------------
+# Files
+
+
+class AUGMG_OT_graph_save(bpy.types.Operator, ExportHelper):
+    """Save the scene's motion graph to a file (it becomes the scene's graph file)"""
+
+    bl_idname = "augmg.graph_save"
+    bl_label = "Save Motion Graph"
+    bl_description = (
+        "Save the scene's motion graph (clips included) to a file; it becomes the scene's "
+        "graph file, so the graph is there again after reopening the .blend"
+    )
+    bl_options = {"REGISTER", "UNDO"}
+
+    filename_ext = GRAPH_EXT
+    filter_glob: StringProperty(default="*" + GRAPH_EXT, options={"HIDDEN"})
+
+    @classmethod
+    def poll(cls, context):
+        return graphs.in_memory(context.scene) is not None
+
+    def execute(self, context):
+        graph = graphs.in_memory(context.scene)
+        if graph is None:
+            return fail(self, "the scene has no motion graph in memory; build one first")
+        if not self.filepath:
+            return fail(self, f"choose a file to save the graph to ({GRAPH_EXT})")
+        path = os.path.abspath(bpy.path.abspath(self.filepath))
+        try:
+            graph.save(path)
+        except Exception as err:
+            return fail(self, err)
+        s = _settings(context)
+        s.graph_path = self.filepath
+        s.status = f"Saved to {path}"
+        self.report({"INFO"}, f"Wrote {path}")
+        return {"FINISHED"}
+
+
+class AUGMG_OT_graph_load(bpy.types.Operator, ImportHelper):
+    """Load a saved motion graph as the scene's graph"""
+
+    bl_idname = "augmg.graph_load"
+    bl_label = "Load Motion Graph"
+    bl_description = (
+        "Load a motion graph saved by AugMG as the scene's graph (its file becomes the "
+        "scene's graph file); shows its counts and histogram"
+    )
+    bl_options = {"REGISTER", "UNDO"}
+
+    filename_ext = GRAPH_EXT
+    filter_glob: StringProperty(default="*" + GRAPH_EXT, options={"HIDDEN"})
+
+    def execute(self, context):
+        path = os.path.abspath(bpy.path.abspath(self.filepath))
+        if not os.path.isfile(path):
+            return fail(self, f"no file {path}")
+        try:
+            graph = graphs.load_file(path)
+            show_graph(context.scene, graph)
+        except Exception as err:
+            return fail(self, err)
+        s = _settings(context)
+        s.graph_path = self.filepath
+        s.status = f"Loaded {path}"
+        self.report({"INFO"}, f"Loaded {path}: {s.nodes} nodes")
+        return {"FINISHED"}
+
+
+class AUGMG_OT_graph_save_histogram(bpy.types.Operator, ExportHelper):
+    """Save the motion graph's distance histogram image as a PNG file"""
+
+    bl_idname = "augmg.graph_save_histogram"
+    bl_label = "Save Histogram"
+    bl_description = "Save the motion graph's distance histogram image as a PNG file"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".png"
+    filter_glob: StringProperty(default="*.png", options={"HIDDEN"})
+
+    @classmethod
+    def poll(cls, context):
+        return _settings(context).histogram is not None
+
+    def execute(self, context):
+        image = _settings(context).histogram
+        if image is None:
+            return fail(self, "there is no histogram image; build a graph first")
+        try:
+            write_png(self.filepath, image_rgba(image))
+        except Exception as err:
+            return fail(self, err)
+        self.report({"INFO"}, f"Wrote {self.filepath}")
+        return {"FINISHED"}
+
+
+# --------------------------------------------------------------------------------------------
+# Walk
+
+
+@with_options(walk_options())
+class AUGMG_OT_graph_walk(bpy.types.Operator):
+    """Generate a walk through the motion graph onto the active armature as a new Action"""
+
+    bl_idname = "augmg.graph_walk"
+    bl_label = "Generate Walk"
+    bl_description = (
+        "Generate the motion graph's cheapest walk playing the labels in order for their "
+        "durations, onto the active armature as a new Action (existing Actions are not "
+        "changed), with a timeline marker at the start of every labelled segment"
+    )
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if active_armature(context) is None:
+            cls.poll_message_set("Make an armature active")
+            return False
+        if not graphs.available(context.scene):
+            cls.poll_message_set("Build or load a motion graph first")
+            return False
+        return True
+
+    def execute(self, context):
+        obj = active_armature(context)
+        if obj is None:
+            return fail(self, "the active object is not an armature")
+        scene = context.scene
+        try:
+            items = parse_sequence(self.sequence)
+            graph = graphs.get(scene)
+            if graph is None:
+                raise ValueError("the scene has no motion graph; build or load one first")
+            labels = [x for x, _ in items]
+            check_labels(graph, labels)
+            walk = graph.walk_detailed(
+                labels,
+                [s for _, s in items],
+                seed=self.seed,
+                foot_lock=self.foot_lock,
+                augmented=self.augmented.lower(),
+            )
+        except Exception as err:
+            return fail(self, err)
+
+        name = "Walk " + "-".join(collapse_runs(labels))
+        options = {name: getattr(self, name) for name in OUTPUT_OPTIONS}
+        try:
+            with actions.writing(scene, obj, **options) as writer:
+                action, motion = writer.write(walk.motion, name, walk.segments)
+        except Exception as err:
+            return fail(self, err)
+        action["augmg_walk_sequence"] = self.sequence
+        action["augmg_walk_seed"] = int(self.seed)
+        got = [seg[0] for seg in walk.segments]
+        if got != collapse_runs(labels):
+            self.report({"WARNING"}, f"The walk plays {', '.join(got)}")
+        self.report(
+            {"INFO"},
+            f"New action {action.name!r} on {obj.name!r}: {motion.frame_count} frames, "
+            f"{len(walk.segments)} segments, cost {walk.cost:.3g}",
+        )
+        return {"FINISHED"}
+
+
+classes = (
+    AUGMG_OT_graph_clip_add_action,
+    AUGMG_OT_graph_clip_add_files,
+    AUGMG_OT_graph_clip_remove,
+    AUGMG_OT_graph_pair_add,
+    AUGMG_OT_graph_pair_remove,
+    AUGMG_OT_graph_build,
+    AUGMG_OT_graph_build_cancel,
+    AUGMG_OT_graph_save,
+    AUGMG_OT_graph_load,
+    AUGMG_OT_graph_save_histogram,
+    AUGMG_OT_graph_walk,
+)

@@ -1,0 +1,201 @@
+"""The "Motion Graph" section of the 3D viewport's AugMG sidebar tab: clips, build, the
+graph's counts and histogram, and walks onto the active armature."""
+
+import bpy
+
+from ..common.options import OUTPUT_OPTIONS, copy_options
+from ..common.store import graphs
+from ..common.ui import SidebarPanel, draw_columns, draw_progress
+from .jobs import clip_name, job_for
+from .ops import (
+    AUGMG_OT_graph_build,
+    AUGMG_OT_graph_build_cancel,
+    AUGMG_OT_graph_clip_add_action,
+    AUGMG_OT_graph_clip_add_files,
+    AUGMG_OT_graph_clip_remove,
+    AUGMG_OT_graph_load,
+    AUGMG_OT_graph_pair_add,
+    AUGMG_OT_graph_pair_remove,
+    AUGMG_OT_graph_save,
+    AUGMG_OT_graph_save_histogram,
+    AUGMG_OT_graph_walk,
+)
+from .props import WALK_OPTIONS, WALK_SETTINGS
+
+
+class AUGMG_UL_graph_clips(bpy.types.UIList):
+    """Motion graph clips: source, label and loop cycles."""
+
+    bl_idname = "AUGMG_UL_graph_clips"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        kind_icon = "ACTION" if item.kind == "ACTION" else "FILE"
+        if self.layout_type == "GRID":
+            layout.alignment = "CENTER"
+            layout.label(text="", icon=kind_icon)
+            return
+        split = layout.split(factor=0.5)
+        split.label(text=clip_name(item) or "(choose a source)", icon=kind_icon)
+        row = split.row(align=True)
+        if item.kind == "ACTION" and item.label_source != "LABEL":
+            row.label(text="", icon="MARKER_HLT")
+        row.prop(item, "label", text="", emboss=False)
+        if item.loop_cycles > 1:
+            row.label(text=f"x{item.loop_cycles}")
+
+
+class AUGMG_UL_graph_pairs(bpy.types.UIList):
+    """Per label pair thresholds."""
+
+    bl_idname = "AUGMG_UL_graph_pairs"
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        row = layout.row(align=True)
+        row.prop(item, "source", text="", emboss=False)
+        row.label(text="", icon="FORWARD")
+        row.prop(item, "target", text="", emboss=False)
+        row.prop(item, "threshold", text="", emboss=False)
+
+
+class AUGMG_PT_motion_graph(SidebarPanel, bpy.types.Panel):
+    """Clips and settings of the motion graph, and the Build button."""
+
+    bl_label = "Motion Graph"
+
+    def draw(self, context):
+        layout = self.layout
+        s = context.scene.augmg_graph
+
+        row = layout.row()
+        row.template_list(AUGMG_UL_graph_clips.bl_idname, "", s, "clips", s, "clip_index", rows=4)
+        col = row.column(align=True)
+        col.operator(AUGMG_OT_graph_clip_add_action.bl_idname, text="", icon="ACTION")
+        col.operator(AUGMG_OT_graph_clip_add_files.bl_idname, text="", icon="FILEBROWSER")
+        col.separator()
+        col.operator(AUGMG_OT_graph_clip_remove.bl_idname, text="", icon="REMOVE")
+
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        if 0 <= s.clip_index < len(s.clips):
+            item = s.clips[s.clip_index]
+            box = layout.box()
+            box.prop(item, "kind")
+            if item.kind == "ACTION":
+                box.prop(item, "action")
+                box.prop(item, "armature")
+                box.prop(item, "label_source")
+            else:
+                box.prop(item, "filepath")
+            box.prop(item, "label")
+            box.prop(item, "loop_cycles")
+
+        col = layout.column()
+        col.prop(s, "window")
+        col.prop(s, "fps")
+        col.prop(s, "threshold")
+        col.prop(s, "graph_path")
+
+        job = job_for(context.scene)
+        if job is not None:
+            draw_progress(layout, job, AUGMG_OT_graph_build_cancel.bl_idname)
+        else:
+            layout.operator(AUGMG_OT_graph_build.bl_idname, text="Build Graph", icon="GRAPH")
+        if s.status:
+            layout.label(text=s.status, icon="INFO")
+
+
+class AUGMG_PT_motion_graph_pairs(SidebarPanel, bpy.types.Panel):
+    """Thresholds for transitions between particular labels."""
+
+    bl_label = "Label Pair Thresholds"
+    bl_parent_id = "AUGMG_PT_motion_graph"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        s = context.scene.augmg_graph
+        row = layout.row()
+        row.template_list(AUGMG_UL_graph_pairs.bl_idname, "", s, "pairs", s, "pair_index", rows=2)
+        col = row.column(align=True)
+        col.operator(AUGMG_OT_graph_pair_add.bl_idname, text="", icon="ADD")
+        col.operator(AUGMG_OT_graph_pair_remove.bl_idname, text="", icon="REMOVE")
+
+
+class AUGMG_PT_motion_graph_result(SidebarPanel, bpy.types.Panel):
+    """Counts, labels and distance histogram of the scene's graph; save and load it."""
+
+    bl_label = "Graph"
+    bl_parent_id = "AUGMG_PT_motion_graph"
+
+    def draw(self, context):
+        layout = self.layout
+        scene = context.scene
+        s = scene.augmg_graph
+        graph = graphs.in_memory(scene)
+        if s.graph_key or graph is not None:
+            col = layout.column(align=True)
+            col.label(text=f"Nodes {s.nodes}, edges {s.edges}, transitions {s.transitions}")
+            if s.augmented_count:
+                col.label(text=f"Augmented transitions: {s.augmented_count} (Augment section)")
+            col.label(text=f"Strongly connected components: {s.components}")
+            col.label(
+                text=(
+                    f"Before pruning: {s.nodes_before} nodes, {s.edges_before} edges, "
+                    f"{s.components_before} SCCs"
+                )
+            )
+            col.label(text=f"Threshold distance: {s.threshold_value:.4g}")
+            col.label(text=f"Labels: {s.labels or '(none)'}")
+            if s.labels_dropped:
+                row = col.row()
+                row.alert = True
+                row.label(text=f"Dropped: {s.labels_dropped}", icon="ERROR")
+            if graph is None:
+                layout.label(
+                    text="Not in memory: loaded from the graph file when needed"
+                    if graphs.available(scene)
+                    else "Not in memory and no graph file: build again",
+                    icon="INFO",
+                )
+        else:
+            layout.label(text="No graph yet", icon="INFO")
+        if s.histogram is not None:
+            box = layout.box()
+            box.template_icon(icon_value=layout.icon(s.histogram), scale=10.0)
+            box.label(text="Distances, log scale: grey all, orange minima, red threshold")
+        row = layout.row(align=True)
+        row.operator(
+            AUGMG_OT_graph_save_histogram.bl_idname, text="Save Histogram", icon="IMAGE_DATA"
+        )
+        row = layout.row(align=True)
+        row.operator(AUGMG_OT_graph_save.bl_idname, text="Save Graph", icon="EXPORT")
+        row.operator(AUGMG_OT_graph_load.bl_idname, text="Load Graph", icon="IMPORT")
+
+
+class AUGMG_PT_motion_graph_walk(SidebarPanel, bpy.types.Panel):
+    """Generate a walk through the graph onto the active armature."""
+
+    bl_label = "Walk"
+    bl_parent_id = "AUGMG_PT_motion_graph"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        s = context.scene.augmg_graph
+        draw_columns(layout, s, WALK_OPTIONS, OUTPUT_OPTIONS)
+        obj = context.active_object
+        if obj is None or obj.type != "ARMATURE":
+            layout.label(text="Make the target armature active", icon="INFO")
+        op = layout.operator(AUGMG_OT_graph_walk.bl_idname, text="Generate Walk", icon="PLAY")
+        copy_options(op, s, WALK_SETTINGS)
+
+
+classes = (
+    AUGMG_UL_graph_clips,
+    AUGMG_UL_graph_pairs,
+    AUGMG_PT_motion_graph,
+    AUGMG_PT_motion_graph_pairs,
+    AUGMG_PT_motion_graph_result,
+    AUGMG_PT_motion_graph_walk,
+)

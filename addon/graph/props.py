@@ -1,0 +1,210 @@
+"""Scene settings of the sidebar's Motion Graph section: clips, build options, walk options
+(declared once here for the scene and the Walk operator), and the summary of the last graph
+built (the graph itself lives in :data:`common.store.graphs`)."""
+
+import bpy
+from bpy.props import (
+    BoolProperty,
+    CollectionProperty,
+    EnumProperty,
+    FloatProperty,
+    IntProperty,
+    PointerProperty,
+    StringProperty,
+)
+
+from ..common.options import OUTPUT_OPTIONS, output_options, with_options
+
+CLIP_KINDS = (
+    ("ACTION", "Action", "An Action in this file, read on the armature it animates", "ACTION", 0),
+    ("FILE", "File", "A BVH file (.bvh) or a DeepMimic motion file (.txt/.json)", "FILE", 1),
+)
+
+LABEL_SOURCES = (
+    ("LABEL", "Label", "Every frame of the clip has its label", 0),
+    (
+        "POSE_MARKERS",
+        "Action Markers",
+        "The Action's pose markers: each labels the frames from its own until the next one "
+        "(named by the label, or augmg:<label>); frames before the first have the clip's "
+        "label, markers after the Action's last key are ignored",
+        1,
+    ),
+    (
+        "SCENE_MARKERS",
+        "Scene Markers",
+        "The timeline markers within the Action's keyed frames (as Generate Walk and "
+        "Recognise write them): each labels the frames from its own until the next one; "
+        "frames before the first have the clip's label",
+        2,
+    ),
+)
+
+#: How walks use the Augment section's accepted transitions (``MotionGraph.walk_detailed``).
+AUGMENTED_USE = (
+    ("COST", "Cost", "An augmented transition costs like its two blends", 0),
+    ("PREFER", "Prefer", "An augmented transition costs nothing", 1),
+    ("FORCE", "Force", "A label change an augmented transition makes takes it", 2),
+)
+
+#: The walk's own options, as the panel draws them.
+WALK_OPTIONS = ("sequence", "seed", "foot_lock", "augmented")
+#: Settings copied one to one onto ``augmg.graph_walk`` when the panel's button runs it.
+WALK_SETTINGS = WALK_OPTIONS + OUTPUT_OPTIONS
+
+
+def walk_options(sequence=""):
+    """The options of a walk (``sequence``: the default label sequence) and where it goes."""
+    return {
+        "sequence": StringProperty(
+            name="Sequence",
+            description="Labels and their durations in seconds, e.g. walk:2, run:2, jump:1.5",
+            default=sequence,
+        ),
+        "seed": IntProperty(name="Seed", description="Seed of the walk's random choices", min=0),
+        "foot_lock": BoolProperty(
+            name="Foot Lock",
+            description="Keep feet planted on blended frames (two-bone IK on the legs)",
+            default=True,
+        ),
+        "augmented": EnumProperty(
+            name="Augmented",
+            items=AUGMENTED_USE,
+            default="COST",
+            description="How the walk uses accepted augmented transitions (Augment section)",
+        ),
+        **output_options("the walk's first frame", "the walk", "the graph"),
+    }
+
+
+def _is_armature(_self, obj):
+    return obj.type == "ARMATURE"
+
+
+class AUGMG_PG_graph_clip(bpy.types.PropertyGroup):
+    """One clip of the motion graph: an Action on an armature, or a mocap file."""
+
+    kind: EnumProperty(name="Source", items=CLIP_KINDS, default="ACTION")
+    action: PointerProperty(
+        name="Action", type=bpy.types.Action, description="The Action to take frames from"
+    )
+    armature: PointerProperty(
+        name="Armature",
+        type=bpy.types.Object,
+        poll=_is_armature,
+        description="The armature the Action animates (its bones are the skeleton)",
+    )
+    filepath: StringProperty(
+        name="File",
+        subtype="FILE_PATH",
+        description="A BVH file, or a DeepMimic motion file (humanoid.urdf next to it)",
+    )
+    label: StringProperty(
+        name="Label",
+        description=(
+            "Action label of every frame of the clip (empty: the clip's name); with markers, "
+            "of the frames before the first marker"
+        ),
+    )
+    label_source: EnumProperty(
+        name="Labels",
+        items=LABEL_SOURCES,
+        default="LABEL",
+        description="Where an Action clip's per-frame labels come from",
+    )
+    loop_cycles: IntProperty(
+        name="Loop Cycles",
+        description=(
+            "Play a cyclic clip (a walk or run cycle) this many times, each cycle placed "
+            "where the last ended, before building: short cycles otherwise have few "
+            "transitions. 1 = no looping"
+        ),
+        default=1,
+        min=1,
+        soft_max=16,
+        max=1000,
+    )
+
+
+class AUGMG_PG_graph_pair(bpy.types.PropertyGroup):
+    """A threshold for transitions from one label to another, overriding the global one."""
+
+    source: StringProperty(name="From", description="Label of the frames a transition leaves")
+    target: StringProperty(name="To", description="Label of the frames a transition enters")
+    threshold: StringProperty(
+        name="Threshold",
+        description="An absolute distance, or a percentile of the local minima such as 100%",
+        default="100%",
+    )
+
+
+@with_options(walk_options("walk:2, run:2, jump:1.5, walk:2"))
+class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
+    """Motion graph clips and options (the walk's copied onto the operator by the panel),
+    and the summary of the graph last built."""
+
+    clips: CollectionProperty(type=AUGMG_PG_graph_clip)
+    clip_index: IntProperty(name="Active Clip", default=0)
+    window: IntProperty(
+        name="Window",
+        description="Frames compared (and blended) at each transition",
+        default=10,
+        min=2,
+        soft_max=60,
+        max=1000,
+    )
+    fps: FloatProperty(
+        name="FPS",
+        description="Frame rate every clip is resampled to before building",
+        default=30.0,
+        min=1.0,
+        max=1000.0,
+    )
+    threshold: StringProperty(
+        name="Threshold",
+        description=(
+            "Transitions are the local minima of the distance below this: a percentile of "
+            "the local minima such as 25%, or an absolute distance such as 1.5"
+        ),
+        default="25%",
+    )
+    pairs: CollectionProperty(type=AUGMG_PG_graph_pair)
+    pair_index: IntProperty(name="Active Pair", default=0)
+    graph_path: StringProperty(
+        name="Graph File",
+        subtype="FILE_PATH",
+        description=(
+            "Save the built graph to this file (and load it from here after reopening the "
+            ".blend); empty: keep it in memory only"
+        ),
+    )
+
+    # The graph last built or loaded (read-only in the UI).
+    graph_key: StringProperty(
+        name="Graph Key", description="Which in-memory graph belongs to this scene", options=set()
+    )
+    status: StringProperty(name="Status", options=set())
+    nodes: IntProperty(name="Nodes", options=set())
+    edges: IntProperty(name="Edges", options=set())
+    transitions: IntProperty(name="Transitions", options=set())
+    augmented_count: IntProperty(name="Augmented Transitions", options=set())
+    components: IntProperty(name="Components", options=set())
+    nodes_before: IntProperty(name="Nodes Before Pruning", options=set())
+    edges_before: IntProperty(name="Edges Before Pruning", options=set())
+    components_before: IntProperty(name="Components Before Pruning", options=set())
+    frames: IntProperty(name="Frames", options=set())
+    threshold_value: FloatProperty(name="Threshold Distance", options=set())
+    labels: StringProperty(name="Labels", options=set())
+    labels_dropped: StringProperty(name="Labels Dropped", options=set())
+    histogram: PointerProperty(name="Histogram", type=bpy.types.Image)
+
+
+classes = (AUGMG_PG_graph_clip, AUGMG_PG_graph_pair, AUGMG_PG_graph_settings)
+
+
+def register_properties():
+    bpy.types.Scene.augmg_graph = PointerProperty(type=AUGMG_PG_graph_settings)
+
+
+def unregister_properties():
+    del bpy.types.Scene.augmg_graph

@@ -1,0 +1,64 @@
+"""Scene settings of the sidebar's Import Mocap panel, and the import options it shares with
+the import and apply operators (declared once here)."""
+
+import bpy
+from bpy.props import EnumProperty, FloatProperty, PointerProperty
+from bpy_extras.io_utils import orientation_helper
+
+from ..common.options import output_options, with_options
+from ..common.space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP
+
+ROTATION_ITEMS = (
+    ("QUATERNION", "Quaternion", "Key rotations as quaternions"),
+    ("XYZ", "Euler (XYZ)", "Key rotations as XYZ Euler angles, kept continuous over time"),
+)
+
+#: Settings copied one to one onto ``augmg.import_mocap`` when the panel's button runs it
+#: (in the order the panel and the operator draw them).
+IMPORT_SETTINGS = (
+    "global_scale",
+    "rotation_mode",
+    "axis_forward",
+    "axis_up",
+    "frame_start",
+    "use_fps_scale",
+    "update_scene_fps",
+    "update_scene_duration",
+)
+
+
+def motion_options(scene=True):
+    """Scale, rotation keys and output options of a BVH import (``scene``: with the options
+    that change the scene's frame rate and end frame)."""
+    return {
+        "global_scale": FloatProperty(
+            name="Scale",
+            description="Scale the BVH by this value",
+            min=0.0001,
+            max=1000000.0,
+            soft_min=0.001,
+            soft_max=100.0,
+            default=1.0,
+        ),
+        "rotation_mode": EnumProperty(
+            name="Rotation", description="Rotation keys", items=ROTATION_ITEMS, default="QUATERNION"
+        ),
+        **output_options("the first BVH frame", "the motion", "the BVH", scene=scene),
+    }
+
+
+@orientation_helper(axis_forward=DEFAULT_AXIS_FORWARD, axis_up=DEFAULT_AXIS_UP)
+@with_options(motion_options())
+class AUGMG_PG_import_settings(bpy.types.PropertyGroup):
+    """Import options shown in the 3D viewport's AugMG sidebar tab."""
+
+
+classes = (AUGMG_PG_import_settings,)
+
+
+def register_properties():
+    bpy.types.Scene.augmg_import = PointerProperty(type=AUGMG_PG_import_settings)
+
+
+def unregister_properties():
+    del bpy.types.Scene.augmg_import

@@ -1,0 +1,107 @@
+"""Scene settings of the sidebar's Reference Video section: the movie clips, how scene frames
+map onto their frames, the action name Mark Action uses, the model file, and the summary of
+the last training and recognition (the model itself lives in memory, see :mod:`.jobs`)."""
+
+import bpy
+from bpy.props import (
+    BoolProperty,
+    CollectionProperty,
+    EnumProperty,
+    FloatProperty,
+    IntProperty,
+    PointerProperty,
+    StringProperty,
+)
+
+FRAME_MAPPINGS = (
+    (
+        "TIME",
+        "Seconds",
+        "A scene frame and a video frame match when they show the same moment, by the scene's "
+        "and the clip's frame rates, from the clip's start frame (as the Video Sequencer plays "
+        "a movie)",
+        0,
+    ),
+    (
+        "CLIP",
+        "Clip Frames",
+        "One scene frame per clip frame from the clip's start frame, whatever the frame rates "
+        "(as the Movie Clip Editor and camera backgrounds show a clip)",
+        1,
+    ),
+)
+
+
+class AUGMG_PG_video_clip(bpy.types.PropertyGroup):
+    """One reference video: a movie clip, labelled by the timeline markers over its frames."""
+
+    clip: PointerProperty(
+        name="Clip",
+        type=bpy.types.MovieClip,
+        description=(
+            "The movie clip (its Start Frame places it on the timeline: the markers over its "
+            "frames label it)"
+        ),
+    )
+    use_train: BoolProperty(
+        name="Train",
+        description="Train the recogniser on this clip's marked frames",
+        default=True,
+    )
+
+
+class AUGMG_PG_video_settings(bpy.types.PropertyGroup):
+    """Reference video clips and options, and the summary of the model and recognition."""
+
+    clips: CollectionProperty(type=AUGMG_PG_video_clip)
+    clip_index: IntProperty(name="Active Clip", default=0)
+    action: StringProperty(
+        name="Action",
+        description=(
+            "Action name Mark Action gives the marker at the current frame (the action starts "
+            "there and lasts until the next marker)"
+        ),
+    )
+    frame_mapping: EnumProperty(
+        name="Frame Mapping",
+        description="How scene frames (markers) line up with the frames of the clips",
+        items=FRAME_MAPPINGS,
+        default="TIME",
+    )
+    model_path: StringProperty(
+        name="Model File",
+        subtype="FILE_PATH",
+        description=(
+            "Save the trained recogniser to this file (and load it from here after reopening "
+            "the .blend); empty: keep it in memory only"
+        ),
+    )
+
+    # The model last trained or loaded, and the last recognition (read-only in the UI).
+    model_key: StringProperty(
+        name="Model Key", description="Which in-memory model belongs to this scene", options=set()
+    )
+    status: StringProperty(name="Status", options=set())
+    model_labels: StringProperty(name="Actions", options=set())
+    model_frames: IntProperty(name="Frames Trained On", options=set())
+    recognised_clip: StringProperty(name="Recognised Clip", options=set())
+    recognised_segments: IntProperty(name="Recognised Segments", options=set())
+    accuracy: FloatProperty(
+        name="Agreement",
+        description="Fraction of the recognised frames that agree with the marked actions "
+        "(-1: the clip had no marked frames)",
+        default=-1.0,
+        options=set(),
+    )
+    accuracy_frames: IntProperty(name="Frames Compared", options=set())
+
+
+classes = (AUGMG_PG_video_clip, AUGMG_PG_video_settings)
+
+
+def register_properties():
+    bpy.types.Scene.augmg_video = PointerProperty(type=AUGMG_PG_video_settings)
+
+
+def unregister_properties():
+    del bpy.types.Scene.augmg_video
