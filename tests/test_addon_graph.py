@@ -417,7 +417,7 @@ def test_build_from_actions_in_the_file(blank, addon):
     assert {a.name: action_snapshot(a) for a in bpy.data.actions} == snaps  # only read
 
     # The same clips from their files give the same graph (Actions keep float32 keys).
-    files = addon.importer
+    files = addon.common.native
     ref = type(graph).build(
         [
             files.load_motion(clip_path("walk")).looped(4),

@@ -308,20 +308,20 @@ def test_panels_draw_in_both_editors(blank, addon, reference):
 
 
 def test_frame_mapping_and_labels_from_markers(addon):
-    ops = addon.video.ops
-    time_map = ops.ClipTiming(
+    clips, markers, jobs = addon.common.clips, addon.common.markers, addon.video.jobs
+    time_map = clips.ClipTiming(
         start=1, offset=0, clip_fps=20.0, scene_fps=24.0, mapping="TIME", duration=100
     )
     assert time_map.scene_frame(0) == 1 and time_map.scene_frame(10) == pytest.approx(13.0)
     assert time_map.scene_frame_int(3) == 4  # 4.6 -> the scene frame showing it
     assert (time_map.first, time_map.last) == (1, 119)
-    clip_map = ops.ClipTiming(
+    clip_map = clips.ClipTiming(
         start=101, offset=5, clip_fps=20.0, scene_fps=24.0, mapping="CLIP", duration=50
     )
     assert clip_map.scene_frame(5) == 101 and (clip_map.first, clip_map.last) == (96, 145)
 
     marks = [(10, "walk"), (30, "-"), (40, "run")]
-    assert [ops.label_at(marks, f) for f in (9, 10, 29.5, 30, 39, 40, 1000)] == [
+    assert [markers.label_at(marks, f) for f in (9, 10, 29.5, 30, 39, 40, 1000)] == [
         None,
         "walk",
         "walk",
@@ -330,8 +330,8 @@ def test_frame_mapping_and_labels_from_markers(addon):
         "run",
         "run",
     ]
-    assert ops.marked_frames(marks, time_map) == {"walk": 20, "run": 80}
-    labels = ops.frame_labels(marks, time_map, range(0, 100, 10))
+    assert markers.marked_frames(marks, time_map) == {"walk": 20, "run": 80}
+    labels = markers.frame_labels(marks, time_map, range(0, 100, 10))
     assert labels == [None, "walk", "walk", None] + ["run"] * 6  # scene frames 1, 13, 25, 37...
     segments = [
         {"start": 0, "end": 7, "label": "walk"},
@@ -339,18 +339,18 @@ def test_frame_mapping_and_labels_from_markers(addon):
         {"start": 8, "end": 20, "label": "jump"},
     ]
     # Footage frames 7 and 8 fall on scene frames 9.4 and 10.6: one marker each.
-    assert ops.segment_markers(segments, time_map, range(20)) == [
+    assert markers.segment_markers(segments, time_map, range(20)) == [
         ("augmg:walk", 1),
         ("augmg:run", 9),
         ("augmg:jump", 10),
     ]
     # Markers made from recognised segments give the segments back, frame for frame.
-    named = ops.segment_markers(segments, time_map, range(20))
+    named = markers.segment_markers(segments, time_map, range(20))
     back = [(f, n[len(PREFIX) :]) for n, f in named]
-    got = ops.frame_labels(back, time_map, range(20))
+    got = markers.frame_labels(back, time_map, range(20))
     assert got == ["walk"] * 7 + ["run"] + ["jump"] * 12
-    assert ops.agreement(["a", "b", "c"], ["a", None, "x"]) == (0.5, 2)
-    assert ops.agreement(["a"], [None]) == (-1.0, 0)
+    assert jobs.agreement(["a", "b", "c"], ["a", None, "x"]) == (0.5, 2)
+    assert jobs.agreement(["a"], [None]) == (-1.0, 0)
 
 
 def test_mark_action_adds_renames_and_ends(blank, addon):
@@ -763,8 +763,8 @@ def test_annotation_markers_are_neither_recognised_nor_labels(blank, addon):
     scene = blank.context.scene
     for name, frame in (("walk", 1), ("augmg:transition", 5), ("augmg:run", 9), ("jump", 12)):
         scene.timeline_markers.new(name, frame=frame)
-    video_ops = addon.video.ops
-    assert video_ops.is_recognised("augmg:run") and not video_ops.is_recognised("augmg:transition")
+    markers = addon.common.markers
+    assert markers.is_recognised("augmg:run") and not markers.is_recognised("augmg:transition")
     assert addon.common.markers.is_annotation("augmg:plain blend")
-    assert video_ops.label_markers(scene) == [(1, "walk"), (12, "jump")]
+    assert markers.label_markers(scene) == [(1, "walk"), (12, "jump")]
     assert [a for a, _ in addon.common.markers.action_markers(scene, "AUGMG")] == ["run"]

@@ -15,6 +15,7 @@ from ..common.armature import active_armature
 from ..common.graphs import refresh_counts
 from ..common.markers import PREFIX
 from ..common.store import graphs
+from ..common.ui import NEED_ARMATURE, NEED_GRAPH, require
 from .jobs import FindJob, accepted_id, graph_busy, listed, prepare_find, usable
 
 
@@ -43,12 +44,7 @@ class AUGMG_OT_augment_find(jobs.JobOperator, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if not cls.idle(context):
-            return False
-        if not graphs.available(context.scene):
-            cls.poll_message_set("Build or load a motion graph first")
-            return False
-        return True
+        return cls.idle(context) and require(cls, (graphs.available(context.scene), NEED_GRAPH))
 
     def prepare(self, context):
         return prepare_find(context.scene)
@@ -88,10 +84,7 @@ class AUGMG_OT_augment_accept(_RowOperator, bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         busy = graph_busy(context)
-        if busy:
-            cls.poll_message_set(busy)
-            return False
-        return usable(context.scene)
+        return require(cls, (not busy, busy)) and usable(context.scene)
 
     def execute(self, context):
         busy = graph_busy(context)
@@ -156,10 +149,7 @@ class AUGMG_OT_augment_discard(bpy.types.Operator):
     @classmethod
     def poll(cls, context):
         busy = graph_busy(context)
-        if busy:
-            cls.poll_message_set(busy)
-            return False
-        return graphs.in_memory(context.scene) is not None
+        return require(cls, (not busy, busy)) and graphs.in_memory(context.scene) is not None
 
     def execute(self, context):
         busy = graph_busy(context)
@@ -230,10 +220,10 @@ class AUGMG_OT_augment_preview(_RowOperator, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if active_armature(context) is None:
-            cls.poll_message_set("Make an armature active")
-            return False
-        return usable(context.scene) or graphs.in_memory(context.scene) is not None
+        scene = context.scene
+        return require(cls, (active_armature(context) is not None, NEED_ARMATURE)) and (
+            usable(scene) or graphs.in_memory(scene) is not None
+        )
 
     def _transition(self, scene):
         """(graph, candidate, reference clip name, reference frame) to preview."""

@@ -5,7 +5,7 @@ import bpy
 
 from ..common.clips import active_item
 from ..common.store import graphs
-from ..common.ui import SidebarPanel, draw_progress
+from ..common.ui import ItemList, SidebarPanel, draw_progress, draw_target_hint
 from . import jobs
 from .ops import (
     AUGMG_OT_augment_accept,
@@ -17,16 +17,16 @@ from .ops import (
 )
 
 
-class AUGMG_UL_augment_candidates(bpy.types.UIList):
+class AUGMG_UL_augment_candidates(ItemList, bpy.types.UIList):
     """Candidates: reference clip and frame, total and enter/leave costs, Accept / Discard."""
 
     bl_idname = "AUGMG_UL_augment_candidates"
 
-    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
-        if self.layout_type == "GRID":
-            layout.alignment = "CENTER"
-            layout.label(text="", icon="POSE_HLT")
-            return
+    @staticmethod
+    def item_icon(item):
+        return "POSE_HLT"
+
+    def draw_row(self, context, layout, item, index):
         split = layout.split(factor=0.45)
         split.label(
             text=f"{item.result + 1}. {item.reference_clip}:{item.reference_frame}",
@@ -160,9 +160,7 @@ class AUGMG_PT_augment_candidates(SidebarPanel, bpy.types.Panel):
         col.prop(s, "lead")
         col.prop(s, "frame_start")
         col.prop(s, "use_fps_scale")
-        obj = context.active_object
-        if obj is None or obj.type != "ARMATURE":
-            layout.label(text="Make the target armature active", icon="INFO")
+        draw_target_hint(layout, context)
         row = layout.row(align=True)
         op = row.operator(AUGMG_OT_augment_preview.bl_idname, text="Preview", icon="PLAY")
         op.index = s.found_index

@@ -202,9 +202,9 @@ class AUGMG_PG_augment_settings(bpy.types.PropertyGroup):
 classes = (AUGMG_PG_augment_candidate, AUGMG_PG_augment_settings)
 
 
-def register_properties():
+def register():
     bpy.types.Scene.augmg_augment = PointerProperty(type=AUGMG_PG_augment_settings)
 
 
-def unregister_properties():
+def unregister():
     del bpy.types.Scene.augmg_augment

@@ -6,6 +6,7 @@ from . import (
     actions,
     armature,
     clips,
+    files,
     graphs,
     handlers,
     images,
@@ -35,6 +36,7 @@ MODULES = (
     images,
     options,
     ui,
+    files,
     armature,
     actions,
 )

@@ -54,3 +54,37 @@ def chosen_paths(op):
     if names:
         return [os.path.join(op.directory, n) for n in names]
     return [op.filepath] if op.filepath else []
+
+
+def require(cls, *conditions):
+    """An operator's ``poll``: True when every (holds, message) of ``conditions`` holds, else
+    False with the first failing one's message under its button."""
+    for holds, message in conditions:
+        if not holds:
+            cls.poll_message_set(message)
+            return False
+    return True
+
+
+#: The poll messages several sections' operators share.
+NEED_ARMATURE = "Make an armature active"
+NEED_GRAPH = "Build or load a motion graph first"
+
+
+def draw_target_hint(layout, context):
+    """Say to make an armature active when the active object is none."""
+    obj = context.active_object
+    if obj is None or obj.type != "ARMATURE":
+        layout.label(text="Make the target armature active", icon="INFO")
+
+
+class ItemList:
+    """Mixin of a UIList: the grid layout shows each item's icon (``item_icon(item)``), the
+    others what ``draw_row(context, layout, item, index)`` draws."""
+
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        if self.layout_type == "GRID":
+            layout.alignment = "CENTER"
+            layout.label(text="", icon=self.item_icon(item))
+            return
+        self.draw_row(context, layout, item, index)

@@ -13,13 +13,14 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..common import actions, jobs
 from ..common.armature import active_armature
+from ..common.files import LoadOperator, SaveOperator
 from ..common.graphs import check_labels
 from ..common.images import image_rgba, write_png
 from ..common.jobs import fail
 from ..common.markers import collapse_runs
 from ..common.options import OUTPUT_OPTIONS, with_options
 from ..common.store import graphs
-from ..common.ui import chosen_paths, has_active, remove_active
+from ..common.ui import NEED_ARMATURE, NEED_GRAPH, chosen_paths, has_active, remove_active, require
 from .jobs import BuildJob, prepare_build, show_graph
 from .props import walk_options
 
@@ -220,7 +221,7 @@ class AUGMG_OT_graph_build_cancel(jobs.CancelOperator, bpy.types.Operator):
 # Files
 
 
-class AUGMG_OT_graph_save(bpy.types.Operator, ExportHelper):
+class AUGMG_OT_graph_save(SaveOperator, bpy.types.Operator, ExportHelper):
     """Save the scene's motion graph to a file (it becomes the scene's graph file)"""
 
     bl_idname = "augmg.graph_save"
@@ -229,34 +230,16 @@ class AUGMG_OT_graph_save(bpy.types.Operator, ExportHelper):
         "Save the scene's motion graph (clips included) to a file; it becomes the scene's "
         "graph file, so the graph is there again after reopening the .blend"
     )
-    bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = GRAPH_EXT
     filter_glob: StringProperty(default="*" + GRAPH_EXT, options={"HIDDEN"})
 
-    @classmethod
-    def poll(cls, context):
-        return graphs.in_memory(context.scene) is not None
-
-    def execute(self, context):
-        graph = graphs.in_memory(context.scene)
-        if graph is None:
-            return fail(self, "the scene has no motion graph in memory; build one first")
-        if not self.filepath:
-            return fail(self, f"choose a file to save the graph to ({GRAPH_EXT})")
-        path = os.path.abspath(bpy.path.abspath(self.filepath))
-        try:
-            graph.save(path)
-        except Exception as err:
-            return fail(self, err)
-        s = _settings(context)
-        s.graph_path = self.filepath
-        s.status = f"Saved to {path}"
-        self.report({"INFO"}, f"Wrote {path}")
-        return {"FINISHED"}
+    store = graphs
+    noun = "graph"
+    missing = "the scene has no motion graph in memory; build one first"
 
 
-class AUGMG_OT_graph_load(bpy.types.Operator, ImportHelper):
+class AUGMG_OT_graph_load(LoadOperator, bpy.types.Operator, ImportHelper):
     """Load a saved motion graph as the scene's graph"""
 
     bl_idname = "augmg.graph_load"
@@ -265,25 +248,19 @@ class AUGMG_OT_graph_load(bpy.types.Operator, ImportHelper):
         "Load a motion graph saved by AugMG as the scene's graph (its file becomes the "
         "scene's graph file); shows its counts and histogram"
     )
-    bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = GRAPH_EXT
     filter_glob: StringProperty(default="*" + GRAPH_EXT, options={"HIDDEN"})
 
-    def execute(self, context):
-        path = os.path.abspath(bpy.path.abspath(self.filepath))
-        if not os.path.isfile(path):
-            return fail(self, f"no file {path}")
-        try:
-            graph = graphs.load_file(path)
-            show_graph(context.scene, graph)
-        except Exception as err:
-            return fail(self, err)
-        s = _settings(context)
-        s.graph_path = self.filepath
-        s.status = f"Loaded {path}"
-        self.report({"INFO"}, f"Loaded {path}: {s.nodes} nodes")
-        return {"FINISHED"}
+    store = graphs
+
+    @staticmethod
+    def show(scene, graph):
+        show_graph(scene, graph)
+
+    @staticmethod
+    def loaded(settings):
+        return f"{settings.nodes} nodes"
 
 
 class AUGMG_OT_graph_save_histogram(bpy.types.Operator, ExportHelper):
@@ -332,13 +309,11 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if active_armature(context) is None:
-            cls.poll_message_set("Make an armature active")
-            return False
-        if not graphs.available(context.scene):
-            cls.poll_message_set("Build or load a motion graph first")
-            return False
-        return True
+        return require(
+            cls,
+            (active_armature(context) is not None, NEED_ARMATURE),
+            (graphs.available(context.scene), NEED_GRAPH),
+        )
 
     def execute(self, context):
         obj = active_armature(context)

@@ -5,7 +5,7 @@ import bpy
 
 from ..common.options import OUTPUT_OPTIONS, copy_options
 from ..common.store import graphs
-from ..common.ui import SidebarPanel, draw_columns, draw_progress
+from ..common.ui import ItemList, SidebarPanel, draw_columns, draw_progress, draw_target_hint
 from .jobs import clip_name, job_for
 from .ops import (
     AUGMG_OT_graph_build,
@@ -23,19 +23,18 @@ from .ops import (
 from .props import WALK_OPTIONS, WALK_SETTINGS
 
 
-class AUGMG_UL_graph_clips(bpy.types.UIList):
+class AUGMG_UL_graph_clips(ItemList, bpy.types.UIList):
     """Motion graph clips: source, label and loop cycles."""
 
     bl_idname = "AUGMG_UL_graph_clips"
 
-    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
-        kind_icon = "ACTION" if item.kind == "ACTION" else "FILE"
-        if self.layout_type == "GRID":
-            layout.alignment = "CENTER"
-            layout.label(text="", icon=kind_icon)
-            return
+    @staticmethod
+    def item_icon(item):
+        return "ACTION" if item.kind == "ACTION" else "FILE"
+
+    def draw_row(self, context, layout, item, index):
         split = layout.split(factor=0.5)
-        split.label(text=clip_name(item) or "(choose a source)", icon=kind_icon)
+        split.label(text=clip_name(item) or "(choose a source)", icon=self.item_icon(item))
         row = split.row(align=True)
         if item.kind == "ACTION" and item.label_source != "LABEL":
             row.label(text="", icon="MARKER_HLT")
@@ -184,9 +183,7 @@ class AUGMG_PT_motion_graph_walk(SidebarPanel, bpy.types.Panel):
         layout.use_property_decorate = False
         s = context.scene.augmg_graph
         draw_columns(layout, s, WALK_OPTIONS, OUTPUT_OPTIONS)
-        obj = context.active_object
-        if obj is None or obj.type != "ARMATURE":
-            layout.label(text="Make the target armature active", icon="INFO")
+        draw_target_hint(layout, context)
         op = layout.operator(AUGMG_OT_graph_walk.bl_idname, text="Generate Walk", icon="PLAY")
         copy_options(op, s, WALK_SETTINGS)
 

@@ -202,9 +202,9 @@ class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
 classes = (AUGMG_PG_graph_clip, AUGMG_PG_graph_pair, AUGMG_PG_graph_settings)
 
 
-def register_properties():
+def register():
     bpy.types.Scene.augmg_graph = PointerProperty(type=AUGMG_PG_graph_settings)
 
 
-def unregister_properties():
+def unregister():
     del bpy.types.Scene.augmg_graph

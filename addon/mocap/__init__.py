@@ -11,11 +11,10 @@ classes = props.classes + ops.classes + panel.classes
 
 
 def register():
-    props.register_properties()
+    props.register()
     bpy.types.TOPBAR_MT_file_import.append(ops.menu_import)
 
 
 def unregister():
     bpy.types.TOPBAR_MT_file_import.remove(ops.menu_import)
-    props.unregister_properties()
-
+    props.unregister()

@@ -56,9 +56,9 @@ class AUGMG_PG_import_settings(bpy.types.PropertyGroup):
 classes = (AUGMG_PG_import_settings,)
 
 
-def register_properties():
+def register():
     bpy.types.Scene.augmg_import = PointerProperty(type=AUGMG_PG_import_settings)
 
 
-def unregister_properties():
+def unregister():
     del bpy.types.Scene.augmg_import

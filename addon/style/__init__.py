@@ -8,11 +8,5 @@ MODULES = (props, jobs, ops, panel)
 
 classes = props.classes + ops.classes + panel.classes
 
-
-def register():
-    props.register_properties()
-
-
-def unregister():
-    props.unregister_properties()
-
+#: Registering the section (after its classes) is registering its scene settings.
+register, unregister = props.register, props.unregister

@@ -14,6 +14,7 @@ from ..common.armature import active_armature
 from ..common.jobs import fail
 from ..common.options import OUTPUT_OPTIONS, with_options
 from ..common.store import graphs
+from ..common.ui import NEED_ARMATURE, NEED_GRAPH, require
 from . import props
 from .jobs import StyleJob, job_for, prepare_generate, prepare_learn
 from .props import generate_options
@@ -66,18 +67,12 @@ class AUGMG_OT_style_generate(_JobOperator, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if not cls.idle(context):
-            return False
-        if active_armature(context) is None:
-            cls.poll_message_set("Make an armature active")
-            return False
-        if not _settings(context).model_json:
-            cls.poll_message_set("Learn or load a style first")
-            return False
-        if not graphs.available(context.scene):
-            cls.poll_message_set("Build or load a motion graph first")
-            return False
-        return True
+        return cls.idle(context) and require(
+            cls,
+            (active_armature(context) is not None, NEED_ARMATURE),
+            (bool(_settings(context).model_json), "Learn or load a style first"),
+            (graphs.available(context.scene), NEED_GRAPH),
+        )
 
     def prepare(self, context):
         options = {name: getattr(self, name) for name in OUTPUT_OPTIONS}

@@ -7,7 +7,7 @@ import bpy
 from ..common.markers import marked_segments
 from ..common.options import OUTPUT_OPTIONS, copy_options
 from ..common.store import graphs
-from ..common.ui import SidebarPanel, draw_columns, draw_progress
+from ..common.ui import SidebarPanel, draw_columns, draw_progress, draw_target_hint
 from . import props
 from .jobs import job_for
 from .ops import (
@@ -165,9 +165,7 @@ class AUGMG_PT_style_generate(SidebarPanel, bpy.types.Panel):
         scene = context.scene
         s = scene.augmg_style
         draw_columns(layout, s, ("seconds", "start", "seed"), OUTPUT_OPTIONS)
-        obj = context.active_object
-        if obj is None or obj.type != "ARMATURE":
-            layout.label(text="Make the target armature active", icon="INFO")
+        draw_target_hint(layout, context)
         if not graphs.available(scene):
             layout.label(text="Build a motion graph (Motion Graph section)", icon="INFO")
         op = draw_job_or_button(

@@ -189,11 +189,11 @@ class AUGMG_PG_style_settings(bpy.types.PropertyGroup):
 classes = (AUGMG_PG_style_settings,)
 
 
-def register_properties():
+def register():
     bpy.types.Scene.augmg_style = PointerProperty(type=AUGMG_PG_style_settings)
 
 
-def unregister_properties():
+def unregister():
     del bpy.types.Scene.augmg_style
     forget_models()
     _start_items.clear()

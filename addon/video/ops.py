@@ -12,11 +12,12 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..common import jobs, markers
 from ..common.clips import active_item
+from ..common.files import LoadOperator, SaveOperator
 from ..common.jobs import fail
 from ..common.markers import PREFIX, is_recognised
 from ..common.scene import set_scene_fps
 from ..common.store import recognisers
-from ..common.ui import chosen_paths, has_active, remove_active
+from ..common.ui import chosen_paths, has_active, remove_active, require
 from .jobs import SECTION, prepare_recognise, prepare_train, show_model
 
 #: File name extension of saved models (any name works for loading).
@@ -255,15 +256,12 @@ class AUGMG_OT_video_recognise(_JobOperator, bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if not cls.idle(context):
-            return False
-        if not recognisers.available(context.scene):
-            cls.poll_message_set("Train or load an action recogniser first")
-            return False
-        if active_item(context.scene) is None:
-            cls.poll_message_set("Select a reference video")
-            return False
-        return True
+        scene = context.scene
+        return cls.idle(context) and require(
+            cls,
+            (recognisers.available(scene), "Train or load an action recogniser first"),
+            (active_item(scene) is not None, "Select a reference video"),
+        )
 
 
 class AUGMG_OT_video_cancel(jobs.CancelOperator, bpy.types.Operator):
@@ -280,7 +278,7 @@ class AUGMG_OT_video_cancel(jobs.CancelOperator, bpy.types.Operator):
 # Model files
 
 
-class AUGMG_OT_video_model_save(bpy.types.Operator, ExportHelper):
+class AUGMG_OT_video_model_save(SaveOperator, bpy.types.Operator, ExportHelper):
     """Save the scene's action recogniser to a file (it becomes the scene's model file)"""
 
     bl_idname = "augmg.video_model_save"
@@ -289,31 +287,16 @@ class AUGMG_OT_video_model_save(bpy.types.Operator, ExportHelper):
         "Save the scene's action recogniser to a file; it becomes the scene's model file, so "
         "the model is there again after reopening the .blend"
     )
-    bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = MODEL_EXT
     filter_glob: StringProperty(default="*" + MODEL_EXT, options={"HIDDEN"})
 
-    @classmethod
-    def poll(cls, context):
-        return recognisers.in_memory(context.scene) is not None
-
-    def execute(self, context):
-        model = recognisers.in_memory(context.scene)
-        if model is None:
-            return fail(self, "the scene has no action recogniser in memory; train one first")
-        try:
-            model.save(bpy.path.abspath(self.filepath))
-        except Exception as err:
-            return fail(self, err)
-        s = _settings(context)
-        s.model_path = self.filepath
-        s.status = f"Saved to {self.filepath}"
-        self.report({"INFO"}, f"Wrote {self.filepath}")
-        return {"FINISHED"}
+    store = recognisers
+    noun = "action recogniser"
+    missing = "the scene has no action recogniser in memory; train one first"
 
 
-class AUGMG_OT_video_model_load(bpy.types.Operator, ImportHelper):
+class AUGMG_OT_video_model_load(LoadOperator, bpy.types.Operator, ImportHelper):
     """Load a saved action recogniser as the scene's"""
 
     bl_idname = "augmg.video_model_load"
@@ -322,26 +305,20 @@ class AUGMG_OT_video_model_load(bpy.types.Operator, ImportHelper):
         "Load an action recogniser saved by AugMG as the scene's (its file becomes the "
         "scene's model file)"
     )
-    bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = MODEL_EXT
     filter_glob: StringProperty(default="*" + MODEL_EXT, options={"HIDDEN"})
 
-    def execute(self, context):
-        path = os.path.abspath(bpy.path.abspath(self.filepath))
-        if not os.path.isfile(path):
-            return fail(self, f"no file {path}")
-        try:
-            model = recognisers.load_file(path)
-            show_model(context.scene, model)
-        except Exception as err:
-            return fail(self, f"{path}: {err}")
-        s = _settings(context)
-        s.model_path = self.filepath
-        s.model_frames = 0
-        s.status = f"Loaded {path}"
-        self.report({"INFO"}, f"Loaded {path}: {s.model_labels}")
-        return {"FINISHED"}
+    store = recognisers
+
+    @staticmethod
+    def show(scene, model):
+        show_model(scene, model)
+        scene.augmg_video.model_frames = 0
+
+    @staticmethod
+    def loaded(settings):
+        return settings.model_labels
 
 
 classes = (

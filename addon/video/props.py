@@ -99,9 +99,9 @@ class AUGMG_PG_video_settings(bpy.types.PropertyGroup):
 classes = (AUGMG_PG_video_clip, AUGMG_PG_video_settings)
 
 
-def register_properties():
+def register():
     bpy.types.Scene.augmg_video = PointerProperty(type=AUGMG_PG_video_settings)
 
 
-def unregister_properties():
+def unregister():
     del bpy.types.Scene.augmg_video
