@@ -5,7 +5,7 @@ import bpy
 
 from ..common.clips import active_item
 from ..common.store import graphs
-from ..common.ui import ItemList, SidebarPanel, draw_progress, draw_target_hint
+from ..common.ui import SidebarPanel, draw_grid_item, draw_progress, draw_target_hint
 from . import jobs
 from .ops import (
     AUGMG_OT_augment_accept,
@@ -17,16 +17,14 @@ from .ops import (
 )
 
 
-class AUGMG_UL_augment_candidates(ItemList, bpy.types.UIList):
+class AUGMG_UL_augment_candidates(bpy.types.UIList):
     """Candidates: reference clip and frame, total and enter/leave costs, Accept / Discard."""
 
     bl_idname = "AUGMG_UL_augment_candidates"
 
-    @staticmethod
-    def item_icon(item):
-        return "POSE_HLT"
-
-    def draw_row(self, context, layout, item, index):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        if draw_grid_item(self, layout, "POSE_HLT"):
+            return
         split = layout.split(factor=0.45)
         split.label(
             text=f"{item.result + 1}. {item.reference_clip}:{item.reference_frame}",

@@ -78,13 +78,11 @@ def draw_target_hint(layout, context):
         layout.label(text="Make the target armature active", icon="INFO")
 
 
-class ItemList:
-    """Mixin of a UIList: the grid layout shows each item's icon (``item_icon(item)``), the
-    others what ``draw_row(context, layout, item, index)`` draws."""
-
-    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
-        if self.layout_type == "GRID":
-            layout.alignment = "CENTER"
-            layout.label(text="", icon=self.item_icon(item))
-            return
-        self.draw_row(context, layout, item, index)
+def draw_grid_item(ui_list, layout, icon):
+    """A UIList item in the grid layout (its ``icon`` alone): True when ``ui_list`` shows the
+    grid layout and the item is drawn, else False (the caller draws its row)."""
+    if ui_list.layout_type != "GRID":
+        return False
+    layout.alignment = "CENTER"
+    layout.label(text="", icon=icon)
+    return True

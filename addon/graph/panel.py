@@ -5,7 +5,7 @@ import bpy
 
 from ..common.options import OUTPUT_OPTIONS, copy_options
 from ..common.store import graphs
-from ..common.ui import ItemList, SidebarPanel, draw_columns, draw_progress, draw_target_hint
+from ..common.ui import SidebarPanel, draw_columns, draw_grid_item, draw_progress, draw_target_hint
 from .jobs import clip_name, job_for
 from .ops import (
     AUGMG_OT_graph_build,
@@ -23,18 +23,17 @@ from .ops import (
 from .props import WALK_OPTIONS, WALK_SETTINGS
 
 
-class AUGMG_UL_graph_clips(ItemList, bpy.types.UIList):
+class AUGMG_UL_graph_clips(bpy.types.UIList):
     """Motion graph clips: source, label and loop cycles."""
 
     bl_idname = "AUGMG_UL_graph_clips"
 
-    @staticmethod
-    def item_icon(item):
-        return "ACTION" if item.kind == "ACTION" else "FILE"
-
-    def draw_row(self, context, layout, item, index):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        kind_icon = "ACTION" if item.kind == "ACTION" else "FILE"
+        if draw_grid_item(self, layout, kind_icon):
+            return
         split = layout.split(factor=0.5)
-        split.label(text=clip_name(item) or "(choose a source)", icon=self.item_icon(item))
+        split.label(text=clip_name(item) or "(choose a source)", icon=kind_icon)
         row = split.row(align=True)
         if item.kind == "ACTION" and item.label_source != "LABEL":
             row.label(text="", icon="MARKER_HLT")

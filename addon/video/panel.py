@@ -6,7 +6,7 @@ import bpy
 
 from ..common import clips, markers
 from ..common.store import recognisers
-from ..common.ui import ItemList, draw_progress
+from ..common.ui import draw_grid_item, draw_progress
 from .jobs import job_for
 from .ops import (
     AUGMG_OT_video_cancel,
@@ -23,16 +23,14 @@ from .ops import (
 )
 
 
-class AUGMG_UL_video_clips(ItemList, bpy.types.UIList):
+class AUGMG_UL_video_clips(bpy.types.UIList):
     """Reference videos: the movie clip and whether it is trained on."""
 
     bl_idname = "AUGMG_UL_video_clips"
 
-    @staticmethod
-    def item_icon(item):
-        return "FILE_MOVIE"
-
-    def draw_row(self, context, layout, item, index):
+    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
+        if draw_grid_item(self, layout, "FILE_MOVIE"):
+            return
         row = layout.row(align=True)
         row.label(text=item.clip.name if item.clip else "(choose a clip)", icon="FILE_MOVIE")
         row.prop(item, "use_train", text="")
