@@ -104,6 +104,7 @@ def transition_scene_frame(scene, settings):
     return frame, f"marker {name!r}"
 
 
+@dataclass(frozen=True)
 class PoseInput:
     """Where the job reads the transition pose: a video frame or a keypoints file's pose."""
 

@@ -34,7 +34,9 @@ def image_rgba(image):
 
 
 def png_bytes(rgba):
-    """An 8-bit RGBA PNG of ``rgba`` (height, width, 4, floats 0..1, top row first)."""
+    """An 8-bit RGBA PNG of ``rgba`` (height, width, 4, floats 0..1, top row first): one IDAT
+    chunk, filter type 0 on every row, so the file holds the pixels as they are (Blender's own
+    ``Image.save`` filters rows and splits the data over several chunks)."""
     height, width = rgba.shape[:2]
     data = np.clip(np.round(np.asarray(rgba, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
     raw = np.zeros((height, 1 + 4 * width), dtype=np.uint8)  # filter byte 0 per row

@@ -3,7 +3,7 @@ operators the sidebar's buttons run with them: :func:`with_options` adds a group
 properties to a PropertyGroup or an Operator class, :func:`copy_options` hands the scene's
 values to the operator."""
 
-from bpy.props import BoolProperty, IntProperty
+from bpy.props import BoolProperty, IntProperty, StringProperty
 
 #: The output options of :func:`output_options`, in the order panels draw them.
 OUTPUT_OPTIONS = ("frame_start", "use_fps_scale", "update_scene_fps", "update_scene_duration")
@@ -36,6 +36,29 @@ def output_options(first, motion, source, scene=True):
             default=False,
         )
     return options
+
+
+def result_options(path_prop, key_prop, file_label, key_label, result, made):
+    """The file a scene's ``result`` (kept in a :class:`.store.SceneStore`) is saved to and
+    read back from (``path_prop``, shown as ``file_label``), the key of the scene's result in
+    memory (``key_prop``) and the section's status line. ``made``: how the result comes about
+    ("built", "trained")."""
+    return {
+        path_prop: StringProperty(
+            name=file_label,
+            subtype="FILE_PATH",
+            description=(
+                f"Save the {made} {result} to this file (and load it from here after "
+                "reopening the .blend); empty: keep it in memory only"
+            ),
+        ),
+        key_prop: StringProperty(
+            name=key_label,
+            description=f"Which in-memory {result} belongs to this scene",
+            options=set(),
+        ),
+        "status": StringProperty(name="Status", options=set()),
+    }
 
 
 def with_options(*groups):

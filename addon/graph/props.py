@@ -13,7 +13,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from ..common.options import OUTPUT_OPTIONS, output_options, with_options
+from ..common.options import OUTPUT_OPTIONS, output_options, result_options, with_options
 
 CLIP_KINDS = (
     ("ACTION", "Action", "An Action in this file, read on the armature it animates", "ACTION", 0),
@@ -138,7 +138,10 @@ class AUGMG_PG_graph_pair(bpy.types.PropertyGroup):
     )
 
 
-@with_options(walk_options("walk:2, run:2, jump:1.5, walk:2"))
+@with_options(
+    walk_options("walk:2, run:2, jump:1.5, walk:2"),
+    result_options("graph_path", "graph_key", "Graph File", "Graph Key", "graph", "built"),
+)
 class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
     """Motion graph clips and options (the walk's copied onto the operator by the panel),
     and the summary of the graph last built."""
@@ -170,20 +173,8 @@ class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
     )
     pairs: CollectionProperty(type=AUGMG_PG_graph_pair)
     pair_index: IntProperty(name="Active Pair", default=0)
-    graph_path: StringProperty(
-        name="Graph File",
-        subtype="FILE_PATH",
-        description=(
-            "Save the built graph to this file (and load it from here after reopening the "
-            ".blend); empty: keep it in memory only"
-        ),
-    )
 
     # The graph last built or loaded (read-only in the UI).
-    graph_key: StringProperty(
-        name="Graph Key", description="Which in-memory graph belongs to this scene", options=set()
-    )
-    status: StringProperty(name="Status", options=set())
     nodes: IntProperty(name="Nodes", options=set())
     edges: IntProperty(name="Edges", options=set())
     transitions: IntProperty(name="Transitions", options=set())

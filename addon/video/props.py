@@ -13,6 +13,8 @@ from bpy.props import (
     StringProperty,
 )
 
+from ..common.options import result_options, with_options
+
 FRAME_MAPPINGS = (
     (
         "TIME",
@@ -50,6 +52,9 @@ class AUGMG_PG_video_clip(bpy.types.PropertyGroup):
     )
 
 
+@with_options(
+    result_options("model_path", "model_key", "Model File", "Model Key", "recogniser", "trained")
+)
 class AUGMG_PG_video_settings(bpy.types.PropertyGroup):
     """Reference video clips and options, and the summary of the model and recognition."""
 
@@ -68,20 +73,8 @@ class AUGMG_PG_video_settings(bpy.types.PropertyGroup):
         items=FRAME_MAPPINGS,
         default="TIME",
     )
-    model_path: StringProperty(
-        name="Model File",
-        subtype="FILE_PATH",
-        description=(
-            "Save the trained recogniser to this file (and load it from here after reopening "
-            "the .blend); empty: keep it in memory only"
-        ),
-    )
 
     # The model last trained or loaded, and the last recognition (read-only in the UI).
-    model_key: StringProperty(
-        name="Model Key", description="Which in-memory model belongs to this scene", options=set()
-    )
-    status: StringProperty(name="Status", options=set())
     model_labels: StringProperty(name="Actions", options=set())
     model_frames: IntProperty(name="Frames Trained On", options=set())
     recognised_clip: StringProperty(name="Recognised Clip", options=set())
