@@ -5,7 +5,13 @@ import bpy
 
 from ..common.clips import active_item
 from ..common.store import graphs
-from ..common.ui import SidebarPanel, draw_grid_item, draw_progress, draw_target_hint
+from ..common.ui import (
+    SidebarPanel,
+    draw_grid_item,
+    draw_progress,
+    draw_target_hint,
+    split_properties,
+)
 from . import jobs
 from .ops import (
     AUGMG_OT_augment_accept,
@@ -88,8 +94,7 @@ class AUGMG_PT_augment(SidebarPanel, bpy.types.Panel):
         layout = self.layout
         scene = context.scene
         s = scene.augmg_augment
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        split_properties(layout)
         draw_source(layout.column(), context)
 
         col = layout.column()
@@ -152,8 +157,7 @@ class AUGMG_PT_augment_candidates(SidebarPanel, bpy.types.Panel):
             box = layout.box()
             box.template_icon(icon_value=layout.icon(s.thumbnails), scale=8.0)
             box.label(text="Red: the seen pose; green: the reference poses, numbered as listed")
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        split_properties(layout)
         col = layout.column()
         col.prop(s, "lead")
         col.prop(s, "frame_start")

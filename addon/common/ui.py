@@ -86,3 +86,16 @@ def draw_grid_item(ui_list, layout, icon):
     layout.alignment = "CENTER"
     layout.label(text="", icon=icon)
     return True
+
+
+def split_properties(layout):
+    """Lay properties out as label and value columns, without animation decorators."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+
+
+def draw_save_load(layout, save_idname, load_idname, noun):
+    """Save and Load buttons side by side ("Save <noun>", "Load <noun>")."""
+    row = layout.row(align=True)
+    row.operator(save_idname, text=f"Save {noun}", icon="EXPORT")
+    row.operator(load_idname, text=f"Load {noun}", icon="IMPORT")

@@ -5,7 +5,15 @@ import bpy
 
 from ..common.options import OUTPUT_OPTIONS, copy_options
 from ..common.store import graphs
-from ..common.ui import SidebarPanel, draw_columns, draw_grid_item, draw_progress, draw_target_hint
+from ..common.ui import (
+    SidebarPanel,
+    draw_columns,
+    draw_grid_item,
+    draw_progress,
+    draw_save_load,
+    draw_target_hint,
+    split_properties,
+)
 from .jobs import clip_name, job_for
 from .ops import (
     AUGMG_OT_graph_build,
@@ -72,8 +80,7 @@ class AUGMG_PT_motion_graph(SidebarPanel, bpy.types.Panel):
         col.separator()
         col.operator(AUGMG_OT_graph_clip_remove.bl_idname, text="", icon="REMOVE")
 
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        split_properties(layout)
         if 0 <= s.clip_index < len(s.clips):
             item = s.clips[s.clip_index]
             box = layout.box()
@@ -165,9 +172,9 @@ class AUGMG_PT_motion_graph_result(SidebarPanel, bpy.types.Panel):
         row.operator(
             AUGMG_OT_graph_save_histogram.bl_idname, text="Save Histogram", icon="IMAGE_DATA"
         )
-        row = layout.row(align=True)
-        row.operator(AUGMG_OT_graph_save.bl_idname, text="Save Graph", icon="EXPORT")
-        row.operator(AUGMG_OT_graph_load.bl_idname, text="Load Graph", icon="IMPORT")
+        draw_save_load(
+            layout, AUGMG_OT_graph_save.bl_idname, AUGMG_OT_graph_load.bl_idname, "Graph"
+        )
 
 
 class AUGMG_PT_motion_graph_walk(SidebarPanel, bpy.types.Panel):
@@ -178,8 +185,7 @@ class AUGMG_PT_motion_graph_walk(SidebarPanel, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        split_properties(layout)
         s = context.scene.augmg_graph
         draw_columns(layout, s, WALK_OPTIONS, OUTPUT_OPTIONS)
         draw_target_hint(layout, context)

@@ -11,6 +11,7 @@ from ..common.native import load_motion
 from ..common.options import with_options
 from ..common.scene import same_fps, scene_fps
 from ..common.space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP
+from ..common.ui import split_properties
 from . import importer
 from .props import IMPORT_SETTINGS, motion_options
 
@@ -38,8 +39,7 @@ class AUGMG_OT_import_mocap(bpy.types.Operator, ImportHelper):
 
     def draw(self, context):
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        split_properties(layout)
         for prop in IMPORT_SETTINGS:
             layout.prop(self, prop)
 

@@ -3,7 +3,7 @@
 import bpy
 
 from ..common.options import OUTPUT_OPTIONS, copy_options
-from ..common.ui import SidebarPanel, draw_columns
+from ..common.ui import SidebarPanel, draw_columns, split_properties
 from .ops import AUGMG_OT_apply_mocap, AUGMG_OT_export_bvh, AUGMG_OT_import_mocap
 from .props import IMPORT_SETTINGS
 
@@ -15,8 +15,7 @@ class AUGMG_PT_import_mocap(SidebarPanel, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        split_properties(layout)
         settings = context.scene.augmg_import
         draw_columns(
             layout,

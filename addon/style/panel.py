@@ -7,7 +7,14 @@ import bpy
 from ..common.markers import marked_segments
 from ..common.options import OUTPUT_OPTIONS, copy_options
 from ..common.store import graphs
-from ..common.ui import SidebarPanel, draw_columns, draw_progress, draw_target_hint
+from ..common.ui import (
+    SidebarPanel,
+    draw_columns,
+    draw_progress,
+    draw_save_load,
+    draw_target_hint,
+    split_properties,
+)
 from . import props
 from .jobs import job_for
 from .ops import (
@@ -91,8 +98,7 @@ class AUGMG_PT_style(SidebarPanel, bpy.types.Panel):
         layout = self.layout
         scene = context.scene
         s = scene.augmg_style
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        split_properties(layout)
         col = layout.column()
         col.prop(s, "marker_source")
         col.prop(s, "confusion_path")
@@ -147,9 +153,9 @@ class AUGMG_PT_style_model(SidebarPanel, bpy.types.Panel):
             )
         elif not s.model_json:
             layout.label(text="No style yet: learn or load one", icon="INFO")
-        row = layout.row(align=True)
-        row.operator(AUGMG_OT_style_save.bl_idname, text="Save Style", icon="EXPORT")
-        row.operator(AUGMG_OT_style_load.bl_idname, text="Load Style", icon="IMPORT")
+        draw_save_load(
+            layout, AUGMG_OT_style_save.bl_idname, AUGMG_OT_style_load.bl_idname, "Style"
+        )
 
 
 class AUGMG_PT_style_generate(SidebarPanel, bpy.types.Panel):
@@ -160,8 +166,7 @@ class AUGMG_PT_style_generate(SidebarPanel, bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        split_properties(layout)
         scene = context.scene
         s = scene.augmg_style
         draw_columns(layout, s, ("seconds", "start", "seed"), OUTPUT_OPTIONS)

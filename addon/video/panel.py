@@ -6,7 +6,7 @@ import bpy
 
 from ..common import clips, markers
 from ..common.store import recognisers
-from ..common.ui import draw_grid_item, draw_progress
+from ..common.ui import draw_grid_item, draw_progress, draw_save_load, split_properties
 from .jobs import job_for
 from .ops import (
     AUGMG_OT_video_cancel,
@@ -56,8 +56,7 @@ def draw_clips(layout, context):
     col.separator()
     col.operator(AUGMG_OT_video_clip_remove.bl_idname, text="", icon="REMOVE")
 
-    layout.use_property_split = True
-    layout.use_property_decorate = False
+    split_properties(layout)
     item = clips.active_item(scene)
     if item is not None:
         box = layout.box()
@@ -108,8 +107,7 @@ def draw_recogniser(layout, context):
     """Model file, Train / Recognise (or progress and Cancel), results, Save / Load."""
     scene = context.scene
     s = scene.augmg_video
-    layout.use_property_split = True
-    layout.use_property_decorate = False
+    split_properties(layout)
     layout.prop(s, "model_path")
     job = job_for(scene)
     if job is not None:
@@ -141,9 +139,9 @@ def draw_recogniser(layout, context):
                 text=f"Agreement with the markers: {100 * s.accuracy:.1f}% of "
                 f"{s.accuracy_frames} frames"
             )
-    row = layout.row(align=True)
-    row.operator(AUGMG_OT_video_model_save.bl_idname, text="Save Model", icon="EXPORT")
-    row.operator(AUGMG_OT_video_model_load.bl_idname, text="Load Model", icon="IMPORT")
+    draw_save_load(
+        layout, AUGMG_OT_video_model_save.bl_idname, AUGMG_OT_video_model_load.bl_idname, "Model"
+    )
     layout.operator(AUGMG_OT_video_clear_recognised.bl_idname, icon="TRASH")
 
 
