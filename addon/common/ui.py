@@ -32,19 +32,29 @@ def draw_columns(layout, settings, *groups, heading="Animation"):
             col.prop(settings, name)
 
 
-def has_active(settings, items, index):
-    """True when ``settings.<index>`` points at an item of ``settings.<items>``."""
-    return 0 <= getattr(settings, index) < len(getattr(settings, items))
+class RemoveActiveOperator:
+    """Mixin of an operator removing the active item of a list property of the scene's
+    settings and keeping the index inside the list. Subclasses set ``settings`` (the scene's
+    property group attribute), ``items`` and ``index`` (its list and index properties) and
+    ``what`` (an item's name in messages)."""
 
+    bl_options = {"REGISTER", "UNDO"}
 
-def remove_active(op, settings, items, index, what):
-    """Remove the active item of a list property and keep the index inside the list."""
-    if not has_active(settings, items, index):
-        return fail(op, f"no {what} is selected")
-    collection = getattr(settings, items)
-    collection.remove(getattr(settings, index))
-    setattr(settings, index, min(getattr(settings, index), len(collection) - 1))
-    return {"FINISHED"}
+    settings = items = index = what = ""
+
+    @classmethod
+    def poll(cls, context):
+        settings = getattr(context.scene, cls.settings)
+        return 0 <= getattr(settings, cls.index) < len(getattr(settings, cls.items))
+
+    def execute(self, context):
+        if not self.poll(context):
+            return fail(self, f"no {self.what} is selected")
+        settings = getattr(context.scene, self.settings)
+        collection = getattr(settings, self.items)
+        collection.remove(getattr(settings, self.index))
+        setattr(settings, self.index, min(getattr(settings, self.index), len(collection) - 1))
+        return {"FINISHED"}
 
 
 def chosen_paths(op):

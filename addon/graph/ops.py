@@ -20,7 +20,7 @@ from ..common.jobs import fail
 from ..common.markers import collapse_runs
 from ..common.options import OUTPUT_OPTIONS, with_options
 from ..common.store import graphs
-from ..common.ui import NEED_ARMATURE, NEED_GRAPH, chosen_paths, has_active, remove_active, require
+from ..common.ui import NEED_ARMATURE, NEED_GRAPH, RemoveActiveOperator, chosen_paths, require
 from .jobs import BuildJob, prepare_build, show_graph
 from .props import walk_options
 
@@ -131,20 +131,13 @@ class AUGMG_OT_graph_clip_add_files(bpy.types.Operator, ImportHelper):
         return {"FINISHED"}
 
 
-class AUGMG_OT_graph_clip_remove(bpy.types.Operator):
+class AUGMG_OT_graph_clip_remove(RemoveActiveOperator, bpy.types.Operator):
     """Remove the active clip from the motion graph's clips"""
 
     bl_idname = "augmg.graph_clip_remove"
     bl_label = "Remove Clip"
     bl_description = "Remove the active clip from the motion graph's clips"
-    bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return has_active(_settings(context), "clips", "clip_index")
-
-    def execute(self, context):
-        return remove_active(self, _settings(context), "clips", "clip_index", "clip")
+    settings, items, index, what = "augmg_graph", "clips", "clip_index", "clip"
 
 
 class AUGMG_OT_graph_pair_add(bpy.types.Operator):
@@ -170,20 +163,13 @@ class AUGMG_OT_graph_pair_add(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class AUGMG_OT_graph_pair_remove(bpy.types.Operator):
+class AUGMG_OT_graph_pair_remove(RemoveActiveOperator, bpy.types.Operator):
     """Remove the active label pair threshold"""
 
     bl_idname = "augmg.graph_pair_remove"
     bl_label = "Remove Label Pair Threshold"
     bl_description = "Remove the active label pair threshold"
-    bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return has_active(_settings(context), "pairs", "pair_index")
-
-    def execute(self, context):
-        return remove_active(self, _settings(context), "pairs", "pair_index", "label pair")
+    settings, items, index, what = "augmg_graph", "pairs", "pair_index", "label pair"
 
 
 # --------------------------------------------------------------------------------------------

@@ -17,7 +17,7 @@ from ..common.jobs import fail
 from ..common.markers import PREFIX, is_recognised
 from ..common.scene import set_scene_fps
 from ..common.store import recognisers
-from ..common.ui import chosen_paths, has_active, remove_active, require
+from ..common.ui import RemoveActiveOperator, chosen_paths, require
 from .jobs import SECTION, prepare_recognise, prepare_train, show_model
 
 #: File name extension of saved models (any name works for loading).
@@ -111,20 +111,13 @@ class AUGMG_OT_video_clip_add(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class AUGMG_OT_video_clip_remove(bpy.types.Operator):
+class AUGMG_OT_video_clip_remove(RemoveActiveOperator, bpy.types.Operator):
     """Remove the active clip from the reference videos (the movie clip stays in the file)"""
 
     bl_idname = "augmg.video_clip_remove"
     bl_label = "Remove Reference Video"
     bl_description = "Remove the active clip from the reference videos (the movie clip stays)"
-    bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return has_active(_settings(context), "clips", "clip_index")
-
-    def execute(self, context):
-        return remove_active(self, _settings(context), "clips", "clip_index", "clip")
+    settings, items, index, what = "augmg_video", "clips", "clip_index", "clip"
 
 
 class AUGMG_OT_video_match_scene(bpy.types.Operator):
