@@ -2,7 +2,7 @@
 
 Run: .venv/bin/python bench/video_features.py [--quick] [--data DIR] [--threads N]
 
-Data: one labelled reference performance from the project's renderer (addon/render: 24 actions
+Data: one labelled reference performance from the project's renderer (tools/render: 24 actions
 sampled with seed 1, 8 with --quick; front, left and right views), cached under ``--data``
 (default a temporary directory) so a re-run skips rendering; decoded with ``augmg.load_video``
 (160x120, 20 fps, gray), decode timed on its own.
@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib.util
 import json
 import os
 import sys
@@ -44,28 +43,12 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))  # the development tools: tools/render
 VIEWS = ("front", "left", "right")
 VOCABULARY_SAMPLE = 60_000  # RecognizerParams::vocabulary_sample
 WORDS = 1000
 SIFT_RADIUS = 8  # extract_features' default
 ROI_MARGIN = 16  # features::extract's flow margin around the silhouette
-
-
-def dataset_module():
-    """The renderer's dataset module, loaded as tests/test_recognition.py does."""
-    name = "augmg_render"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name,
-            REPO / "addon" / "render" / "__init__.py",
-            submodule_search_locations=[str(REPO / "addon" / "render")],
-        )
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    from augmg_render import dataset
-
-    return dataset
 
 
 @contextlib.contextmanager
@@ -95,7 +78,8 @@ def rendered(data: Path, actions: int) -> tuple[Path, float | None]:
     if manifest.exists() and all((out / f"{v}.mp4").exists() for v in VIEWS):
         if len(json.loads(manifest.read_text()).get("actions", [])) == actions:
             return out, None
-    dataset = dataset_module()
+    from tools.render import dataset  # imports augmg: after main() set RAYON_NUM_THREADS
+
     t0 = time.perf_counter()
     with quiet():
         made = dataset.render_performance(

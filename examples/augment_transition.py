@@ -33,7 +33,7 @@ sys.path.insert(0, str(REPO))
 from example_ops import run  # noqa: E402  (examples/example_ops.py)
 
 import addon  # noqa: E402  (the Blender add-on, imported from the repository)
-from addon.render.render import render_reference  # noqa: E402
+from tools.render.render import render_reference  # noqa: E402
 
 #: The jump clip's parts, in its own frames (the take-off is at 40, the landing at 80).
 JUMP_PARTS = (("crouch", 0), ("jump", 40), ("land", 80))

@@ -24,7 +24,7 @@ from augmg import datasets
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 import addon  # noqa: E402  (the Blender add-on, imported from the repository)
-from addon.demo_scene import mannequin, render_check_frames  # noqa: E402
+from tools.demo_scene import mannequin, render_check_frames  # noqa: E402
 
 
 def main() -> None:

@@ -25,15 +25,15 @@ step "cargo test --workspace --profile ci"
 cargo test --workspace --profile ci
 
 lint_dirs=()
-for d in python addon tests bench examples scripts; do
+for d in python addon tools tests bench examples scripts; do
   [[ -d "$d" ]] && lint_dirs+=("$d")
 done
 step "ruff check ${lint_dirs[*]}"
 .venv/bin/ruff check "${lint_dirs[@]}"
 
-step "main job: python -m augmg demo (the README's scripts/demo.sh), headless"
+step "main job: python -m tools.demo (the README's scripts/demo.sh), headless"
 out="$(mktemp -d)"
-.venv/bin/python -m augmg demo --out "$out/full"
+.venv/bin/python -m tools.demo --out "$out/full"
 ls "$out"/full/demo.blend "$out"/full/check/check_*.png >/dev/null
 # tests/test_demo.py runs the demo again there, reusing its rendered takes.
 export AUGMG_DEMO_OUT="$out/full"

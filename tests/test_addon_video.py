@@ -9,44 +9,25 @@ otherwise, so scene frames and video frames differ.
 
 from __future__ import annotations
 
-import importlib.util
 import inspect
 import json
 import math
-import sys
 import time
-from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
 from ui_recorder import Recorder, draw, icons, labels_in, operators_in
 
-REPO = Path(__file__).resolve().parents[1]
+from tools.render import dataset
+
 PREFIX = "augmg:"
 
 pytestmark = [pytest.mark.blender]
 
 
-def _dataset_module():
-    name = "augmg_render"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name,
-            REPO / "addon" / "render" / "__init__.py",
-            submodule_search_locations=[str(REPO / "addon" / "render")],
-        )
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    from augmg_render import dataset
-
-    return dataset
-
-
 @pytest.fixture(scope="module")
 def reference(addon, tmp_path_factory):
     """The rendered reference video: its path and its JSON (labels, segments)."""
-    dataset = _dataset_module()
     out = tmp_path_factory.mktemp("reference")
     quiet = (
         {"quiet": True}

@@ -173,34 +173,18 @@ def test_walks_take_the_augmented_transition_and_it_persists(
         graph.discard_augmented(gid)
 
 
-def _render_package():
-    """``addon/render`` on its own (relative imports only), as in test_render_reference."""
-    import importlib.util
-    import sys
-
-    name = "augmg_render"
-    if name not in sys.modules:
-        root = Path(__file__).resolve().parents[1] / "addon" / "render"
-        spec = importlib.util.spec_from_file_location(
-            name, root / "__init__.py", submodule_search_locations=[str(root)]
-        )
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return importlib.import_module(f"{name}.render")
-
-
 @pytest.mark.blender
 def test_rendered_crouch_frame_through_blazepose(graph: augmg.MotionGraph, tmp_path: Path) -> None:
     """The same demonstration from a real video frame: the crouch part of the jump clip
-    rendered with the add-on's mannequin (Workbench, 320x240, seen from 30 degrees left of
+    rendered with tools/render's mannequin (Workbench, 320x240, seen from 30 degrees left of
     its front), BlazePose on the frame, the viewpoint estimated from that pose."""
     pytest.importorskip("bpy")
     from augmg.images import read_png
 
-    render = _render_package()
+    from tools.render.render import render_reference
+
     out = tmp_path / "render"
-    render.render_reference(
+    render_reference(
         [(DM / "humanoid3d_jump.bvh", "crouch", (0, 40))],
         out,
         views=[30],

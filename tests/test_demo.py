@@ -12,16 +12,15 @@ from pathlib import Path
 import bpy
 import numpy as np
 import pytest
-from augmg import demo
 
-REPO = Path(__file__).resolve().parents[1]
+from tools import demo
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory) -> dict:
     given = os.environ.get("AUGMG_DEMO_OUT")
     out = Path(given) if given else tmp_path_factory.mktemp("demo")
-    return demo.run(demo.parse_args(["--out", str(out), "--addon", str(REPO / "addon")]))
+    return demo.run(demo.parse_args(["--out", str(out)]))
 
 
 def test_demo_report_and_outputs(report: dict) -> None:

@@ -7,7 +7,6 @@ other seeds), other camera azimuth offsets, and for walking another mocap clip (
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import subprocess
@@ -20,29 +19,13 @@ import pytest
 from augmg.images import read_png
 from augmg.recognition import read_labels
 
-REPO = Path(__file__).resolve().parents[1]
+from tools.render import dataset
+
 VIEWS = ("front", "left", "right")
-
-
-def _dataset_module():
-    name = "augmg_render"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name,
-            REPO / "addon" / "render" / "__init__.py",
-            submodule_search_locations=[str(REPO / "addon" / "render")],
-        )
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    from augmg_render import dataset
-
-    return dataset
 
 
 @pytest.fixture(scope="module")
 def rendered(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    dataset = _dataset_module()
     library = dataset.load_library()
     out = tmp_path_factory.mktemp("rendered")
     dataset.render_performance(out / "train", library, 24, seed=1, variant=0, check_frames=0)

@@ -1,40 +1,23 @@
-"""The labelled reference-video renderer (addon/render): clip sequencing without Blender,
+"""The labelled reference-video renderer (tools/render): clip sequencing without Blender,
 then real Workbench renders from two viewpoints decoded back with ``augmg.load_video``."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import os
-import sys
 from pathlib import Path
 
 import augmg
 import numpy as np
 import pytest
 
+from tools import render
+
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
 DM = DATA / "mocap" / "deepmimic" / "bvh"
 
-
-def _render_package():
-    """``addon/render`` loaded on its own (relative imports only), as ``augmg_render``."""
-    name = "augmg_render"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(
-            name,
-            REPO / "addon" / "render" / "__init__.py",
-            submodule_search_locations=[str(REPO / "addon" / "render")],
-        )
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module
-        spec.loader.exec_module(module)
-    return sys.modules[name]
-
-
-render = _render_package()
 CLIPS = [(DM / "humanoid3d_walk.bvh", "walk"), (DM / "humanoid3d_punch.bvh", "punch", (0, 45))]
 
 
@@ -179,7 +162,7 @@ def test_blender_decodes_a_movie_for_load_video(tmp_path: Path) -> None:
          "-frames:v", "20", "-c:v", "libx264", "-pix_fmt", "yuv420p", str(movie)],
         check=True,
     )  # fmt: skip
-    from augmg_render.transcode import load_movie_with_blender
+    from tools.render.transcode import load_movie_with_blender
 
     v = load_movie_with_blender(movie, tmp_path / "frames", fps=None)
     info = json.loads((tmp_path / "frames" / "frames.json").read_text())

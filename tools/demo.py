@@ -1,7 +1,8 @@
-"""``python -m augmg demo``: the whole AugMG pipeline on the embedded default data.
+"""``python -m tools.demo`` (from the repository root): the whole AugMG pipeline on the
+embedded default data.
 
-1. Render labelled reference performances of six DeepMimic actions with the add-on's
-   mannequin renderer: a training take and a held-out take (4 views each, other action
+1. Render labelled reference performances of six DeepMimic actions with the mannequin
+   renderer (``tools.render``): a training take and a held-out take (4 views each, other action
    orders and camera jitter) and the *reference performance*: actions drawn from a known
    Markov chain, filmed by one camera while the actions turn the performer every way. Every
    take shows all of an action's performances (the walk has two styles), as footage of one
@@ -17,23 +18,27 @@
    write it onto an armature as a new Action with one timeline marker per action; save a
    .blend and Workbench check frames; print and save the report (``report.json``).
 
-The rendering and .blend steps run in Blender's Python (the ``bpy`` module) through the
-add-on, loaded from the repository checkout (``--addon``, default ``./addon``); everything
-else is the ``augmg`` package.
+The rendering and .blend steps run in Blender's Python (the ``bpy`` module); the .blend step
+imports the motion through the add-on of the same checkout (``addon/``). Everything else is the
+``augmg`` package.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
-import sys
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import augmg
 import numpy as np
+from augmg.behaviour import BehaviourModel, count_transitions, readings_from
+from augmg.recognition import Evaluation
+
+from tools import demo_scene
+from tools.render import dataset
 
 #: The known chain the reference performance is drawn from (zero diagonal, rows sum to 1).
 DEFAULT_CHAIN: dict[str, dict[str, float]] = {
@@ -53,17 +58,6 @@ def chain_matrix(chain: Mapping[str, Mapping[str, float]], labels: Sequence[str]
     return np.divide(m, rows, out=np.zeros_like(m), where=rows > 0)
 
 
-def empirical_matrix(actions: Sequence[str], labels: Sequence[str]) -> np.ndarray:
-    """Counted action-to-action changes of a sequence of segments, rows normalised."""
-    idx = {a: i for i, a in enumerate(labels)}
-    m = np.zeros((len(labels), len(labels)))
-    for a, b in zip(actions, actions[1:], strict=False):
-        if a != b:
-            m[idx[a], idx[b]] += 1
-    rows = m.sum(axis=1, keepdims=True)
-    return np.divide(m, rows, out=np.zeros_like(m), where=rows > 0)
-
-
 def tv_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Total variation distance between matching rows."""
     return 0.5 * np.abs(np.asarray(a) - np.asarray(b)).sum(axis=1)
@@ -78,17 +72,6 @@ def _matrix_text(m: np.ndarray, labels: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
-def _load_addon(path: Path) -> Any:
-    """The add-on package (bpy) from a checkout: ``path`` is its folder (``.../addon``)."""
-    path = path.resolve()
-    if not (path / "__init__.py").is_file() or not (path / "render").is_dir():
-        raise SystemExit(
-            f"{path}: not the AugMG add-on folder; run from the repository root or pass --addon"
-        )
-    sys.path.insert(0, str(path.parent))
-    return importlib.import_module(path.name)
-
-
 def _step(report: dict[str, Any], name: str, t0: float) -> None:
     report.setdefault("seconds", {})[name] = round(time.perf_counter() - t0, 1)
     print(f"[{time.strftime('%H:%M:%S')}] {name}: {report['seconds'][name]} s", flush=True)
@@ -96,13 +79,6 @@ def _step(report: dict[str, Any], name: str, t0: float) -> None:
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Runs the demo; returns the report (also written to ``out/report.json``)."""
-    import augmg
-    from augmg.behaviour import BehaviourModel, readings_from
-    from augmg.recognition import Evaluation
-
-    addon = _load_addon(args.addon)
-    dataset = importlib.import_module(f"{addon.__name__}.render.dataset")
-    demo_scene = importlib.import_module(f"{addon.__name__}.demo_scene")
     out: Path = args.out.resolve()
     out.mkdir(parents=True, exist_ok=True)
     report: dict[str, Any] = {"seed": args.seed}
@@ -171,9 +147,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     labels = behaviour.labels
     learned = behaviour.transition_matrix()
     actions = manifests["reference"]["actions"]
-    empirical = empirical_matrix(actions, labels)
+    empirical = count_transitions([actions], labels)
     true_chain = chain_matrix(DEFAULT_CHAIN, labels)
-    counted = empirical_matrix([s["label"] for s in rec.segments()], labels)
+    counted = count_transitions([[s["label"] for s in rec.segments()]], labels)
     report["behaviour"] = {
         "labels": labels,
         "transitions_in_performance": len(actions) - 1,
@@ -199,7 +175,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     segments = behaviour.sample(first, args.seconds, seed=args.seed)
     long_run = behaviour.sample(first, 20000.0, seed=args.seed + 1)
     report["behaviour"]["tv_long_sample_vs_learned"] = tv_rows(
-        empirical_matrix([a for a, _ in long_run], labels), learned
+        count_transitions([[a for a, _ in long_run]], labels), learned
     ).tolist()
     clips = [dataset.performance_clips([a], library)[0].source for a in library]
     clip_labels = [[a] * m.frame_count for a, m in zip(library, clips, strict=True)]
@@ -218,7 +194,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     t = time.perf_counter()
     written = demo_scene.write_demo_scene(
-        addon, bvh, walk.segments, out / "demo.blend", out / "check", frames=args.check_frames
+        bvh, walk.segments, out / "demo.blend", out / "check", frames=args.check_frames
     )
     report["blend"] = written
     _step(report, "write .blend and check frames", t)
@@ -269,9 +245,8 @@ def _print_report(r: dict[str, Any]) -> None:
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     """The demo's command-line options."""
-    p = argparse.ArgumentParser(prog="python -m augmg demo", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.demo", description=__doc__.splitlines()[0])
     p.add_argument("--out", type=Path, default=Path("out") / "demo", help="output folder")
-    p.add_argument("--addon", type=Path, default=Path("addon"), help="the add-on folder")
     p.add_argument("--actions", type=int, default=150, help="actions in the reference take")
     p.add_argument("--seconds", type=float, default=30.0, help="length of the new motion")
     p.add_argument("--seed", type=int, default=0)
@@ -287,5 +262,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Runs the demo with command-line options ``argv`` (default ``sys.argv``)."""
     run(parse_args(argv))
     return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,17 +1,23 @@
 """The demo's Blender scene: a generated motion on a new armature with a new Action, one
 timeline marker per action segment, a capsule mannequin, floor and light, Workbench check
-frames and a saved .blend (used by ``python -m augmg demo`` and ``examples/demo.py``)."""
+frames and a saved .blend (used by ``python -m tools.demo`` and ``examples/demo.py``).
+
+The motion comes in through the add-on's own importer: ``addon`` is the add-on package of this
+checkout, imported from the repository root."""
 
 from __future__ import annotations
 
+import contextlib
 import math
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import bpy
 import numpy as np
 
-from . import markers
+import addon
+from addon.common import markers
 
 
 def mannequin(arm: bpy.types.Object, radius: float = 0.045) -> bpy.types.Object:
@@ -84,8 +90,21 @@ def stage(scene: bpy.types.Scene) -> None:
     scene.collection.objects.link(sun)
 
 
+@contextlib.contextmanager
+def _addon_registered() -> Iterator[None]:
+    """The add-on registered for the block, unless a caller (a test session, Blender itself)
+    already registered it; then it is left as it is."""
+    owned = not hasattr(bpy.types, "AUGMG_OT_import_mocap")
+    if owned:
+        addon.register()
+    try:
+        yield
+    finally:
+        if owned:
+            addon.unregister()
+
+
 def write_demo_scene(
-    addon: Any,
     bvh: Path,
     segments: list[tuple[str, int, int]],
     blend: Path,
@@ -96,16 +115,12 @@ def write_demo_scene(
     Action), a marker per ``(label, start, end)`` segment (motion frames), the mannequin and
     check frames; saves ``blend``. Returns what was written."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    # Register unless a caller (a test session, Blender itself) already did.
-    owned = not hasattr(bpy.types, "AUGMG_OT_import_mocap")
-    if owned:
-        addon.register()
-    try:
-        result = bpy.ops.augmg.import_mocap(
+    with _addon_registered():
+        imported = bpy.ops.augmg.import_mocap(
             filepath=str(bvh), update_scene_fps=True, update_scene_duration=True
         )
-        if result != {"FINISHED"}:
-            raise RuntimeError(f"import of {bvh} failed: {result}")
+        if imported != {"FINISHED"}:
+            raise RuntimeError(f"import of {bvh} failed: {imported}")
         scene = bpy.context.scene
         arm = bpy.context.view_layer.objects.active
         made = markers.add_markers(scene, markers.segment_frames(segments, scene.frame_start))
@@ -122,6 +137,3 @@ def write_demo_scene(
             "markers": len(made),
             "check_frames": [str(p) for p in pngs],
         }
-    finally:
-        if owned:
-            addon.unregister()

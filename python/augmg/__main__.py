@@ -3,7 +3,6 @@
 - ``python -m augmg recognize train --video V --labels L [...] --model OUT [--set KEY=VALUE]``
 - ``python -m augmg recognize predict --model M VIDEO [--json OUT]``
 - ``python -m augmg recognize evaluate --model M --video V --labels L [...] [--png DIR]``
-- ``python -m augmg demo [--out DIR]`` (the full pipeline on the embedded default data)
 """
 
 from __future__ import annotations
@@ -84,9 +83,7 @@ def _recognize(argv: list[str]) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    from augmg.demo import main as demo
-
-    commands = {"recognize": _recognize, "demo": demo}
+    commands = {"recognize": _recognize}
     if not argv or argv[0] not in commands:
         print(__doc__.strip(), file=sys.stderr)
         return 2

@@ -2,15 +2,14 @@
 
 Headless use (the bpy module or ``blender --background``)::
 
-    from addon.render import render_reference
+    from tools.render import render_reference
     render_reference([("walk.bvh", "walk"), ("punch.bvh", "punch", (0, 40))],
                      "out/", views=["front", "left", 45])
 
-or ``python -m addon.render --clip walk.bvh:walk --clip punch.bvh:punch:0:40 --out out/``.
-``performance`` and ``camera`` need only numpy and augmg; ``render``, ``mannequin`` and
-``transcode`` (decode a movie with Blender's own FFmpeg, for when the ``ffmpeg`` program is
-missing) need bpy. Only relative imports, so the package also loads on its own (tests load
-it by path).
+or ``python -m tools.render --clip walk.bvh:walk --clip punch.bvh:punch:0:40 --out out/``
+(from the repository root). ``performance`` and ``camera`` need only numpy and augmg;
+``render``, ``mannequin`` and ``transcode`` (decode a movie with Blender's own FFmpeg, for when
+the ``ffmpeg`` program is missing) need bpy. No add-on module is imported.
 """
 
 from __future__ import annotations
@@ -33,21 +32,21 @@ __all__ = [
 
 
 def render_reference(*args, **kwargs):  # noqa: ANN002, ANN003
-    """See :func:`addon.render.render.render_reference` (imports bpy on first use)."""
+    """See :func:`tools.render.render.render_reference` (imports bpy on first use)."""
     from .render import render_reference as _render
 
     return _render(*args, **kwargs)
 
 
 def movie_to_frames(*args, **kwargs):  # noqa: ANN002, ANN003
-    """See :func:`addon.render.transcode.movie_to_frames` (Blender's own FFmpeg)."""
+    """See :func:`tools.render.transcode.movie_to_frames` (Blender's own FFmpeg)."""
     from .transcode import movie_to_frames as _decode
 
     return _decode(*args, **kwargs)
 
 
 def load_movie_with_blender(*args, **kwargs):  # noqa: ANN002, ANN003
-    """See :func:`addon.render.transcode.load_movie_with_blender`."""
+    """See :func:`tools.render.transcode.load_movie_with_blender`."""
     from .transcode import load_movie_with_blender as _load
 
     return _load(*args, **kwargs)

@@ -1,8 +1,8 @@
-"""``python -m addon.render``: render labelled mocap clips to reference videos + labels.
+"""``python -m tools.render``: render labelled mocap clips to reference videos + labels.
 
 Example (from the repository root, with the bpy venv)::
 
-    python -m addon.render --out /tmp/ref --views front,left,right \\
+    python -m tools.render --out /tmp/ref --views front,left,right \\
         --clip ../shared/data/mocap/deepmimic/bvh/humanoid3d_walk.bvh:walk \\
         --clip ../shared/data/mocap/deepmimic/bvh/humanoid3d_punch.bvh:punch:0:40
 
@@ -38,7 +38,7 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m addon.render", description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog="python -m tools.render", description=__doc__.split("\n")[0])
     p.add_argument("--clip", action="append", default=[], help="PATH[:LABEL[:START:END]]")
     p.add_argument("--clips", type=Path, help="JSON list of clips")
     p.add_argument("--out", required=True, type=Path, help="output directory")

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -389,8 +389,3 @@ def build_performance(
         clips=clip_info,
         height=rig.height,
     )
-
-
-def clip_sequence(specs: Sequence[Any]) -> list[Clip]:
-    """Clips from a list of specs (see :func:`as_clip`)."""
-    return [as_clip(s) for s in specs]
