@@ -23,6 +23,11 @@ __all__ = ["CameraPath", "VIEWS", "parse_view", "place_camera"]
 
 VIEWS = {"front": 0.0, "left": 90.0, "back": 180.0, "right": 270.0}
 
+#: Sensor width of the camera, millimetres (Blender's default, full frame).
+SENSOR_MM = 36.0
+#: Share of the half-width and half-height of the picture kept free around the performer.
+MARGIN = 0.08
+
 
 def parse_view(view: str | float) -> tuple[str, float]:
     """(name, azimuth in degrees) from ``front``/``left``/``back``/``right``, a number, or
@@ -85,9 +90,7 @@ def place_camera(
     *,
     mode: str = "fit",
     lens_mm: float = 35.0,
-    sensor_mm: float = 36.0,
     elevation_deg: float = 0.0,
-    margin: float = 0.08,
     inflate: float = 0.1,
     fps: float = 20.0,
 ) -> CameraPath:
@@ -100,7 +103,7 @@ def place_camera(
     right = np.cross(fwd, [0.0, 0.0, 1.0])
     right /= np.linalg.norm(right)
     up = np.cross(right, fwd)
-    tan_h = (sensor_mm / 2) / lens_mm * (1 - margin)
+    tan_h = (SENSOR_MM / 2) / lens_mm * (1 - MARGIN)
     tan_v = tan_h * size[1] / size[0]
     lo, hi = positions.reshape(-1, 3).min(0), positions.reshape(-1, 3).max(0)
     centre = (lo + hi) / 2
@@ -122,4 +125,4 @@ def place_camera(
     m[:, :3, 2] = back  # a Blender camera looks down its local -Z
     m[:, :3, 3] = centres + distance * back
     m[:, 3, 3] = 1.0
-    return CameraPath(m, lens_mm, sensor_mm, distance, azimuth_deg, elevation_deg, mode)
+    return CameraPath(m, lens_mm, SENSOR_MM, distance, azimuth_deg, elevation_deg, mode)
