@@ -139,10 +139,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     _step(report, "recognise the reference performance", t)
 
     t = time.perf_counter()
+    # The recognised labels run at the recogniser's working rate.
     behaviour = BehaviourModel.fit(
-        [rec.labels], fps=20, min_seconds=args.min_seconds, readings=readings
+        [rec.labels], fps=model.fps, min_seconds=args.min_seconds, readings=readings
     )
-    by_frames = BehaviourModel.fit([rec.labels], confusion, fps=20, min_seconds=args.min_seconds)
+    by_frames = BehaviourModel.fit(
+        [rec.labels], confusion, fps=model.fps, min_seconds=args.min_seconds
+    )
     behaviour.save(out / "behaviour.json")
     labels = behaviour.labels
     learned = behaviour.transition_matrix()
@@ -180,7 +183,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     clips = [dataset.performance_clips([a], library)[0].source for a in library]
     clip_labels = [[a] * m.frame_count for a, m in zip(library, clips, strict=True)]
     graph = augmg.MotionGraph.build(clips, clip_labels, threshold="75%")
-    walk = graph.walk_detailed([a for a, _ in segments], [f / 20.0 for _, f in segments], seed=0)
+    durations_s = [f / behaviour.fps for _, f in segments]
+    walk = graph.walk_detailed([a for a, _ in segments], durations_s, seed=0)
     bvh = out / "generated.bvh"
     walk.motion.to_bvh(bvh)
     report["generated"] = {
