@@ -1,5 +1,6 @@
-"""``python -m tools.demo`` (from the repository root): the whole AugMG pipeline on the
-embedded default data.
+"""``python -m tools.demo``: the whole AugMG pipeline on the embedded default data.
+
+Run from the repository root (``scripts/demo.sh`` does).
 
 1. Render labelled reference performances of six DeepMimic actions with the mannequin
    renderer (``tools.render``): a training take and a held-out take (4 views each, other action
