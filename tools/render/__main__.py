@@ -18,6 +18,8 @@ import json
 import sys
 from pathlib import Path
 
+import augmg
+
 from .performance import Clip
 
 
@@ -43,8 +45,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--clips", type=Path, help="JSON list of clips")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.add_argument("--views", default="front,left,right", help="names or azimuths, comma-separated")
-    p.add_argument("--size", default="160x120", type=parse_size)
-    p.add_argument("--fps", default=20.0, type=float)
+    width, height = augmg.WORKING_SIZE
+    p.add_argument("--size", default=f"{width}x{height}", type=parse_size)
+    p.add_argument("--fps", default=augmg.WORKING_FPS, type=float)
     p.add_argument("--seed", default=0, type=int)
     p.add_argument("--format", default="mp4", choices=["mp4", "png"])
     p.add_argument("--camera", default="fit", choices=["fit", "track"])

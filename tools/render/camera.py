@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import augmg
 import numpy as np
 
 __all__ = ["CameraPath", "VIEWS", "parse_view", "place_camera"]
@@ -92,7 +93,7 @@ def place_camera(
     lens_mm: float = 35.0,
     elevation_deg: float = 0.0,
     inflate: float = 0.1,
-    fps: float = 20.0,
+    fps: float = augmg.WORKING_FPS,
 ) -> CameraPath:
     """Camera matrices that keep ``positions`` (F, P, 3) in view (see the module doc)."""
     if mode not in ("fit", "track"):

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import augmg
 import numpy as np
 
 __all__ = ["Clip", "Performance", "Segment", "as_clip", "build_performance", "load_motion"]
@@ -80,8 +81,6 @@ def _range(frames: Any) -> tuple[int, int] | None:
 
 def load_motion(source: Any) -> Any:
     """A Motion as is, or read from a ``.bvh`` file or a DeepMimic ``.txt``/``.json`` clip."""
-    import augmg
-
     if not isinstance(source, (str, os.PathLike)):
         return source
     path = Path(os.fspath(source))
@@ -284,7 +283,7 @@ def _facing_marker(motion: Any, pts: np.ndarray) -> np.ndarray:
 
 def build_performance(
     clips: Iterable[Any],
-    fps: float = 20.0,
+    fps: float = augmg.WORKING_FPS,
     crossfade: int = 0,
     height: float | None = None,
 ) -> Performance:

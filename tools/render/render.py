@@ -20,6 +20,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+import augmg
 import bpy
 import numpy as np
 from mathutils import Matrix
@@ -105,8 +106,8 @@ def render_reference(
     clips: Iterable[Any] | Performance,
     out_dir: str | os.PathLike[str],
     views: Sequence[str | float] = ("front", "left", "right"),
-    size: tuple[int, int] = (160, 120),
-    fps: float = 20.0,
+    size: tuple[int, int] = augmg.WORKING_SIZE,
+    fps: float = augmg.WORKING_FPS,
     seed: int = 0,
     *,
     video_format: str = "mp4",

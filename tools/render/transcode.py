@@ -16,6 +16,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+import augmg
 import bpy
 
 __all__ = ["load_movie_with_blender", "movie_to_frames"]
@@ -26,7 +27,7 @@ _FITS = {"letterbox": "FIT", "stretch": "STRETCH"}
 def movie_to_frames(
     movie: str | os.PathLike[str],
     out_dir: str | os.PathLike[str],
-    size: tuple[int, int] = (160, 120),
+    size: tuple[int, int] = augmg.WORKING_SIZE,
     fit: str = "letterbox",
 ) -> dict[str, Any]:
     """Every frame of ``movie`` as ``out_dir/0000.png ...`` (gray, ``size``); returns and
@@ -81,12 +82,10 @@ def movie_to_frames(
 def load_movie_with_blender(
     movie: str | os.PathLike[str],
     out_dir: str | os.PathLike[str],
-    size: tuple[int, int] = (160, 120),
-    fps: float | None = 20.0,
+    size: tuple[int, int] = augmg.WORKING_SIZE,
+    fps: float | None = augmg.WORKING_FPS,
     fit: str = "letterbox",
 ) -> Any:
     """``augmg.load_video`` of a movie decoded by Blender (see :func:`movie_to_frames`)."""
-    import augmg
-
     info = movie_to_frames(movie, out_dir, size, fit)
     return augmg.load_video(out_dir, size=size, fps=fps, sequence_fps=info["fps"])
