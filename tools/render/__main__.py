@@ -1,8 +1,8 @@
-"""``python -m addon.render``: render labelled mocap clips to reference videos + labels.
+"""``python -m tools.render``: render labelled mocap clips to reference videos + labels.
 
 Example (from the repository root, with the bpy venv)::
 
-    python -m addon.render --out /tmp/ref --views front,left,right \\
+    python -m tools.render --out /tmp/ref --views front,left,right \\
         --clip ../shared/data/mocap/deepmimic/bvh/humanoid3d_walk.bvh:walk \\
         --clip ../shared/data/mocap/deepmimic/bvh/humanoid3d_punch.bvh:punch:0:40
 
@@ -17,6 +17,8 @@ import argparse
 import json
 import sys
 from pathlib import Path
+
+import augmg
 
 from .performance import Clip
 
@@ -38,13 +40,14 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m addon.render", description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog="python -m tools.render", description=__doc__.split("\n")[0])
     p.add_argument("--clip", action="append", default=[], help="PATH[:LABEL[:START:END]]")
     p.add_argument("--clips", type=Path, help="JSON list of clips")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.add_argument("--views", default="front,left,right", help="names or azimuths, comma-separated")
-    p.add_argument("--size", default="160x120", type=parse_size)
-    p.add_argument("--fps", default=20.0, type=float)
+    width, height = augmg.WORKING_SIZE
+    p.add_argument("--size", default=f"{width}x{height}", type=parse_size)
+    p.add_argument("--fps", default=augmg.WORKING_FPS, type=float)
     p.add_argument("--seed", default=0, type=int)
     p.add_argument("--format", default="mp4", choices=["mp4", "png"])
     p.add_argument("--camera", default="fit", choices=["fit", "track"])
