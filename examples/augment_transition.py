@@ -30,7 +30,7 @@ from augmg import datasets
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-from example_ops import run  # noqa: E402  (examples/example_ops.py)
+from example_ops import add_file_clips, build_graph, deepmimic_files, import_bvh, run  # noqa: E402
 
 import addon  # noqa: E402  (the Blender add-on, imported from the repository)
 from tools.render.render import render_reference  # noqa: E402
@@ -39,16 +39,6 @@ from tools.render.render import render_reference  # noqa: E402
 JUMP_PARTS = (("crouch", 0), ("jump", 40), ("land", 80))
 #: Frame of the rendered crouch (30 fps) with the lowest pelvis.
 CROUCH_FRAME = 16
-
-
-def import_bvh(motion: augmg.Motion, name: str, tmp: Path) -> bpy.types.Object:
-    """``motion`` as a new armature with its Action (the add-on's importer)."""
-    path = tmp / f"{name}.bvh"
-    motion.to_bvh(path)
-    run(bpy.ops.augmg.import_mocap, filepath=str(path))
-    arm = bpy.context.view_layer.objects.active
-    arm.name = name
-    return arm
 
 
 def main() -> None:
@@ -74,10 +64,8 @@ def main() -> None:
         # Clips: walk and run files (gait cycles unrolled), the jump as an Action with its
         # parts as pose markers (the importer keys source frame f at frame 1 + f).
         settings = scene.augmg_graph
-        for label, cycles in (("walk", 3), ("run", 3)):
-            path = folder / f"humanoid3d_{label}.txt"
-            run(bpy.ops.augmg.graph_clip_add_files, filepath=str(path), loop_cycles=cycles)
-            settings.clips[-1].label = label
+        cycles = {"walk": 3, "run": 3}
+        add_file_clips(settings, deepmimic_files(folder, cycles), cycles)
         jumper = import_bvh(jump_motion, "Jumper", tmp)
         action = jumper.animation_data.action
         for label, frame in JUMP_PARTS:
@@ -88,12 +76,7 @@ def main() -> None:
         settings.window, settings.threshold = 10, "50%"
         run(bpy.ops.augmg.graph_pair_add, source="walk", target="jump", threshold="100%")
         run(bpy.ops.augmg.graph_pair_add, source="land", target="walk", threshold="100%")
-        settings.graph_path = str(out.with_suffix(".mgraph"))
-        run(bpy.ops.augmg.graph_build)
-        print(
-            f"graph: {settings.nodes} nodes, {settings.edges} edges, {settings.transitions} "
-            f"transitions; labels {settings.labels}"
-        )
+        print(f"graph: {build_graph(settings, out.with_suffix('.mgraph'))}")
 
         # The reference video: the crouch rendered from 30 degrees left of the front; the
         # Reference Video section plays footage frame f at scene frame 1 + f (Clip Frames).

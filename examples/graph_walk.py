@@ -26,7 +26,7 @@ from augmg import datasets
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-from example_ops import run  # noqa: E402  (examples/example_ops.py)
+from example_ops import add_file_clips, build_graph, deepmimic_files, import_bvh, run  # noqa: E402
 
 import addon  # noqa: E402  (the Blender add-on, imported from the repository)
 
@@ -47,10 +47,7 @@ def main() -> None:
     t0 = time.perf_counter()
 
     folder = args.data.resolve() if args.data else datasets.fetch_deepmimic()
-    files = {label: folder / f"humanoid3d_{label}.txt" for label in CLIPS}
-    missing = [str(p) for p in files.values() if not p.is_file()]
-    if missing:
-        raise SystemExit(f"missing clips: {', '.join(missing)}")
+    files = deepmimic_files(folder, CLIPS)
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     addon.register()
@@ -58,27 +55,18 @@ def main() -> None:
         scene = bpy.context.scene
         # The armature: the walk clip as BVH, imported by the add-on's importer.
         with tempfile.TemporaryDirectory() as tmp:
-            bvh = Path(tmp) / "humanoid3d.bvh"
-            augmg.load_deepmimic(files["walk"]).to_bvh(bvh)
-            run(bpy.ops.augmg.import_mocap, filepath=str(bvh))
-        arm = bpy.context.view_layer.objects.active
-        arm.name = "Humanoid"
+            arm = import_bvh(augmg.load_deepmimic(files["walk"]), "Humanoid", Path(tmp))
         imported = arm.animation_data.action
 
         settings = scene.augmg_graph
-        for label, cycles in CLIPS.items():
-            run(bpy.ops.augmg.graph_clip_add_files, filepath=str(files[label]), loop_cycles=cycles)
-            settings.clips[-1].label = label
+        add_file_clips(settings, files, CLIPS)
         settings.threshold = args.threshold
         # run -> jump transitions are rare at any threshold: allow all of its local minima.
         run(bpy.ops.augmg.graph_pair_add, source="run", target="jump", threshold="100%")
-        settings.graph_path = str(out.with_suffix(".mgraph"))
-        run(bpy.ops.augmg.graph_build)
+        print(f"graph: {build_graph(settings, out.with_suffix('.mgraph'))}")
         print(
-            f"graph: {settings.nodes} nodes, {settings.edges} edges, {settings.transitions} "
-            f"transitions, {settings.components} SCC (before pruning {settings.nodes_before} "
-            f"nodes, {settings.components_before} SCCs); labels {settings.labels}"
-            + (f"; dropped {settings.labels_dropped}" if settings.labels_dropped else "")
+            f"components: {settings.components} SCC (before pruning {settings.nodes_before} "
+            f"nodes, {settings.components_before} SCCs)"
         )
         png = out.with_name(out.stem + "_histogram.png")
         run(bpy.ops.augmg.graph_save_histogram, filepath=str(png))

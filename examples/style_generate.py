@@ -28,7 +28,7 @@ from augmg import datasets
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-from example_ops import run  # noqa: E402  (examples/example_ops.py)
+from example_ops import add_file_clips, build_graph, deepmimic_files, import_bvh, run  # noqa: E402
 
 import addon  # noqa: E402  (the Blender add-on, imported from the repository)
 
@@ -95,10 +95,7 @@ def main() -> None:
     t0 = time.perf_counter()
 
     folder = datasets.fetch_deepmimic()
-    files = {label: folder / f"humanoid3d_{label}.txt" for label in CLIPS}
-    missing = [str(p) for p in files.values() if not p.is_file()]
-    if missing:
-        raise SystemExit(f"missing clips: {', '.join(missing)}")
+    files = deepmimic_files(folder, CLIPS)
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     addon.register()
@@ -108,26 +105,14 @@ def main() -> None:
 
         # The armature: the walk clip as BVH, imported by the add-on's importer.
         with tempfile.TemporaryDirectory() as tmp:
-            bvh = Path(tmp) / "humanoid3d.bvh"
-            datasets.default_clip("walk").to_bvh(bvh)
-            run(bpy.ops.augmg.import_mocap, filepath=str(bvh))
-        arm = bpy.context.view_layer.objects.active
-        arm.name = "Humanoid"
+            arm = import_bvh(datasets.default_clip("walk"), "Humanoid", Path(tmp))
         imported = arm.animation_data.action
 
         # The motion graph (Motion Graph section).
         graph = scene.augmg_graph
-        for label, cycles in CLIPS.items():
-            run(bpy.ops.augmg.graph_clip_add_files, filepath=str(files[label]), loop_cycles=cycles)
-            graph.clips[-1].label = label
+        add_file_clips(graph, files, CLIPS)
         graph.threshold = args.threshold
-        graph.graph_path = str(out / "style.mgraph")
-        run(bpy.ops.augmg.graph_build)
-        print(
-            f"graph: {graph.nodes} nodes, {graph.edges} edges, {graph.transitions} transitions; "
-            f"labels {graph.labels}"
-            + (f"; dropped {graph.labels_dropped}" if graph.labels_dropped else "")
-        )
+        print(f"graph: {build_graph(graph, out / 'style.mgraph')}")
         check(not graph.labels_dropped, "every action stays in the graph")
 
         # The labelled timeline and the style learned from it (Style section).

@@ -50,14 +50,9 @@ class AUGMG_OT_augment_find(jobs.JobOperator, bpy.types.Operator):
         return prepare_find(context.scene)
 
 
-class AUGMG_OT_augment_cancel(jobs.CancelOperator, bpy.types.Operator):
-    """Stop the candidate search running for this scene"""
-
-    bl_idname = "augmg.augment_cancel"
-    bl_label = "Cancel Search"
-    bl_description = "Stop the candidate search running for this scene (nothing changes)"
-
-    section = FindJob.section
+AUGMG_OT_augment_cancel = jobs.cancel_operator(
+    "augmg.augment_cancel", "Cancel Search", FindJob.section, "the candidate search"
+)
 
 
 class _RowOperator:

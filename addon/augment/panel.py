@@ -6,8 +6,8 @@ import bpy
 from ..common.clips import active_item
 from ..common.store import graphs
 from ..common.ui import (
+    GridUIList,
     SidebarPanel,
-    draw_grid_item,
     draw_progress,
     draw_target_hint,
     split_properties,
@@ -23,18 +23,16 @@ from .ops import (
 )
 
 
-class AUGMG_UL_augment_candidates(bpy.types.UIList):
+class AUGMG_UL_augment_candidates(GridUIList, bpy.types.UIList):
     """Candidates: reference clip and frame, total and enter/leave costs, Accept / Discard."""
 
-    bl_idname = "AUGMG_UL_augment_candidates"
+    icon = "POSE_HLT"
 
-    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
-        if draw_grid_item(self, layout, "POSE_HLT"):
-            return
+    @staticmethod
+    def draw_row(context, layout, item, icon, index):
         split = layout.split(factor=0.45)
         split.label(
-            text=f"{item.result + 1}. {item.reference_clip}:{item.reference_frame}",
-            icon="POSE_HLT",
+            text=f"{item.result + 1}. {item.reference_clip}:{item.reference_frame}", icon=icon
         )
         row = split.row(align=True)
         row.label(text=f"{item.total:.3g}")

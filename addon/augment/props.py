@@ -5,9 +5,6 @@ themselves live in memory, see :mod:`.jobs`) and the preview options."""
 
 import bpy
 from bpy.props import (
-    BoolProperty,
-    CollectionProperty,
-    EnumProperty,
     FloatProperty,
     IntProperty,
     PointerProperty,
@@ -15,6 +12,17 @@ from bpy.props import (
 )
 
 from ..common.graphs import kept_labels
+from ..common.options import (
+    amount,
+    choice,
+    count,
+    duration,
+    file_path,
+    item_list,
+    output_options,
+    readout,
+    with_options,
+)
 from ..common.store import graphs
 
 SOURCES = (
@@ -88,30 +96,27 @@ class AUGMG_PG_augment_candidate(bpy.types.PropertyGroup):
     frames: IntProperty(name="Frames", description="Frames the transition plays")
 
 
+@with_options(
+    output_options("a preview's first frame", "previews", scene=False),
+    item_list(
+        "found", AUGMG_PG_augment_candidate, "found_index", "Active Candidate", options=set()
+    ),
+)
 class AUGMG_PG_augment_settings(bpy.types.PropertyGroup):
-    """Augment section: the transition frame, the search options, the candidates found."""
+    """Augment section: the transition frame, the search options, the candidates found, the
+    preview options."""
 
-    source: EnumProperty(
-        name="Pose From",
-        items=SOURCES,
-        default="CLIP",
-        description="Where the pose of the transition frame comes from",
-    )
-    frame_source: EnumProperty(
-        name="Frame",
-        items=FRAME_SOURCES,
-        default="MARKER",
-        description="Which scene frame of the reference video shows the transition",
+    source: choice("Pose From", SOURCES, "Where the pose of the transition frame comes from")
+    frame_source: choice(
+        "Frame", FRAME_SOURCES, "Which scene frame of the reference video shows the transition"
     )
     marker: StringProperty(
         name="Marker",
         description="Name of the timeline markers at transition frames",
         default=TRANSITION_MARKER,
     )
-    keypoints_path: StringProperty(
-        name="Keypoints",
-        subtype="FILE_PATH",
-        description="A keypoints JSON file (OpenPose, COCO or MediaPipe), or a folder of them",
+    keypoints_path: file_path(
+        "Keypoints", "A keypoints JSON file (OpenPose, COCO or MediaPipe), or a folder of them"
     )
     keypoints_index: IntProperty(
         name="Pose",
@@ -120,66 +125,37 @@ class AUGMG_PG_augment_settings(bpy.types.PropertyGroup):
     )
     from_label: _label_property("From", "Label of the motion the transition leaves")
     to_label: _label_property("To", "Label of the motion the transition enters")
-    candidates: IntProperty(
-        name="Candidates",
-        description="How many reference frames (the best 2D pose matches) to try",
-        default=10,
-        min=1,
-        soft_max=50,
-        max=1000,
+    candidates: count(
+        "Candidates", "How many reference frames (the best 2D pose matches) to try", 10, 1, 50
     )
-    max_offset: FloatProperty(
-        name="Max Offset",
-        description=(
-            "Seconds the transition may play before and after the matched frame before it "
-            "blends out of and into the labels' motion"
-        ),
-        default=0.5,
-        min=0.0,
-        soft_max=2.0,
-        max=60.0,
-        unit="TIME_ABSOLUTE",
+    max_offset: duration(
+        "Max Offset",
+        "Seconds the transition may play before and after the matched frame before it blends "
+        "out of and into the labels' motion",
+        0.5,
+        0.0,
+        2.0,
+        60.0,
     )
-    responsiveness: FloatProperty(
-        name="Responsiveness",
-        description="Cost per second the transition plays around the matched frame",
-        default=0.5,
-        min=0.0,
-        soft_max=5.0,
+    responsiveness: amount(
+        "Responsiveness", "Cost per second the transition plays around the matched frame", 0.5, 5.0
     )
-    match_weight: FloatProperty(
-        name="Match Weight",
-        description=(
-            "Weight of the 2D pose match cost: ranks down frames that only look like the pose "
-            "from this viewpoint"
-        ),
-        default=2.0,
-        min=0.0,
-        soft_max=10.0,
+    match_weight: amount(
+        "Match Weight",
+        "Weight of the 2D pose match cost: ranks down frames that only look like the pose from "
+        "this viewpoint",
+        2.0,
+        10.0,
     )
-    viewpoint: EnumProperty(
-        name="Viewpoint",
-        items=VIEWPOINTS,
-        default="AUTO",
-        description="Where the camera of the transition frame stands relative to the person",
+    viewpoint: choice(
+        "Viewpoint",
+        VIEWPOINTS,
+        "Where the camera of the transition frame stands relative to the person",
     )
 
-    # Preview options.
-    lead: IntProperty(
-        name="Lead",
-        description="Frames of the From motion before and of the To motion after a preview",
-        default=10,
-        min=0,
-        soft_max=60,
-        max=1000,
-    )
-    frame_start: IntProperty(
-        name="Start Frame", description="Frame of a preview's first frame", default=1
-    )
-    use_fps_scale: BoolProperty(
-        name="Scale FPS",
-        description="Resample previews to the scene's frame rate (keeps their real speed)",
-        default=False,
+    # Preview options (with the start frame and Scale FPS of output_options).
+    lead: count(
+        "Lead", "Frames of the From motion before and of the To motion after a preview", 10, 0, 60
     )
 
     # The last search (read-only in the UI).
@@ -188,10 +164,8 @@ class AUGMG_PG_augment_settings(bpy.types.PropertyGroup):
         description="Which in-memory candidate search belongs to this scene",
         options=set(),
     )
-    found: CollectionProperty(type=AUGMG_PG_augment_candidate, options=set())
-    found_index: IntProperty(name="Active Candidate", default=0)
-    status: StringProperty(name="Status", options=set())
-    pose_viewpoint: StringProperty(name="Viewpoint Used", options=set())
+    status: readout(StringProperty, "Status")
+    pose_viewpoint: readout(StringProperty, "Viewpoint Used")
     thumbnails: PointerProperty(
         name="Thumbnails",
         type=bpy.types.Image,

@@ -270,8 +270,8 @@ class JobOperator:
 
 
 class CancelOperator:
-    """Mixin of a section's Cancel button: stops the section's job running for the scene.
-    Subclasses set ``section``."""
+    """Mixin of a section's Cancel button (made by :func:`cancel_operator`): stops the
+    section's job running for the scene. Subclasses set ``section``."""
 
     bl_options = {"REGISTER"}
 
@@ -287,3 +287,21 @@ class CancelOperator:
             return fail(self, "nothing is running for this scene")
         job.cancel()
         return {"FINISHED"}
+
+
+def cancel_operator(idname, label, section, job):
+    """The Cancel button (``idname``, shown as ``label``) of ``section``: an operator class
+    named after ``idname`` stopping ``job`` ("the motion graph build") running for the
+    scene."""
+    stop = f"Stop {job} running for this scene"
+    return type(
+        "AUGMG_OT_" + idname.split(".", 1)[1],
+        (CancelOperator, bpy.types.Operator),
+        {
+            "__doc__": stop,
+            "bl_idname": idname,
+            "bl_label": label,
+            "bl_description": f"{stop} (nothing changes)",
+            "section": section,
+        },
+    )

@@ -88,14 +88,46 @@ def draw_target_hint(layout, context):
         layout.label(text="Make the target armature active", icon="INFO")
 
 
-def draw_grid_item(ui_list, layout, icon):
-    """A UIList item in the grid layout (its ``icon`` alone): True when ``ui_list`` shows the
-    grid layout and the item is drawn, else False (the caller draws its row)."""
-    if ui_list.layout_type != "GRID":
-        return False
-    layout.alignment = "CENTER"
-    layout.label(text="", icon=icon)
-    return True
+class GridUIList:
+    """Mixin of a UIList drawing an item as its icon alone in the grid layout, else as a row;
+    its ``bl_idname`` is its class name. Subclasses set ``icon`` (or define the static method
+    ``item_icon(item)``) and define the static method
+    ``draw_row(context, layout, item, icon, index)``. The ``draw_item`` made for each subclass
+    reads only ``layout_type`` of the list it is called for."""
+
+    icon = ""
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls.bl_idname = cls.__name__
+
+        def draw_item(self, context, layout, data, item, icon, active_data, active_prop, index):
+            item_icon = cls.item_icon(item)
+            if self.layout_type == "GRID":
+                layout.alignment = "CENTER"
+                layout.label(text="", icon=item_icon)
+            else:
+                cls.draw_row(context, layout, item, item_icon, index)
+
+        cls.draw_item = draw_item
+
+    @classmethod
+    def item_icon(cls, _item):
+        return cls.icon
+
+
+def draw_list(layout, ui_list, data, items, index, rows, adders, remover):
+    """The UI list ``ui_list`` of ``data``'s ``items`` (``index``: the active one's position)
+    with a column of buttons beside it: one per (operator class, icon) of ``adders``, then
+    (after a gap when there are several) the ``remover`` operator class's."""
+    row = layout.row()
+    row.template_list(ui_list.bl_idname, "", data, items, data, index, rows=rows)
+    col = row.column(align=True)
+    for op, icon in adders:
+        col.operator(op.bl_idname, text="", icon=icon)
+    if len(adders) > 1:
+        col.separator()
+    col.operator(remover.bl_idname, text="", icon="REMOVE")
 
 
 def split_properties(layout):

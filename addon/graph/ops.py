@@ -13,7 +13,7 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..common import actions, jobs
 from ..common.armature import active_armature
-from ..common.files import LoadOperator, SaveOperator
+from ..common.files import FileFilter, file_operators
 from ..common.graphs import check_labels
 from ..common.images import image_rgba, write_png
 from ..common.jobs import fail
@@ -193,63 +193,30 @@ class AUGMG_OT_graph_build(jobs.JobOperator, bpy.types.Operator):
         return prepare_build(context.scene)
 
 
-class AUGMG_OT_graph_build_cancel(jobs.CancelOperator, bpy.types.Operator):
-    """Stop the motion graph build running for this scene"""
-
-    bl_idname = "augmg.graph_build_cancel"
-    bl_label = "Cancel Build"
-    bl_description = "Stop the motion graph build running for this scene (nothing changes)"
-
-    section = BuildJob.section
+AUGMG_OT_graph_build_cancel = jobs.cancel_operator(
+    "augmg.graph_build_cancel", "Cancel Build", BuildJob.section, "the motion graph build"
+)
 
 
 # --------------------------------------------------------------------------------------------
 # Files
 
 
-class AUGMG_OT_graph_save(SaveOperator, bpy.types.Operator, ExportHelper):
-    """Save the scene's motion graph to a file (it becomes the scene's graph file)"""
-
-    bl_idname = "augmg.graph_save"
-    bl_label = "Save Motion Graph"
-    bl_description = (
-        "Save the scene's motion graph (clips included) to a file; it becomes the scene's "
-        "graph file, so the graph is there again after reopening the .blend"
-    )
-
-    filename_ext = GRAPH_EXT
-    filter_glob: StringProperty(default="*" + GRAPH_EXT, options={"HIDDEN"})
-
-    store = graphs
-    noun = "graph"
-    missing = "the scene has no motion graph in memory; build one first"
+def _graph_summary(settings):
+    return f"{settings.nodes} nodes"
 
 
-class AUGMG_OT_graph_load(LoadOperator, bpy.types.Operator, ImportHelper):
-    """Load a saved motion graph as the scene's graph"""
-
-    bl_idname = "augmg.graph_load"
-    bl_label = "Load Motion Graph"
-    bl_description = (
-        "Load a motion graph saved by AugMG as the scene's graph (its file becomes the "
-        "scene's graph file); shows its counts and histogram"
-    )
-
-    filename_ext = GRAPH_EXT
-    filter_glob: StringProperty(default="*" + GRAPH_EXT, options={"HIDDEN"})
-
-    store = graphs
-
-    @staticmethod
-    def show(scene, graph):
-        show_graph(scene, graph)
-
-    @staticmethod
-    def loaded(settings):
-        return f"{settings.nodes} nodes"
+AUGMG_OT_graph_save, AUGMG_OT_graph_load = file_operators(
+    "augmg.graph",
+    graphs,
+    GRAPH_EXT,
+    ("motion graph", "build", "graph file"),
+    show_graph,
+    _graph_summary,
+)
 
 
-class AUGMG_OT_graph_save_histogram(bpy.types.Operator, ExportHelper):
+class AUGMG_OT_graph_save_histogram(FileFilter, bpy.types.Operator, ExportHelper):
     """Save the motion graph's distance histogram image as a PNG file"""
 
     bl_idname = "augmg.graph_save_histogram"
@@ -258,7 +225,6 @@ class AUGMG_OT_graph_save_histogram(bpy.types.Operator, ExportHelper):
     bl_options = {"REGISTER"}
 
     filename_ext = ".png"
-    filter_glob: StringProperty(default="*.png", options={"HIDDEN"})
 
     @classmethod
     def poll(cls, context):

@@ -6,9 +6,10 @@ import bpy
 from ..common.options import OUTPUT_OPTIONS, copy_options
 from ..common.store import graphs
 from ..common.ui import (
+    GridUIList,
     SidebarPanel,
     draw_columns,
-    draw_grid_item,
+    draw_list,
     draw_progress,
     draw_save_load,
     draw_target_hint,
@@ -31,17 +32,17 @@ from .ops import (
 from .props import WALK_OPTIONS, WALK_SETTINGS
 
 
-class AUGMG_UL_graph_clips(bpy.types.UIList):
+class AUGMG_UL_graph_clips(GridUIList, bpy.types.UIList):
     """Motion graph clips: source, label and loop cycles."""
 
-    bl_idname = "AUGMG_UL_graph_clips"
+    @staticmethod
+    def item_icon(item):
+        return "ACTION" if item.kind == "ACTION" else "FILE"
 
-    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
-        kind_icon = "ACTION" if item.kind == "ACTION" else "FILE"
-        if draw_grid_item(self, layout, kind_icon):
-            return
+    @staticmethod
+    def draw_row(context, layout, item, icon, index):
         split = layout.split(factor=0.5)
-        split.label(text=clip_name(item) or "(choose a source)", icon=kind_icon)
+        split.label(text=clip_name(item) or "(choose a source)", icon=icon)
         row = split.row(align=True)
         if item.kind == "ACTION" and item.label_source != "LABEL":
             row.label(text="", icon="MARKER_HLT")
@@ -72,13 +73,12 @@ class AUGMG_PT_motion_graph(SidebarPanel, bpy.types.Panel):
         layout = self.layout
         s = context.scene.augmg_graph
 
-        row = layout.row()
-        row.template_list(AUGMG_UL_graph_clips.bl_idname, "", s, "clips", s, "clip_index", rows=4)
-        col = row.column(align=True)
-        col.operator(AUGMG_OT_graph_clip_add_action.bl_idname, text="", icon="ACTION")
-        col.operator(AUGMG_OT_graph_clip_add_files.bl_idname, text="", icon="FILEBROWSER")
-        col.separator()
-        col.operator(AUGMG_OT_graph_clip_remove.bl_idname, text="", icon="REMOVE")
+        adders = (
+            (AUGMG_OT_graph_clip_add_action, "ACTION"),
+            (AUGMG_OT_graph_clip_add_files, "FILEBROWSER"),
+        )
+        remover = AUGMG_OT_graph_clip_remove
+        draw_list(layout, AUGMG_UL_graph_clips, s, "clips", "clip_index", 4, adders, remover)
 
         split_properties(layout)
         if 0 <= s.clip_index < len(s.clips):
@@ -119,11 +119,9 @@ class AUGMG_PT_motion_graph_pairs(SidebarPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = context.scene.augmg_graph
-        row = layout.row()
-        row.template_list(AUGMG_UL_graph_pairs.bl_idname, "", s, "pairs", s, "pair_index", rows=2)
-        col = row.column(align=True)
-        col.operator(AUGMG_OT_graph_pair_add.bl_idname, text="", icon="ADD")
-        col.operator(AUGMG_OT_graph_pair_remove.bl_idname, text="", icon="REMOVE")
+        adders = ((AUGMG_OT_graph_pair_add, "ADD"),)
+        remover = AUGMG_OT_graph_pair_remove
+        draw_list(layout, AUGMG_UL_graph_pairs, s, "pairs", "pair_index", 2, adders, remover)
 
 
 class AUGMG_PT_motion_graph_result(SidebarPanel, bpy.types.Panel):

@@ -5,15 +5,23 @@ built (the graph itself lives in :data:`common.store.graphs`)."""
 import bpy
 from bpy.props import (
     BoolProperty,
-    CollectionProperty,
-    EnumProperty,
     FloatProperty,
     IntProperty,
     PointerProperty,
     StringProperty,
 )
 
-from ..common.options import OUTPUT_OPTIONS, output_options, result_options, with_options
+from ..common.options import (
+    OUTPUT_OPTIONS,
+    choice,
+    count,
+    file_path,
+    item_list,
+    output_options,
+    readout,
+    result_options,
+    with_options,
+)
 
 CLIP_KINDS = (
     ("ACTION", "Action", "An Action in this file, read on the armature it animates", "ACTION", 0),
@@ -67,11 +75,10 @@ def walk_options(sequence=""):
             description="Keep feet planted on blended frames (two-bone IK on the legs)",
             default=True,
         ),
-        "augmented": EnumProperty(
-            name="Augmented",
-            items=AUGMENTED_USE,
-            default="COST",
-            description="How the walk uses accepted augmented transitions (Augment section)",
+        "augmented": choice(
+            "Augmented",
+            AUGMENTED_USE,
+            "How the walk uses accepted augmented transitions (Augment section)",
         ),
         **output_options("the walk's first frame", "the walk", "the graph"),
     }
@@ -84,7 +91,7 @@ def _is_armature(_self, obj):
 class AUGMG_PG_graph_clip(bpy.types.PropertyGroup):
     """One clip of the motion graph: an Action on an armature, or a mocap file."""
 
-    kind: EnumProperty(name="Source", items=CLIP_KINDS, default="ACTION")
+    kind: choice("Source", CLIP_KINDS, "")
     action: PointerProperty(
         name="Action", type=bpy.types.Action, description="The Action to take frames from"
     )
@@ -94,11 +101,7 @@ class AUGMG_PG_graph_clip(bpy.types.PropertyGroup):
         poll=_is_armature,
         description="The armature the Action animates (its bones are the skeleton)",
     )
-    filepath: StringProperty(
-        name="File",
-        subtype="FILE_PATH",
-        description="A BVH file, or a DeepMimic motion file (humanoid.urdf next to it)",
-    )
+    filepath: file_path("File", "A BVH file, or a DeepMimic motion file (humanoid.urdf next to it)")
     label: StringProperty(
         name="Label",
         description=(
@@ -106,23 +109,17 @@ class AUGMG_PG_graph_clip(bpy.types.PropertyGroup):
             "of the frames before the first marker"
         ),
     )
-    label_source: EnumProperty(
-        name="Labels",
-        items=LABEL_SOURCES,
-        default="LABEL",
-        description="Where an Action clip's per-frame labels come from",
+    label_source: choice(
+        "Labels", LABEL_SOURCES, "Where an Action clip's per-frame labels come from"
     )
-    loop_cycles: IntProperty(
-        name="Loop Cycles",
-        description=(
-            "Play a cyclic clip (a walk or run cycle) this many times, each cycle placed "
-            "where the last ended, before building: short cycles otherwise have few "
-            "transitions. 1 = no looping"
-        ),
-        default=1,
-        min=1,
-        soft_max=16,
-        max=1000,
+    loop_cycles: count(
+        "Loop Cycles",
+        "Play a cyclic clip (a walk or run cycle) this many times, each cycle placed where the "
+        "last ended, before building: short cycles otherwise have few transitions. 1 = no "
+        "looping",
+        1,
+        1,
+        16,
     )
 
 
@@ -138,24 +135,31 @@ class AUGMG_PG_graph_pair(bpy.types.PropertyGroup):
     )
 
 
+#: The counts of a graph that pruning changes: property name -> label.
+PRUNED_COUNTS = {"nodes": "Nodes", "edges": "Edges", "components": "Components"}
+
+
+def pruned_counts():
+    """The counts of the graph last built, and the same counts before pruning."""
+    counts = {}
+    for name, label in PRUNED_COUNTS.items():
+        counts[name] = readout(IntProperty, label)
+        counts[f"{name}_before"] = readout(IntProperty, f"{label} Before Pruning")
+    return counts
+
+
 @with_options(
     walk_options("walk:2, run:2, jump:1.5, walk:2"),
+    item_list("clips", AUGMG_PG_graph_clip, "clip_index", "Active Clip"),
+    item_list("pairs", AUGMG_PG_graph_pair, "pair_index", "Active Pair"),
+    pruned_counts(),
     result_options("graph_path", "graph_key", "Graph File", "Graph Key", "graph", "built"),
 )
 class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
     """Motion graph clips and options (the walk's copied onto the operator by the panel),
     and the summary of the graph last built."""
 
-    clips: CollectionProperty(type=AUGMG_PG_graph_clip)
-    clip_index: IntProperty(name="Active Clip", default=0)
-    window: IntProperty(
-        name="Window",
-        description="Frames compared (and blended) at each transition",
-        default=10,
-        min=2,
-        soft_max=60,
-        max=1000,
-    )
+    window: count("Window", "Frames compared (and blended) at each transition", 10, 2, 60)
     fps: FloatProperty(
         name="FPS",
         description="Frame rate every clip is resampled to before building",
@@ -171,22 +175,15 @@ class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
         ),
         default="25%",
     )
-    pairs: CollectionProperty(type=AUGMG_PG_graph_pair)
-    pair_index: IntProperty(name="Active Pair", default=0)
 
-    # The graph last built or loaded (read-only in the UI).
-    nodes: IntProperty(name="Nodes", options=set())
-    edges: IntProperty(name="Edges", options=set())
-    transitions: IntProperty(name="Transitions", options=set())
-    augmented_count: IntProperty(name="Augmented Transitions", options=set())
-    components: IntProperty(name="Components", options=set())
-    nodes_before: IntProperty(name="Nodes Before Pruning", options=set())
-    edges_before: IntProperty(name="Edges Before Pruning", options=set())
-    components_before: IntProperty(name="Components Before Pruning", options=set())
-    frames: IntProperty(name="Frames", options=set())
-    threshold_value: FloatProperty(name="Threshold Distance", options=set())
-    labels: StringProperty(name="Labels", options=set())
-    labels_dropped: StringProperty(name="Labels Dropped", options=set())
+    # The graph last built or loaded (read-only in the UI; the counts before pruning are
+    # declared by pruned_counts).
+    transitions: readout(IntProperty, "Transitions")
+    augmented_count: readout(IntProperty, "Augmented Transitions")
+    frames: readout(IntProperty, "Frames")
+    threshold_value: readout(FloatProperty, "Threshold Distance")
+    labels: readout(StringProperty, "Labels")
+    labels_dropped: readout(StringProperty, "Labels Dropped")
     histogram: PointerProperty(name="Histogram", type=bpy.types.Image)
 
 

@@ -1,11 +1,12 @@
 """Operators: import a BVH file, apply one to the active armature, export the active Action."""
 
 import bpy
-from bpy.props import BoolProperty, StringProperty
+from bpy.props import BoolProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper, orientation_helper
 
 from ..common import actions
 from ..common.armature import active_armature
+from ..common.files import FileFilter
 from ..common.jobs import fail
 from ..common.native import load_motion
 from ..common.options import with_options
@@ -18,7 +19,7 @@ from .props import IMPORT_SETTINGS, motion_options
 
 @orientation_helper(axis_forward=DEFAULT_AXIS_FORWARD, axis_up=DEFAULT_AXIS_UP)
 @with_options(motion_options())
-class AUGMG_OT_import_mocap(bpy.types.Operator, ImportHelper):
+class AUGMG_OT_import_mocap(FileFilter, bpy.types.Operator, ImportHelper):
     """Import a BVH file as a new armature with a new Action (AugMG's fast importer).
     Bone heads follow the file's forward kinematics. A root's position channels are taken
     relative to its OFFSET, as the BVH convention says (Blender's own importer ignores the root
@@ -35,7 +36,6 @@ class AUGMG_OT_import_mocap(bpy.types.Operator, ImportHelper):
     bl_options = {"REGISTER", "UNDO", "PRESET"}
 
     filename_ext = ".bvh"
-    filter_glob: StringProperty(default="*.bvh", options={"HIDDEN"})
 
     def draw(self, context):
         layout = self.layout
@@ -55,7 +55,7 @@ class AUGMG_OT_import_mocap(bpy.types.Operator, ImportHelper):
 
 @orientation_helper(axis_forward=DEFAULT_AXIS_FORWARD, axis_up=DEFAULT_AXIS_UP)
 @with_options(motion_options(scene=False))
-class AUGMG_OT_apply_mocap(bpy.types.Operator, ImportHelper):
+class AUGMG_OT_apply_mocap(FileFilter, bpy.types.Operator, ImportHelper):
     """Apply a BVH file's motion to the active armature (bones named like the joints) as a new
     Action; the armature's other Actions are not changed"""
 
@@ -69,7 +69,6 @@ class AUGMG_OT_apply_mocap(bpy.types.Operator, ImportHelper):
     bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = ".bvh"
-    filter_glob: StringProperty(default="*.bvh", options={"HIDDEN"})
 
     use_armature_settings: BoolProperty(
         name="Armature's Axes and Scale",
@@ -111,7 +110,7 @@ class AUGMG_OT_apply_mocap(bpy.types.Operator, ImportHelper):
         return {"FINISHED"}
 
 
-class AUGMG_OT_export_bvh(bpy.types.Operator, ExportHelper):
+class AUGMG_OT_export_bvh(FileFilter, bpy.types.Operator, ExportHelper):
     """Export the active armature's Action as a BVH file (the axes and scale it was imported
     with, else -Z forward, Y up, scale 1)"""
 
@@ -121,7 +120,6 @@ class AUGMG_OT_export_bvh(bpy.types.Operator, ExportHelper):
     bl_options = {"REGISTER"}
 
     filename_ext = ".bvh"
-    filter_glob: StringProperty(default="*.bvh", options={"HIDDEN"})
 
     @classmethod
     def poll(cls, context):

@@ -2,10 +2,10 @@
 the import and apply operators (declared once here)."""
 
 import bpy
-from bpy.props import EnumProperty, FloatProperty, PointerProperty
+from bpy.props import FloatProperty, PointerProperty
 from bpy_extras.io_utils import orientation_helper
 
-from ..common.options import output_options, with_options
+from ..common.options import choice, output_options, with_options
 from ..common.space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP
 
 ROTATION_ITEMS = (
@@ -40,9 +40,7 @@ def motion_options(scene=True):
             soft_max=100.0,
             default=1.0,
         ),
-        "rotation_mode": EnumProperty(
-            name="Rotation", description="Rotation keys", items=ROTATION_ITEMS, default="QUATERNION"
-        ),
+        "rotation_mode": choice("Rotation", ROTATION_ITEMS, "Rotation keys"),
         **output_options("the first BVH frame", "the motion", "the BVH", scene=scene),
     }
 

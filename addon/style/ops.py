@@ -11,6 +11,7 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..common import jobs, native
 from ..common.armature import active_armature
+from ..common.files import FileFilter
 from ..common.jobs import fail
 from ..common.options import OUTPUT_OPTIONS, with_options
 from ..common.store import graphs
@@ -79,23 +80,16 @@ class AUGMG_OT_style_generate(_JobOperator, bpy.types.Operator):
         return prepare_generate(context, self.start, self.seconds, self.seed, **options)
 
 
-class AUGMG_OT_style_cancel(jobs.CancelOperator, bpy.types.Operator):
-    """Stop the style learning or generation running for this scene"""
-
-    bl_idname = "augmg.style_cancel"
-    bl_label = "Cancel"
-    bl_description = (
-        "Stop the style learning or generation running for this scene (nothing changes)"
-    )
-
-    section = StyleJob.section
+AUGMG_OT_style_cancel = jobs.cancel_operator(
+    "augmg.style_cancel", "Cancel", StyleJob.section, "the style learning or generation"
+)
 
 
 # --------------------------------------------------------------------------------------------
 # Files
 
 
-class AUGMG_OT_style_save(bpy.types.Operator, ExportHelper):
+class AUGMG_OT_style_save(FileFilter, bpy.types.Operator, ExportHelper):
     """Save the scene's style (behaviour model) to a JSON file"""
 
     bl_idname = "augmg.style_save"
@@ -104,7 +98,6 @@ class AUGMG_OT_style_save(bpy.types.Operator, ExportHelper):
     bl_options = {"REGISTER"}
 
     filename_ext = MODEL_EXT
-    filter_glob: StringProperty(default="*" + MODEL_EXT, options={"HIDDEN"})
 
     @classmethod
     def poll(cls, context):
@@ -122,7 +115,7 @@ class AUGMG_OT_style_save(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
-class AUGMG_OT_style_load(bpy.types.Operator, ImportHelper):
+class AUGMG_OT_style_load(FileFilter, bpy.types.Operator, ImportHelper):
     """Load a saved style (behaviour model) as the scene's style"""
 
     bl_idname = "augmg.style_load"
@@ -131,7 +124,6 @@ class AUGMG_OT_style_load(bpy.types.Operator, ImportHelper):
     bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = MODEL_EXT
-    filter_glob: StringProperty(default="*" + MODEL_EXT, options={"HIDDEN"})
 
     @classmethod
     def poll(cls, context):

@@ -5,17 +5,19 @@ scene, so undo, saving and reopening the .blend bring it back with the rest of t
 from collections import OrderedDict
 
 import bpy
-from bpy.props import (
-    EnumProperty,
-    FloatProperty,
-    IntProperty,
-    PointerProperty,
-    StringProperty,
-)
+from bpy.props import EnumProperty, IntProperty, PointerProperty, StringProperty
 
 from ..common import native
 from ..common.markers import PREFIX
-from ..common.options import OUTPUT_OPTIONS, output_options, with_options
+from ..common.options import (
+    OUTPUT_OPTIONS,
+    choice,
+    duration,
+    file_path,
+    output_options,
+    readout,
+    with_options,
+)
 
 MARKER_SOURCES = (
     (
@@ -49,14 +51,8 @@ GENERATE_SETTINGS = ("seconds", "seed") + OUTPUT_OPTIONS
 def generate_options():
     """The length and seed of generated behaviour, and where its motion goes."""
     return {
-        "seconds": FloatProperty(
-            name="Length",
-            description="Seconds of behaviour to generate",
-            default=20.0,
-            min=0.1,
-            soft_max=600.0,
-            max=36000.0,
-            unit="TIME_ABSOLUTE",
+        "seconds": duration(
+            "Length", "Seconds of behaviour to generate", 20.0, 0.1, 600.0, 36000.0
         ),
         "seed": IntProperty(
             name="Seed", description="Seed of the sampled actions and of the walk's choices", min=0
@@ -129,40 +125,32 @@ def start_action(settings):
 class AUGMG_PG_style_settings(bpy.types.PropertyGroup):
     """Style learn and generate options, and the behaviour model learned or loaded."""
 
-    marker_source: EnumProperty(
-        name="Markers",
-        items=MARKER_SOURCES,
-        default="AUTO",
-        description="Which timeline markers label the actions (each starts a segment)",
+    marker_source: choice(
+        "Markers",
+        MARKER_SOURCES,
+        "Which timeline markers label the actions (each starts a segment)",
     )
-    confusion_path: StringProperty(
-        name="Confusion",
-        subtype="FILE_PATH",
-        description=(
-            "Optional JSON file of the recogniser's confusion matrix, {true: {observed: p}}, "
-            "so learning sees through wrong labels; empty: the labels are the truth"
-        ),
+    confusion_path: file_path(
+        "Confusion",
+        "Optional JSON file of the recogniser's confusion matrix, {true: {observed: p}}, so "
+        "learning sees through wrong labels; empty: the labels are the truth",
     )
-    min_seconds: FloatProperty(
-        name="Min Duration",
-        description=(
-            "Shortest action, in seconds: shorter runs of a label are taken as recognition "
-            "errors when a confusion matrix is given"
-        ),
-        default=0.5,
-        min=0.0,
-        soft_max=5.0,
-        max=3600.0,
-        unit="TIME_ABSOLUTE",
+    min_seconds: duration(
+        "Min Duration",
+        "Shortest action, in seconds: shorter runs of a label are taken as recognition errors "
+        "when a confusion matrix is given",
+        0.5,
+        0.0,
+        5.0,
+        3600.0,
     )
-    max_seconds: FloatProperty(
-        name="Max Duration",
-        description="Longest segment duration learned, in seconds (raised to the longest run)",
-        default=10.0,
-        min=0.1,
-        soft_max=60.0,
-        max=3600.0,
-        unit="TIME_ABSOLUTE",
+    max_seconds: duration(
+        "Max Duration",
+        "Longest segment duration learned, in seconds (raised to the longest run)",
+        10.0,
+        0.1,
+        60.0,
+        3600.0,
     )
 
     # Generate options (the rest declared by generate_options; copied onto the operator by
@@ -179,11 +167,9 @@ class AUGMG_PG_style_settings(bpy.types.PropertyGroup):
         description="The behaviour model as JSON text (learned, or loaded from a file)",
         options={"HIDDEN"},
     )
-    status: StringProperty(name="Status", options=set())
-    segments: IntProperty(
-        name="Segments", description="Marked segments learned from", options=set()
-    )
-    frames: IntProperty(name="Frames", description="Labelled frames learned from", options=set())
+    status: readout(StringProperty, "Status")
+    segments: readout(IntProperty, "Segments", description="Marked segments learned from")
+    frames: readout(IntProperty, "Frames", description="Labelled frames learned from")
 
 
 classes = (AUGMG_PG_style_settings,)

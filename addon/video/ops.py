@@ -8,11 +8,11 @@ import os
 
 import bpy
 from bpy.props import CollectionProperty, StringProperty
-from bpy_extras.io_utils import ExportHelper, ImportHelper
+from bpy_extras.io_utils import ImportHelper
 
 from ..common import jobs, markers
 from ..common.clips import active_item
-from ..common.files import LoadOperator, SaveOperator
+from ..common.files import file_operators
 from ..common.jobs import fail
 from ..common.markers import PREFIX, is_recognised
 from ..common.scene import set_scene_fps
@@ -257,61 +257,32 @@ class AUGMG_OT_video_recognise(_JobOperator, bpy.types.Operator):
         )
 
 
-class AUGMG_OT_video_cancel(jobs.CancelOperator, bpy.types.Operator):
-    """Stop the training or recognition running for this scene"""
-
-    bl_idname = "augmg.video_cancel"
-    bl_label = "Cancel"
-    bl_description = "Stop the training or recognition running for this scene (nothing changes)"
-
-    section = SECTION
+AUGMG_OT_video_cancel = jobs.cancel_operator(
+    "augmg.video_cancel", "Cancel", SECTION, "the training or recognition"
+)
 
 
 # --------------------------------------------------------------------------------------------
 # Model files
 
 
-class AUGMG_OT_video_model_save(SaveOperator, bpy.types.Operator, ExportHelper):
-    """Save the scene's action recogniser to a file (it becomes the scene's model file)"""
-
-    bl_idname = "augmg.video_model_save"
-    bl_label = "Save Action Recogniser"
-    bl_description = (
-        "Save the scene's action recogniser to a file; it becomes the scene's model file, so "
-        "the model is there again after reopening the .blend"
-    )
-
-    filename_ext = MODEL_EXT
-    filter_glob: StringProperty(default="*" + MODEL_EXT, options={"HIDDEN"})
-
-    store = recognisers
-    noun = "action recogniser"
-    missing = "the scene has no action recogniser in memory; train one first"
+def _show_loaded_model(scene, model):
+    show_model(scene, model)
+    scene.augmg_video.model_frames = 0
 
 
-class AUGMG_OT_video_model_load(LoadOperator, bpy.types.Operator, ImportHelper):
-    """Load a saved action recogniser as the scene's"""
+def _model_summary(settings):
+    return settings.model_labels
 
-    bl_idname = "augmg.video_model_load"
-    bl_label = "Load Action Recogniser"
-    bl_description = (
-        "Load an action recogniser saved by AugMG as the scene's (its file becomes the "
-        "scene's model file)"
-    )
 
-    filename_ext = MODEL_EXT
-    filter_glob: StringProperty(default="*" + MODEL_EXT, options={"HIDDEN"})
-
-    store = recognisers
-
-    @staticmethod
-    def show(scene, model):
-        show_model(scene, model)
-        scene.augmg_video.model_frames = 0
-
-    @staticmethod
-    def loaded(settings):
-        return settings.model_labels
+AUGMG_OT_video_model_save, AUGMG_OT_video_model_load = file_operators(
+    "augmg.video_model",
+    recognisers,
+    MODEL_EXT,
+    ("action recogniser", "train", "model file"),
+    _show_loaded_model,
+    _model_summary,
+)
 
 
 classes = (

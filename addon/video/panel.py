@@ -6,7 +6,13 @@ import bpy
 
 from ..common import clips, markers
 from ..common.store import recognisers
-from ..common.ui import draw_grid_item, draw_progress, draw_save_load, split_properties
+from ..common.ui import (
+    GridUIList,
+    draw_list,
+    draw_progress,
+    draw_save_load,
+    split_properties,
+)
 from .jobs import job_for
 from .ops import (
     AUGMG_OT_video_cancel,
@@ -23,16 +29,15 @@ from .ops import (
 )
 
 
-class AUGMG_UL_video_clips(bpy.types.UIList):
+class AUGMG_UL_video_clips(GridUIList, bpy.types.UIList):
     """Reference videos: the movie clip and whether it is trained on."""
 
-    bl_idname = "AUGMG_UL_video_clips"
+    icon = "FILE_MOVIE"
 
-    def draw_item(self, context, layout, data, item, icon, active_data, active_propname, index):
-        if draw_grid_item(self, layout, "FILE_MOVIE"):
-            return
+    @staticmethod
+    def draw_row(context, layout, item, icon, index):
         row = layout.row(align=True)
-        row.label(text=item.clip.name if item.clip else "(choose a clip)", icon="FILE_MOVIE")
+        row.label(text=item.clip.name if item.clip else "(choose a clip)", icon=icon)
         row.prop(item, "use_train", text="")
 
 
@@ -48,13 +53,9 @@ def draw_clips(layout, context):
     """The clip list, the active clip's details and the frame mapping."""
     scene = context.scene
     s = scene.augmg_video
-    row = layout.row()
-    row.template_list(AUGMG_UL_video_clips.bl_idname, "", s, "clips", s, "clip_index", rows=3)
-    col = row.column(align=True)
-    col.operator(AUGMG_OT_video_clip_load.bl_idname, text="", icon="FILEBROWSER")
-    col.operator(AUGMG_OT_video_clip_add.bl_idname, text="", icon="ADD")
-    col.separator()
-    col.operator(AUGMG_OT_video_clip_remove.bl_idname, text="", icon="REMOVE")
+    adders = ((AUGMG_OT_video_clip_load, "FILEBROWSER"), (AUGMG_OT_video_clip_add, "ADD"))
+    remover = AUGMG_OT_video_clip_remove
+    draw_list(layout, AUGMG_UL_video_clips, s, "clips", "clip_index", 3, adders, remover)
 
     split_properties(layout)
     item = clips.active_item(scene)

@@ -5,15 +5,13 @@ the last training and recognition (the model itself lives in memory, see :mod:`.
 import bpy
 from bpy.props import (
     BoolProperty,
-    CollectionProperty,
-    EnumProperty,
     FloatProperty,
     IntProperty,
     PointerProperty,
     StringProperty,
 )
 
-from ..common.options import result_options, with_options
+from ..common.options import choice, item_list, readout, result_options, with_options
 
 FRAME_MAPPINGS = (
     (
@@ -53,13 +51,12 @@ class AUGMG_PG_video_clip(bpy.types.PropertyGroup):
 
 
 @with_options(
-    result_options("model_path", "model_key", "Model File", "Model Key", "recogniser", "trained")
+    item_list("clips", AUGMG_PG_video_clip, "clip_index", "Active Clip"),
+    result_options("model_path", "model_key", "Model File", "Model Key", "recogniser", "trained"),
 )
 class AUGMG_PG_video_settings(bpy.types.PropertyGroup):
     """Reference video clips and options, and the summary of the model and recognition."""
 
-    clips: CollectionProperty(type=AUGMG_PG_video_clip)
-    clip_index: IntProperty(name="Active Clip", default=0)
     action: StringProperty(
         name="Action",
         description=(
@@ -67,18 +64,17 @@ class AUGMG_PG_video_settings(bpy.types.PropertyGroup):
             "there and lasts until the next marker)"
         ),
     )
-    frame_mapping: EnumProperty(
-        name="Frame Mapping",
-        description="How scene frames (markers) line up with the frames of the clips",
-        items=FRAME_MAPPINGS,
-        default="TIME",
+    frame_mapping: choice(
+        "Frame Mapping",
+        FRAME_MAPPINGS,
+        "How scene frames (markers) line up with the frames of the clips",
     )
 
     # The model last trained or loaded, and the last recognition (read-only in the UI).
-    model_labels: StringProperty(name="Actions", options=set())
-    model_frames: IntProperty(name="Frames Trained On", options=set())
-    recognised_clip: StringProperty(name="Recognised Clip", options=set())
-    recognised_segments: IntProperty(name="Recognised Segments", options=set())
+    model_labels: readout(StringProperty, "Actions")
+    model_frames: readout(IntProperty, "Frames Trained On")
+    recognised_clip: readout(StringProperty, "Recognised Clip")
+    recognised_segments: readout(IntProperty, "Recognised Segments")
     accuracy: FloatProperty(
         name="Agreement",
         description="Fraction of the recognised frames that agree with the marked actions "
@@ -86,7 +82,7 @@ class AUGMG_PG_video_settings(bpy.types.PropertyGroup):
         default=-1.0,
         options=set(),
     )
-    accuracy_frames: IntProperty(name="Frames Compared", options=set())
+    accuracy_frames: readout(IntProperty, "Frames Compared")
 
 
 classes = (AUGMG_PG_video_clip, AUGMG_PG_video_settings)
