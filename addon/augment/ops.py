@@ -95,12 +95,11 @@ class AUGMG_OT_augment_accept(_RowOperator, bpy.types.Operator):
         except Exception as err:
             return jobs.fail(self, err)
         refresh_counts(graph)
-        self.report(
-            {"INFO"},
+        return jobs.done(
+            self,
             f"Augmented transition #{new_id}: {candidate.from_label} -> {candidate.to_label} "
             f"through {row.reference_clip} frame {row.reference_frame}",
         )
-        return {"FINISHED"}
 
 
 class AUGMG_OT_augment_remove(_RowOperator, bpy.types.Operator):
@@ -108,7 +107,6 @@ class AUGMG_OT_augment_remove(_RowOperator, bpy.types.Operator):
 
     bl_idname = "augmg.augment_remove"
     bl_label = "Discard Candidate"
-    bl_description = "Remove the candidate from the list (the motion graph does not change)"
     bl_options = {"REGISTER", "UNDO"}
 
     @classmethod
@@ -158,8 +156,7 @@ class AUGMG_OT_augment_discard(bpy.types.Operator):
         except Exception as err:
             return jobs.fail(self, err)
         refresh_counts(graph)
-        self.report({"INFO"}, f"Discarded augmented transition #{self.id}")
-        return {"FINISHED"}
+        return jobs.done(self, f"Discarded augmented transition #{self.id}")
 
 
 def write_preview(scene, obj, graph, candidate, name, lead, frame_start=1, use_fps_scale=False):

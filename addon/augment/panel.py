@@ -7,9 +7,10 @@ from ..common.clips import active_item
 from ..common.store import graphs
 from ..common.ui import (
     GridUIList,
-    SidebarPanel,
-    draw_progress,
+    draw_job,
+    draw_status,
     draw_target_hint,
+    sidebar_panel,
     split_properties,
 )
 from . import jobs
@@ -83,124 +84,116 @@ def draw_source(layout, context):
         layout.label(text=f"Footage frame {pose.index}: {pose.where}", icon="INFO")
 
 
-class AUGMG_PT_augment(SidebarPanel, bpy.types.Panel):
+def draw_augment(layout, context):
     """The transition frame, the labels and search options, and Find Candidates."""
+    scene = context.scene
+    s = scene.augmg_augment
+    split_properties(layout)
+    draw_source(layout.column(), context)
 
-    bl_label = "Augment"
+    col = layout.column()
+    col.prop(s, "from_label")
+    col.prop(s, "to_label")
+    labels = scene.augmg_graph.labels
+    if graphs.available(scene):
+        col.label(text=f"Graph labels: {labels or '(load the graph to list them)'}")
+    else:
+        col.label(text="Build or load a motion graph first", icon="INFO")
+    col = layout.column()
+    col.prop(s, "viewpoint")
+    col.prop(s, "candidates")
+    col.prop(s, "max_offset")
+    col.prop(s, "responsiveness")
+    col.prop(s, "match_weight")
 
-    def draw(self, context):
-        layout = self.layout
-        scene = context.scene
-        s = scene.augmg_augment
-        split_properties(layout)
-        draw_source(layout.column(), context)
-
-        col = layout.column()
-        col.prop(s, "from_label")
-        col.prop(s, "to_label")
-        labels = scene.augmg_graph.labels
-        if graphs.available(scene):
-            col.label(text=f"Graph labels: {labels or '(load the graph to list them)'}")
-        else:
-            col.label(text="Build or load a motion graph first", icon="INFO")
-        col = layout.column()
-        col.prop(s, "viewpoint")
-        col.prop(s, "candidates")
-        col.prop(s, "max_offset")
-        col.prop(s, "responsiveness")
-        col.prop(s, "match_weight")
-
-        job = jobs.job_for(scene)
-        if job is not None:
-            draw_progress(layout, job, AUGMG_OT_augment_cancel.bl_idname)
-        else:
-            layout.operator(
-                AUGMG_OT_augment_find.bl_idname, text="Find Candidates", icon="VIEWZOOM"
-            )
-        if s.status:
-            layout.label(text=s.status, icon="INFO")
+    job = jobs.job_for(scene)
+    draw_job(
+        layout, job, AUGMG_OT_augment_cancel, AUGMG_OT_augment_find, "Find Candidates", "VIEWZOOM"
+    )
+    draw_status(layout, s)
 
 
-class AUGMG_PT_augment_candidates(SidebarPanel, bpy.types.Panel):
+AUGMG_PT_augment = sidebar_panel("AUGMG_PT_augment", "Augment", draw_augment)
+
+
+def draw_augment_candidates(layout, context):
     """The candidates found: the list, the active one's costs, Preview / Accept / Discard."""
-
-    bl_label = "Candidates"
-    bl_parent_id = "AUGMG_PT_augment"
-
-    def draw(self, context):
-        layout = self.layout
-        scene = context.scene
-        s = scene.augmg_augment
-        if not len(s.found):
-            layout.label(text="No candidates yet", icon="INFO")
-            return
-        layout.template_list(
-            AUGMG_UL_augment_candidates.bl_idname, "", s, "found", s, "found_index", rows=4
-        )
-        if not jobs.usable(scene):
-            layout.label(text="The graph changed since this search: find again", icon="ERROR")
-        if 0 <= s.found_index < len(s.found):
-            item = s.found[s.found_index]
-            col = layout.column(align=True)
-            col.label(
-                text=f"{item.result + 1}. Reference: {item.reference_clip} frame "
-                f"{item.reference_frame}"
-            )
-            col.label(
-                text=f"Total {item.total:.4g}: enter {item.enter:.4g}, leave {item.leave:.4g}"
-            )
-            col.label(text=f"Responsiveness {item.responsiveness:.4g}, match {item.match_cost:.4g}")
-            col.label(text=f"{item.frames} frames, {s.pose_viewpoint} view")
-        if s.thumbnails is not None:
-            box = layout.box()
-            box.template_icon(icon_value=layout.icon(s.thumbnails), scale=8.0)
-            box.label(text="Red: the seen pose; green: the reference poses, numbered as listed")
-        split_properties(layout)
-        col = layout.column()
-        col.prop(s, "lead")
-        col.prop(s, "frame_start")
-        col.prop(s, "use_fps_scale")
-        draw_target_hint(layout, context)
-        row = layout.row(align=True)
-        op = row.operator(AUGMG_OT_augment_preview.bl_idname, text="Preview", icon="PLAY")
-        op.index = s.found_index
-        op = row.operator(AUGMG_OT_augment_accept.bl_idname, text="Accept", icon="CHECKMARK")
-        op.index = s.found_index
-        op = row.operator(AUGMG_OT_augment_remove.bl_idname, text="Discard", icon="X")
-        op.index = s.found_index
-
-
-class AUGMG_PT_augment_accepted(SidebarPanel, bpy.types.Panel):
-    """The motion graph's augmented transitions, each with Discard."""
-
-    bl_label = "Augmented Transitions"
-    bl_parent_id = "AUGMG_PT_augment"
-
-    def draw(self, context):
-        layout = self.layout
-        graph = graphs.in_memory(context.scene)
-        if graph is None:
-            layout.label(text="No motion graph in memory", icon="INFO")
-            return
-        accepted = graph.augmented()
-        if not accepted:
-            layout.label(text="None yet: accept a candidate", icon="INFO")
-            return
-        names = graph.clip_names
+    scene = context.scene
+    s = scene.augmg_augment
+    if not len(s.found):
+        layout.label(text="No candidates yet", icon="INFO")
+        return
+    layout.template_list(
+        AUGMG_UL_augment_candidates.bl_idname, "", s, "found", s, "found_index", rows=4
+    )
+    if not jobs.usable(scene):
+        layout.label(text="The graph changed since this search: find again", icon="ERROR")
+    if 0 <= s.found_index < len(s.found):
+        item = s.found[s.found_index]
         col = layout.column(align=True)
-        for a in accepted:
-            clip, frame = a.reference
-            name = names[clip] if 0 <= clip < len(names) else str(clip)
-            row = col.row(align=True)
-            row.label(
-                text=f"#{a.id} {a.from_label} -> {a.to_label}: {name}:{frame}, {a.total:.3g}",
-                icon="CHECKMARK",
-            )
-            op = row.operator(AUGMG_OT_augment_preview.bl_idname, text="", icon="PLAY")
-            op.accepted = int(a.id)
-            op = row.operator(AUGMG_OT_augment_discard.bl_idname, text="", icon="X")
-            op.id = int(a.id)
-        layout.label(text="Save Graph (Motion Graph section) keeps them in the graph file")
+        col.label(
+            text=f"{item.result + 1}. Reference: {item.reference_clip} frame {item.reference_frame}"
+        )
+        col.label(text=f"Total {item.total:.4g}: enter {item.enter:.4g}, leave {item.leave:.4g}")
+        col.label(text=f"Responsiveness {item.responsiveness:.4g}, match {item.match_cost:.4g}")
+        col.label(text=f"{item.frames} frames, {s.pose_viewpoint} view")
+    if s.thumbnails is not None:
+        box = layout.box()
+        box.template_icon(icon_value=layout.icon(s.thumbnails), scale=8.0)
+        box.label(text="Red: the seen pose; green: the reference poses, numbered as listed")
+    split_properties(layout)
+    col = layout.column()
+    col.prop(s, "lead")
+    col.prop(s, "frame_start")
+    col.prop(s, "use_fps_scale")
+    draw_target_hint(layout, context)
+    row = layout.row(align=True)
+    op = row.operator(AUGMG_OT_augment_preview.bl_idname, text="Preview", icon="PLAY")
+    op.index = s.found_index
+    op = row.operator(AUGMG_OT_augment_accept.bl_idname, text="Accept", icon="CHECKMARK")
+    op.index = s.found_index
+    op = row.operator(AUGMG_OT_augment_remove.bl_idname, text="Discard", icon="X")
+    op.index = s.found_index
+
+
+AUGMG_PT_augment_candidates = sidebar_panel(
+    "AUGMG_PT_augment_candidates", "Candidates", draw_augment_candidates, parent="AUGMG_PT_augment"
+)
+
+
+def draw_augment_accepted(layout, context):
+    """The motion graph's augmented transitions, each with Discard."""
+    graph = graphs.in_memory(context.scene)
+    if graph is None:
+        layout.label(text="No motion graph in memory", icon="INFO")
+        return
+    accepted = graph.augmented()
+    if not accepted:
+        layout.label(text="None yet: accept a candidate", icon="INFO")
+        return
+    names = graph.clip_names
+    col = layout.column(align=True)
+    for a in accepted:
+        clip, frame = a.reference
+        name = names[clip] if 0 <= clip < len(names) else str(clip)
+        row = col.row(align=True)
+        row.label(
+            text=f"#{a.id} {a.from_label} -> {a.to_label}: {name}:{frame}, {a.total:.3g}",
+            icon="CHECKMARK",
+        )
+        op = row.operator(AUGMG_OT_augment_preview.bl_idname, text="", icon="PLAY")
+        op.accepted = int(a.id)
+        op = row.operator(AUGMG_OT_augment_discard.bl_idname, text="", icon="X")
+        op.id = int(a.id)
+    layout.label(text="Save Graph (Motion Graph section) keeps them in the graph file")
+
+
+AUGMG_PT_augment_accepted = sidebar_panel(
+    "AUGMG_PT_augment_accepted",
+    "Augmented Transitions",
+    draw_augment_accepted,
+    parent="AUGMG_PT_augment",
+)
 
 
 classes = (

@@ -1,4 +1,5 @@
-"""File browser operators: :class:`FileFilter` for every one, and the Save and Load
+"""File browser operators: :class:`FileFilter` for every one, :class:`WriteOperator` for
+those writing a file, and the Save and Load
 operators (:func:`file_operators`) of a scene's result (a motion graph, an action
 recogniser) kept in a :class:`.store.SceneStore`, the file then being the scene's."""
 
@@ -8,7 +9,7 @@ import bpy
 from bpy.props import StringProperty
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
-from .jobs import fail
+from .jobs import done, fail
 
 
 class FileFilter:
@@ -29,6 +30,21 @@ class FileFilter:
 
 def _absolute(filepath):
     return os.path.abspath(bpy.path.abspath(filepath))
+
+
+class WriteOperator(FileFilter):
+    """Mixin of an ``ExportHelper`` operator writing a file (and changing nothing in
+    Blender): subclasses set ``filename_ext`` and define ``write(context, path)``, raising
+    with the reason when it cannot write."""
+
+    bl_options = {"REGISTER"}
+
+    def execute(self, context):
+        try:
+            self.write(context, self.filepath)
+        except Exception as err:
+            return fail(self, err)
+        return done(self, f"Wrote {self.filepath}")
 
 
 class SaveOperator(FileFilter):
@@ -61,8 +77,7 @@ class SaveOperator(FileFilter):
         settings = getattr(context.scene, self.store.settings)
         setattr(settings, self.store.path_prop, self.filepath)
         settings.status = f"Saved to {path}"
-        self.report({"INFO"}, f"Wrote {path}")
-        return {"FINISHED"}
+        return done(self, f"Wrote {path}")
 
 
 class LoadOperator(FileFilter):
@@ -86,8 +101,7 @@ class LoadOperator(FileFilter):
         settings = getattr(context.scene, self.store.settings)
         setattr(settings, self.store.path_prop, self.filepath)
         settings.status = f"Loaded {path}"
-        self.report({"INFO"}, f"Loaded {path}: {self.loaded(settings)}")
-        return {"FINISHED"}
+        return done(self, f"Loaded {path}: {self.loaded(settings)}")
 
 
 def file_operators(prefix, store, ext, what, show, loaded):

@@ -24,6 +24,12 @@ def fail(op, err):
     return {"CANCELLED"}
 
 
+def done(op, message):
+    """Report ``message`` as what the operator did; the operator's result."""
+    op.report({"INFO"}, message)
+    return {"FINISHED"}
+
+
 def tag_redraw(context):
     """Redraw the areas showing a section's progress."""
     screen = getattr(context, "screen", None)

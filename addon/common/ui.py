@@ -1,17 +1,37 @@
-"""What the sidebar's panels share: their place, progress bars, option columns and list
-buttons."""
+"""What the sidebar's panels share: the panels themselves (:func:`sidebar_panel`), progress
+bars, option columns, UI lists and their buttons."""
 
 import os
+
+import bpy
 
 from .jobs import fail
 
 
-class SidebarPanel:
-    """Mixin of a panel in the 3D viewport's sidebar (N panel) tab "AugMG"."""
+def sidebar_panel(idname, label, draw, parent=None, options=None, poll=None, space="VIEW_3D"):
+    """A panel class ``idname`` in the AugMG tab of ``space``'s sidebar (the 3D viewport's N
+    panel by default), titled ``label``, drawn by ``draw(layout, context)`` (whose docstring
+    is the panel's). ``parent``: the idname of the panel it sits in; ``options``: its
+    ``bl_options``; ``poll(context)``: whether it shows."""
 
-    bl_space_type = "VIEW_3D"
-    bl_region_type = "UI"
-    bl_category = "AugMG"
+    def draw_panel(self, context):
+        draw(self.layout, context)
+
+    attrs = {
+        "__doc__": draw.__doc__,
+        "bl_space_type": space,
+        "bl_region_type": "UI",
+        "bl_category": "AugMG",
+        "bl_label": label,
+        "draw": draw_panel,
+    }
+    if parent is not None:
+        attrs["bl_parent_id"] = parent
+    if options is not None:
+        attrs["bl_options"] = options
+    if poll is not None:
+        attrs["poll"] = classmethod(lambda _cls, context: poll(context))
+    return type(idname, (bpy.types.Panel,), attrs)
 
 
 def draw_progress(layout, job, cancel_idname, text=None):
@@ -21,6 +41,21 @@ def draw_progress(layout, job, cancel_idname, text=None):
         text = f"{job.title} {100 * job.fraction:.0f}%"
     row.progress(factor=job.fraction, type="BAR", text=text)
     row.operator(cancel_idname, text="", icon="CANCEL")
+
+
+def draw_job(layout, job, cancel, run, text, icon):
+    """With a running ``job``, its progress bar and the ``cancel`` operator's button, else the
+    ``run`` operator's button (``text``, ``icon``): the button's properties, else None."""
+    if job is not None:
+        draw_progress(layout, job, cancel.bl_idname)
+        return None
+    return layout.operator(run.bl_idname, text=text, icon=icon)
+
+
+def draw_status(layout, settings):
+    """The section's status line (``settings.status``) when there is one."""
+    if settings.status:
+        layout.label(text=settings.status, icon="INFO")
 
 
 def draw_columns(layout, settings, *groups, heading="Animation"):

@@ -13,10 +13,10 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..common import actions, jobs
 from ..common.armature import active_armature
-from ..common.files import FileFilter, file_operators
+from ..common.files import WriteOperator, file_operators
 from ..common.graphs import check_labels
 from ..common.images import image_rgba, write_png
-from ..common.jobs import fail
+from ..common.jobs import done, fail
 from ..common.markers import collapse_runs
 from ..common.options import OUTPUT_OPTIONS, with_options
 from ..common.store import graphs
@@ -127,8 +127,7 @@ class AUGMG_OT_graph_clip_add_files(bpy.types.Operator, ImportHelper):
             item.label = bpy.path.display_name_from_filepath(path)
             item.loop_cycles = self.loop_cycles
         settings.clip_index = len(settings.clips) - 1
-        self.report({"INFO"}, f"Added {len(paths)} clip(s)")
-        return {"FINISHED"}
+        return done(self, f"Added {len(paths)} clip(s)")
 
 
 class AUGMG_OT_graph_clip_remove(RemoveActiveOperator, bpy.types.Operator):
@@ -136,7 +135,6 @@ class AUGMG_OT_graph_clip_remove(RemoveActiveOperator, bpy.types.Operator):
 
     bl_idname = "augmg.graph_clip_remove"
     bl_label = "Remove Clip"
-    bl_description = "Remove the active clip from the motion graph's clips"
     settings, items, index, what = "augmg_graph", "clips", "clip_index", "clip"
 
 
@@ -168,7 +166,6 @@ class AUGMG_OT_graph_pair_remove(RemoveActiveOperator, bpy.types.Operator):
 
     bl_idname = "augmg.graph_pair_remove"
     bl_label = "Remove Label Pair Threshold"
-    bl_description = "Remove the active label pair threshold"
     settings, items, index, what = "augmg_graph", "pairs", "pair_index", "label pair"
 
 
@@ -216,13 +213,11 @@ AUGMG_OT_graph_save, AUGMG_OT_graph_load = file_operators(
 )
 
 
-class AUGMG_OT_graph_save_histogram(FileFilter, bpy.types.Operator, ExportHelper):
+class AUGMG_OT_graph_save_histogram(WriteOperator, bpy.types.Operator, ExportHelper):
     """Save the motion graph's distance histogram image as a PNG file"""
 
     bl_idname = "augmg.graph_save_histogram"
     bl_label = "Save Histogram"
-    bl_description = "Save the motion graph's distance histogram image as a PNG file"
-    bl_options = {"REGISTER"}
 
     filename_ext = ".png"
 
@@ -230,16 +225,12 @@ class AUGMG_OT_graph_save_histogram(FileFilter, bpy.types.Operator, ExportHelper
     def poll(cls, context):
         return _settings(context).histogram is not None
 
-    def execute(self, context):
+    @staticmethod
+    def write(context, path):
         image = _settings(context).histogram
         if image is None:
-            return fail(self, "there is no histogram image; build a graph first")
-        try:
-            write_png(self.filepath, image_rgba(image))
-        except Exception as err:
-            return fail(self, err)
-        self.report({"INFO"}, f"Wrote {self.filepath}")
-        return {"FINISHED"}
+            raise ValueError("there is no histogram image; build a graph first")
+        write_png(path, image_rgba(image))
 
 
 # --------------------------------------------------------------------------------------------
@@ -301,12 +292,11 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
         got = [seg[0] for seg in walk.segments]
         if got != collapse_runs(labels):
             self.report({"WARNING"}, f"The walk plays {', '.join(got)}")
-        self.report(
-            {"INFO"},
+        return done(
+            self,
             f"New action {action.name!r} on {obj.name!r}: {motion.frame_count} frames, "
             f"{len(walk.segments)} segments, cost {walk.cost:.3g}",
         )
-        return {"FINISHED"}
 
 
 classes = (

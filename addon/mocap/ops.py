@@ -6,8 +6,8 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper, orientation_helper
 
 from ..common import actions
 from ..common.armature import active_armature
-from ..common.files import FileFilter
-from ..common.jobs import fail
+from ..common.files import FileFilter, WriteOperator
+from ..common.jobs import done, fail
 from ..common.native import load_motion
 from ..common.options import with_options
 from ..common.scene import same_fps, scene_fps
@@ -49,8 +49,7 @@ class AUGMG_OT_import_mocap(FileFilter, bpy.types.Operator, ImportHelper):
             obj = importer.import_mocap(context, self.filepath, report=self.report, **options)
         except Exception as err:  # BvhError, OSError, anything from the native module
             return fail(self, err)
-        self.report({"INFO"}, f"Imported {obj.name!r}: {len(obj.data.bones)} bones")
-        return {"FINISHED"}
+        return done(self, f"Imported {obj.name!r}: {len(obj.data.bones)} bones")
 
 
 @orientation_helper(axis_forward=DEFAULT_AXIS_FORWARD, axis_up=DEFAULT_AXIS_UP)
@@ -106,18 +105,16 @@ class AUGMG_OT_apply_mocap(FileFilter, bpy.types.Operator, ImportHelper):
             return fail(self, err)
         if old is not None and old.users == 0 and not old.use_fake_user:
             old.use_fake_user = True  # keep the replaced Action in the file
-        self.report({"INFO"}, f"New action {action.name!r} on {obj.name!r}")
-        return {"FINISHED"}
+        return done(self, f"New action {action.name!r} on {obj.name!r}")
 
 
-class AUGMG_OT_export_bvh(FileFilter, bpy.types.Operator, ExportHelper):
+class AUGMG_OT_export_bvh(WriteOperator, bpy.types.Operator, ExportHelper):
     """Export the active armature's Action as a BVH file (the axes and scale it was imported
     with, else -Z forward, Y up, scale 1)"""
 
     bl_idname = "augmg.export_bvh"
     bl_label = "Export BVH"
     bl_description = "Export the active armature's Action as a BVH file"
-    bl_options = {"REGISTER"}
 
     filename_ext = ".bvh"
 
@@ -126,17 +123,12 @@ class AUGMG_OT_export_bvh(FileFilter, bpy.types.Operator, ExportHelper):
         obj = active_armature(context)
         return obj is not None and obj.animation_data is not None and obj.animation_data.action
 
-    def execute(self, context):
+    @staticmethod
+    def write(context, path):
         obj = active_armature(context)
         if obj is None or obj.animation_data is None or obj.animation_data.action is None:
-            return fail(self, "the active object is not an armature with an action")
-        try:
-            motion = actions.action_to_motion(obj, obj.animation_data.action)
-            motion.to_bvh(self.filepath)
-        except Exception as err:
-            return fail(self, err)
-        self.report({"INFO"}, f"Wrote {self.filepath}")
-        return {"FINISHED"}
+            raise ValueError("the active object is not an armature with an action")
+        actions.action_to_motion(obj, obj.animation_data.action).to_bvh(path)
 
 
 def menu_import(self, context):

@@ -11,8 +11,8 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..common import jobs, native
 from ..common.armature import active_armature
-from ..common.files import FileFilter
-from ..common.jobs import fail
+from ..common.files import FileFilter, WriteOperator
+from ..common.jobs import done, fail
 from ..common.options import OUTPUT_OPTIONS, with_options
 from ..common.store import graphs
 from ..common.ui import NEED_ARMATURE, NEED_GRAPH, require
@@ -89,13 +89,12 @@ AUGMG_OT_style_cancel = jobs.cancel_operator(
 # Files
 
 
-class AUGMG_OT_style_save(FileFilter, bpy.types.Operator, ExportHelper):
+class AUGMG_OT_style_save(WriteOperator, bpy.types.Operator, ExportHelper):
     """Save the scene's style (behaviour model) to a JSON file"""
 
     bl_idname = "augmg.style_save"
     bl_label = "Save Style"
     bl_description = "Save the scene's style (its behaviour model) to a versioned JSON file"
-    bl_options = {"REGISTER"}
 
     filename_ext = MODEL_EXT
 
@@ -103,16 +102,12 @@ class AUGMG_OT_style_save(FileFilter, bpy.types.Operator, ExportHelper):
     def poll(cls, context):
         return bool(_settings(context).model_json)
 
-    def execute(self, context):
-        try:
-            model = props.model_of(_settings(context))
-            if model is None:
-                raise ValueError("the scene has no style; learn or load one first")
-            model.save(self.filepath)
-        except Exception as err:
-            return fail(self, err)
-        self.report({"INFO"}, f"Wrote {self.filepath}")
-        return {"FINISHED"}
+    @staticmethod
+    def write(context, path):
+        model = props.model_of(_settings(context))
+        if model is None:
+            raise ValueError("the scene has no style; learn or load one first")
+        model.save(path)
 
 
 class AUGMG_OT_style_load(FileFilter, bpy.types.Operator, ImportHelper):
@@ -141,8 +136,7 @@ class AUGMG_OT_style_load(FileFilter, bpy.types.Operator, ImportHelper):
         props.store_model(s, model)
         s.segments = s.frames = 0
         s.status = f"Loaded {path}"
-        self.report({"INFO"}, f"Loaded {path}: {len(model.labels)} actions")
-        return {"FINISHED"}
+        return done(self, f"Loaded {path}: {len(model.labels)} actions")
 
 
 classes = (

@@ -2,17 +2,16 @@
 timeline's action markers, show its transition matrix, save/load it, and generate behaviour
 in that style through the motion graph onto the active armature."""
 
-import bpy
-
 from ..common.markers import marked_segments
 from ..common.options import OUTPUT_OPTIONS, copy_options
 from ..common.store import graphs
 from ..common.ui import (
-    SidebarPanel,
     draw_columns,
     draw_progress,
     draw_save_load,
+    draw_status,
     draw_target_hint,
+    sidebar_panel,
     split_properties,
 )
 from . import props
@@ -89,101 +88,90 @@ def draw_matrix(layout, labels, matrix, mean_seconds):
         col.label(text=f"{name} ({mean_seconds[name]:.2f}s) -> {top}")
 
 
-class AUGMG_PT_style(SidebarPanel, bpy.types.Panel):
+def draw_style(layout, context):
     """Learn the style from the timeline's action markers."""
-
-    bl_label = "Style"
-
-    def draw(self, context):
-        layout = self.layout
-        scene = context.scene
-        s = scene.augmg_style
-        split_properties(layout)
-        col = layout.column()
-        col.prop(s, "marker_source")
-        col.prop(s, "confusion_path")
-        col.prop(s, "min_seconds")
-        col.prop(s, "max_seconds")
-        text, ok = timeline_summary(scene, s.marker_source)
-        row = layout.row()
-        row.alert = not ok
-        row.label(text=text, icon="MARKER_HLT" if ok else "ERROR")
-        draw_job_or_button(
-            layout,
-            scene,
-            "Style learning",
-            AUGMG_OT_style_learn.bl_idname,
-            "Learn Style",
-            "SEQUENCE",
-        )
-        if s.status:
-            layout.label(text=s.status, icon="INFO")
+    scene = context.scene
+    s = scene.augmg_style
+    split_properties(layout)
+    col = layout.column()
+    col.prop(s, "marker_source")
+    col.prop(s, "confusion_path")
+    col.prop(s, "min_seconds")
+    col.prop(s, "max_seconds")
+    text, ok = timeline_summary(scene, s.marker_source)
+    row = layout.row()
+    row.alert = not ok
+    row.label(text=text, icon="MARKER_HLT" if ok else "ERROR")
+    draw_job_or_button(
+        layout,
+        scene,
+        "Style learning",
+        AUGMG_OT_style_learn.bl_idname,
+        "Learn Style",
+        "SEQUENCE",
+    )
+    draw_status(layout, s)
 
 
-class AUGMG_PT_style_model(SidebarPanel, bpy.types.Panel):
+AUGMG_PT_style = sidebar_panel("AUGMG_PT_style", "Style", draw_style)
+
+
+def draw_style_model(layout, context):
     """The learned style: actions, transition matrix, durations; save and load it."""
-
-    bl_label = "Behaviour Model"
-    bl_parent_id = "AUGMG_PT_style"
-
-    def draw(self, context):
-        layout = self.layout
-        s = context.scene.augmg_style
-        try:
-            model = props.model_of(s)
-        except Exception as err:
-            row = layout.row()
-            row.alert = True
-            row.label(text=f"Unreadable model: {err}", icon="ERROR")
-            model = None
-        if model is not None:
-            kind = "labels as truth" if model.plain else f"confusion, {model.iterations} EM iter."
-            layout.label(text=f"{len(model.labels)} actions at {model.fps:g} fps, {kind}")
-            draw_matrix(
-                layout.box(), model.labels, model.transition_matrix(), model.mean_durations()
+    s = context.scene.augmg_style
+    try:
+        model = props.model_of(s)
+    except Exception as err:
+        row = layout.row()
+        row.alert = True
+        row.label(text=f"Unreadable model: {err}", icon="ERROR")
+        model = None
+    if model is not None:
+        kind = "labels as truth" if model.plain else f"confusion, {model.iterations} EM iter."
+        layout.label(text=f"{len(model.labels)} actions at {model.fps:g} fps, {kind}")
+        draw_matrix(layout.box(), model.labels, model.transition_matrix(), model.mean_durations())
+        starts = model.start_probabilities()
+        layout.label(
+            text="Starts: "
+            + ", ".join(
+                f"{x} {_p(float(p))}" for x, p in zip(model.labels, starts, strict=True) if p > 0
             )
-            starts = model.start_probabilities()
-            layout.label(
-                text="Starts: "
-                + ", ".join(
-                    f"{x} {_p(float(p))}"
-                    for x, p in zip(model.labels, starts, strict=True)
-                    if p > 0
-                )
-            )
-        elif not s.model_json:
-            layout.label(text="No style yet: learn or load one", icon="INFO")
-        draw_save_load(
-            layout, AUGMG_OT_style_save.bl_idname, AUGMG_OT_style_load.bl_idname, "Style"
         )
+    elif not s.model_json:
+        layout.label(text="No style yet: learn or load one", icon="INFO")
+    draw_save_load(layout, AUGMG_OT_style_save.bl_idname, AUGMG_OT_style_load.bl_idname, "Style")
 
 
-class AUGMG_PT_style_generate(SidebarPanel, bpy.types.Panel):
+AUGMG_PT_style_model = sidebar_panel(
+    "AUGMG_PT_style_model", "Behaviour Model", draw_style_model, parent="AUGMG_PT_style"
+)
+
+
+def draw_style_generate(layout, context):
     """Generate behaviour in the style through the motion graph onto the active armature."""
+    split_properties(layout)
+    scene = context.scene
+    s = scene.augmg_style
+    draw_columns(layout, s, ("seconds", "start", "seed"), OUTPUT_OPTIONS)
+    draw_target_hint(layout, context)
+    if not graphs.available(scene):
+        layout.label(text="Build a motion graph (Motion Graph section)", icon="INFO")
+    op = draw_job_or_button(
+        layout,
+        scene,
+        "Style generation",
+        AUGMG_OT_style_generate.bl_idname,
+        "Generate",
+        "PLAY",
+    )
+    if op is not None:
+        copy_options(op, s, GENERATE_SETTINGS)
+        op.start = props.start_action(s)
 
-    bl_label = "Generate"
-    bl_parent_id = "AUGMG_PT_style"
 
-    def draw(self, context):
-        layout = self.layout
-        split_properties(layout)
-        scene = context.scene
-        s = scene.augmg_style
-        draw_columns(layout, s, ("seconds", "start", "seed"), OUTPUT_OPTIONS)
-        draw_target_hint(layout, context)
-        if not graphs.available(scene):
-            layout.label(text="Build a motion graph (Motion Graph section)", icon="INFO")
-        op = draw_job_or_button(
-            layout,
-            scene,
-            "Style generation",
-            AUGMG_OT_style_generate.bl_idname,
-            "Generate",
-            "PLAY",
-        )
-        if op is not None:
-            copy_options(op, s, GENERATE_SETTINGS)
-            op.start = props.start_action(s)
+AUGMG_PT_style_generate = sidebar_panel(
+    "AUGMG_PT_style_generate", "Generate", draw_style_generate, parent="AUGMG_PT_style"
+)
 
 
 classes = (AUGMG_PT_style, AUGMG_PT_style_model, AUGMG_PT_style_generate)

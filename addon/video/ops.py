@@ -13,7 +13,7 @@ from bpy_extras.io_utils import ImportHelper
 from ..common import jobs, markers
 from ..common.clips import active_item
 from ..common.files import file_operators
-from ..common.jobs import fail
+from ..common.jobs import done, fail
 from ..common.markers import PREFIX, is_recognised
 from ..common.scene import set_scene_fps
 from ..common.store import recognisers
@@ -82,8 +82,7 @@ class AUGMG_OT_video_clip_load(bpy.types.Operator, ImportHelper):
         settings = _settings(context)
         for clip in loaded:
             _add_item(settings, clip)
-        self.report({"INFO"}, f"Added {len(loaded)} clip(s)")
-        return {"FINISHED"}
+        return done(self, f"Added {len(loaded)} clip(s)")
 
 
 class AUGMG_OT_video_clip_add(bpy.types.Operator):
@@ -178,11 +177,9 @@ class AUGMG_OT_video_mark_action(bpy.types.Operator):
         if here:
             old = here[0].name
             here[0].name = name
-            self.report({"INFO"}, f"Frame {frame}: {old!r} renamed to {name!r}")
-        else:
-            scene.timeline_markers.new(name, frame=frame)
-            self.report({"INFO"}, f"Frame {frame}: {name!r} starts")
-        return {"FINISHED"}
+            return done(self, f"Frame {frame}: {old!r} renamed to {name!r}")
+        scene.timeline_markers.new(name, frame=frame)
+        return done(self, f"Frame {frame}: {name!r} starts")
 
 
 class AUGMG_OT_video_clear_recognised(bpy.types.Operator):
@@ -204,8 +201,7 @@ class AUGMG_OT_video_clear_recognised(bpy.types.Operator):
         s = _settings(context)
         s.recognised_clip, s.recognised_segments = "", 0
         s.accuracy, s.accuracy_frames = -1.0, 0
-        self.report({"INFO"}, f"Removed {len(ours)} marker(s)")
-        return {"FINISHED"}
+        return done(self, f"Removed {len(ours)} marker(s)")
 
 
 # --------------------------------------------------------------------------------------------

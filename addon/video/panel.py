@@ -11,6 +11,8 @@ from ..common.ui import (
     draw_list,
     draw_progress,
     draw_save_load,
+    draw_status,
+    sidebar_panel,
     split_properties,
 )
 from .jobs import job_for
@@ -118,8 +120,7 @@ def draw_recogniser(layout, context):
         row.operator(AUGMG_OT_video_train.bl_idname, text="Train", icon="PLAY")
         row.operator(AUGMG_OT_video_recognise.bl_idname, text="Recognise", icon="VIEWZOOM")
     col = layout.column(align=True)
-    if s.status:
-        col.label(text=s.status, icon="INFO")
+    draw_status(col, s)
     if s.model_key or recognisers.in_memory(scene) is not None:
         col.label(text=f"Actions: {s.model_labels or '(none)'}")
         if recognisers.in_memory(scene) is None:
@@ -146,42 +147,15 @@ def draw_recogniser(layout, context):
     layout.operator(AUGMG_OT_video_clear_recognised.bl_idname, icon="TRASH")
 
 
-def _drawer(fn):
-    def draw(self, context):
-        fn(self.layout, context)
-
-    return draw
-
-
 def _panels(space, prefix):
     """The section's panels for one editor (``space``) under class names ``prefix...``."""
-    base = {"bl_space_type": space, "bl_region_type": "UI", "bl_category": "AugMG"}
-    main = prefix
-    specs = (
-        (main, "Reference Video", None, draw_clips, "Movie clips of the actions to learn."),
-        (
-            main + "_labels",
-            "Action Labels",
-            main,
-            draw_labels,
-            "Label the clips' frames with timeline markers.",
-        ),
-        (
-            main + "_recogniser",
-            "Action Recogniser",
-            main,
-            draw_recogniser,
-            "Train the recogniser and recognise a clip's actions.",
+    return (
+        sidebar_panel(prefix, "Reference Video", draw_clips, space=space),
+        sidebar_panel(f"{prefix}_labels", "Action Labels", draw_labels, prefix, space=space),
+        sidebar_panel(
+            f"{prefix}_recogniser", "Action Recogniser", draw_recogniser, prefix, space=space
         ),
     )
-    out = []
-    for name, label, parent, fn, doc in specs:
-        attrs = dict(base, bl_label=label, __doc__=doc)
-        attrs["draw"] = _drawer(fn)
-        if parent:
-            attrs["bl_parent_id"] = parent
-        out.append(type(name, (bpy.types.Panel,), attrs))
-    return tuple(out)
 
 
 VIEW3D_PANELS = _panels("VIEW_3D", "AUGMG_PT_reference_video")
