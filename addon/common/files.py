@@ -1,7 +1,7 @@
 """File browser operators: :class:`FileFilter` for every one, :class:`WriteOperator` for
-those writing a file, and the Save and Load
-operators (:func:`file_operators`) of a scene's result (a motion graph, an action
-recogniser) kept in a :class:`.store.SceneStore`, the file then being the scene's."""
+those writing a file, and the Save and Load operators (:func:`file_operators`) of a scene's
+result (a motion graph, an action recogniser) kept in a :class:`.store.SceneStore`, the file
+then being the scene's."""
 
 import os
 

@@ -1,8 +1,9 @@
 """Option groups declared once for both the scene settings (what the sidebar shows) and the
 operators the sidebar's buttons run with them: :func:`with_options` adds a group's
 properties to a PropertyGroup or an Operator class, :func:`copy_options` hands the scene's
-values to the operator. :func:`choice`, :func:`count` and :func:`duration` declare the
-kinds of option every section has."""
+values to the operator. :func:`choice`, :func:`count`, :func:`amount`, :func:`duration`,
+:func:`file_path`, :func:`item_list` and :func:`readout` declare the kinds of option the
+sections share."""
 
 from bpy.props import (
     BoolProperty,
