@@ -18,7 +18,7 @@ from bpy.props import (
 MAX_COUNT = 1000
 
 
-def choice(name, items, description):
+def choice(name, items, description=""):
     """An option choosing one of ``items`` (enum items), the first by default."""
     return EnumProperty(name=name, items=items, default=items[0][0], description=description)
 

@@ -91,7 +91,7 @@ def _is_armature(_self, obj):
 class AUGMG_PG_graph_clip(bpy.types.PropertyGroup):
     """One clip of the motion graph: an Action on an armature, or a mocap file."""
 
-    kind: choice("Source", CLIP_KINDS, "")
+    kind: choice("Source", CLIP_KINDS)
     action: PointerProperty(
         name="Action", type=bpy.types.Action, description="The Action to take frames from"
     )
