@@ -31,6 +31,10 @@ done
 step "ruff check ${lint_dirs[*]}"
 .venv/bin/ruff check "${lint_dirs[@]}"
 
+step "stubtest: python/augmg/_native.pyi against the installed augmg._native"
+MYPYPATH=python .venv/bin/python -m mypy.stubtest augmg._native \
+  --mypy-config-file pyproject.toml --allowlist scripts/stubtest_allowlist.txt
+
 step "main job: python -m augmg demo (the README's scripts/demo.sh), headless"
 out="$(mktemp -d)"
 .venv/bin/python -m augmg demo --out "$out/full"

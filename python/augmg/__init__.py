@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 import warnings
 
-from augmg._native import BvhError, Cancelled, Motion, Progress
+from augmg._native import WORKING_FPS, WORKING_SIZE, BvhError, Cancelled, Motion, Progress
 from augmg._native import load_bvh as _load_bvh
 from augmg.behaviour import BehaviourModel
 from augmg.datasets import load_deepmimic
@@ -43,6 +43,8 @@ __all__ = [
     "MotionGraph",
     "Progress",
     "Recognition",
+    "WORKING_FPS",
+    "WORKING_SIZE",
     "Walk",
     "distance_matrix",
     "estimate_pose",

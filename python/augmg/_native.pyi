@@ -1,7 +1,7 @@
 """Type stubs for the Rust extension module ``augmg._native``."""
 
 from os import PathLike
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
@@ -9,9 +9,15 @@ import numpy.typing as npt
 _F64 = npt.NDArray[np.float64]
 _EndSite = tuple[int, tuple[float, float, float]]
 
+WORKING_FPS: float
+"""The working frame rate every stage decodes and models at (20 fps)."""
+WORKING_SIZE: tuple[int, int]
+"""The working frame size (width, height) = (160, 120)."""
+
 class BvhError(ValueError):
     """A malformed BVH file; the message names the file and line."""
 
+@final
 class Motion:
     """A skeleton animated over frames at a fixed rate (immutable)."""
 
@@ -74,6 +80,7 @@ def load_deepmimic(path: str | PathLike[str], urdf: str | PathLike[str]) -> Moti
 class Cancelled(Exception):
     """A long computation stopped because its Progress was cancelled."""
 
+@final
 class Progress:
     """Progress of a long computation; ``cancel()`` stops it."""
 
@@ -88,6 +95,7 @@ def distance_matrix(
     a: Motion, b: Motion, window: int = 10, weights: list[float] | None = None
 ) -> _F64: ...
 
+@final
 class AugmentCandidate:
     """A two-part transition A -> w -> B (immutable): a search candidate (``id`` None) or an
     augmented transition of a graph. With window k, the first blend mixes A frames
@@ -129,6 +137,7 @@ class AugmentCandidate:
     def reference_offset(self) -> int:
         """Frame of the transition (from its first) that plays the reference pose: k + z - z0."""
 
+@final
 class MotionGraph:
     @staticmethod
     def build(
@@ -238,8 +247,8 @@ class VideoError(ValueError):
 
 def load_video(
     path: str | PathLike[str],
-    size: tuple[int, int] | None = (160, 120),
-    fps: float | None = 20.0,
+    size: tuple[int, int] | None = ...,
+    fps: float | None = ...,
     gray: bool = True,
     fit: str = "letterbox",
     sequence_fps: float = 25.0,
@@ -254,6 +263,14 @@ def video_frames_rgb(
 
 def video_backends() -> dict[str, Any]:
     """Which container decoders this build has."""
+
+# --- PNG files (rust/augmg-py/src/images.rs) ---
+
+def read_png(path: str | PathLike[str]) -> npt.NDArray[np.uint8]:
+    """A PNG as (H, W, 3) uint8 RGB (alpha dropped, gray expanded)."""
+
+def write_png(path: str | PathLike[str], rgb: npt.NDArray[np.uint8]) -> None:
+    """Writes (H, W, 3) uint8 as an 8-bit RGB PNG (filter type 0 on every row)."""
 
 # --- features (rust/augmg-py/src/features.rs) ---
 
@@ -328,6 +345,7 @@ def word_histograms(
 ) -> _F32:
     """Word counts over frames n-window..n+window for every frame, (n_frames, vocab_size)."""
 
+@final
 class Vocabulary:
     """A hierarchical k-means vocabulary tree; words are its leaves."""
 
@@ -357,6 +375,7 @@ class Vocabulary:
     @staticmethod
     def load(path: str | PathLike[str]) -> Vocabulary: ...
 
+@final
 class WordGrouping:
     """Related words from word co-occurrence; makes grouping histograms."""
 
@@ -379,9 +398,10 @@ def kmeans(
 ) -> tuple[_F32, _U32, float, int]:
     """Flat k-means: (centers, labels, inertia, iterations)."""
 
-def smooth_labels(labels: _U32, window: int = 6) -> _U32:
+def smooth_labels(labels: _U32, window: int = ...) -> _U32:
     """Majority vote of per-frame labels over a window."""
 
+@final
 class Pca:
     """Principal component analysis."""
 
@@ -400,6 +420,7 @@ class Pca:
     @staticmethod
     def from_bytes(data: bytes) -> Pca: ...
 
+@final
 class Svm:
     """Multi-class RBF SVM: 'ova_ovo' (thesis), 'ovo' (as scikit-learn SVC) or 'ova'."""
 
@@ -434,6 +455,27 @@ class Svm:
 # --- pose (rust/augmg-py/src/pose.rs) -------------------------------------------------------
 
 _Box = tuple[float, float, float, float]
+
+BODY_JOINTS: tuple[str, ...]
+"""The 15 joints of the 10-part body model."""
+BODY_EXTRAS: tuple[str, ...]
+"""Optional extra body joints."""
+BODY_PARTS: tuple[tuple[str, str, str], ...]
+"""The 10 parts as (name, proximal joint, distal joint)."""
+VIEWPOINTS: tuple[str, ...]
+"""Viewpoint classes: front, back, left, right."""
+
+def look_at(
+    eye: tuple[float, float, float],
+    target: tuple[float, float, float],
+    focal: float,
+    size: tuple[float, float],
+    up: tuple[float, float, float] = ...,
+) -> _F64:
+    """A 3x4 pinhole projection looking from eye at target (image y down)."""
+
+def project(camera: _F64, points: _F64) -> _F64:
+    """World points (N, 3) to pixels (N, 2); points behind the camera are NaN."""
 
 def pose_model_load(path: str | PathLike[str]) -> None:
     """Loads and optimises a BlazePose landmark model once (cached per path)."""
@@ -501,10 +543,11 @@ def match_pose(
 
 # --- behaviour model (rust/augmg-py/src/behaviour.rs) ---
 
+@final
 class Hmm:
     """Discrete HMM: scaled forward-backward, Baum-Welch, log-space Viterbi, sampling."""
 
-    def __init__(self, startprob: _F64, transmat: _F64, emissionprob: _F64) -> None: ...
+    def __new__(cls, startprob: _F64, transmat: _F64, emissionprob: _F64) -> Hmm: ...
     def fit(
         self,
         sequences: list[Any],
@@ -530,6 +573,7 @@ class Hmm:
     @property
     def converged(self) -> bool: ...
 
+@final
 class BehaviourModel:
     """Explicit-duration HSMM over actions (see augmg.behaviour)."""
 
@@ -537,7 +581,7 @@ class BehaviourModel:
     def fit(
         sequences: list[list[str]],
         confusion: dict[str, dict[str, float]] | None = None,
-        fps: float = 20.0,
+        fps: float = ...,
         max_seconds: float = 10.0,
         max_iter: int = 300,
         tol: float = 1e-6,
@@ -576,6 +620,12 @@ class BehaviourModel:
     @staticmethod
     def load(path: str | PathLike[str]) -> BehaviourModel: ...
 
+def confusion_counts(
+    classes: int, truth: list[int | None], predicted: list[int]
+) -> npt.NDArray[np.uint64]:
+    """(classes, classes) counts of true (None: skipped) against predicted class indices."""
+
+@final
 class ActionRecognizer:
     """A trained frame-wise action recogniser (thesis ch. 4)."""
 

@@ -22,35 +22,18 @@ video and ``BehaviourModel.fit(..., readings=...)`` learns through them.
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from augmg import _native
-from augmg._native import Hmm
+from augmg._native import WORKING_FPS, Hmm
+from augmg.labels import LabelSequences, count_transitions, expand, segments
+from augmg.labels import checked_sequences as _sequences
 
 __all__ = ["BehaviourModel", "Hmm", "count_transitions", "expand", "readings_from", "segments"]
 
-LabelSequences = Iterable[Sequence[str]]
 Confusion = Mapping[str, Mapping[str, float]]
-
-
-def _sequences(label_sequences: Any, what: str = "label_sequences") -> list[list[str]]:
-    if isinstance(label_sequences, str):
-        raise TypeError(f"{what} must be sequences of action names, not one str")
-    out: list[list[str]] = []
-    for k, seq in enumerate(label_sequences):
-        if isinstance(seq, str):
-            raise TypeError(
-                f"{what}[{k}] is a str; pass a list of sequences, e.g. [['jab', 'jab', 'kick']]"
-            )
-        labels = list(seq)
-        for t, x in enumerate(labels):
-            if not isinstance(x, str):
-                raise TypeError(f"{what}[{k}][{t}] is {type(x).__name__}, not str")
-        out.append([str(x) for x in labels])
-    return out
 
 
 def _confusion(confusion: Confusion | None) -> dict[str, dict[str, float]] | None:
@@ -67,22 +50,6 @@ def _readings(readings: Mapping[str, Confusion]) -> tuple[dict, dict]:
     if missing:
         raise ValueError(f"readings needs 'segments' and 'frames' (missing {sorted(missing)})")
     return _confusion(readings["segments"]), _confusion(readings["frames"])  # type: ignore[return-value]
-
-
-def segments(labels: Sequence[str]) -> list[tuple[str, int]]:
-    """Run-length encode per-frame labels: ``[(label, frames), ...]``."""
-    out: list[tuple[str, int]] = []
-    for x in labels:
-        if out and out[-1][0] == x:
-            out[-1] = (x, out[-1][1] + 1)
-        else:
-            out.append((x, 1))
-    return out
-
-
-def expand(segs: Iterable[tuple[str, int]]) -> list[str]:
-    """Per-frame labels from ``[(label, frames), ...]``."""
-    return [label for label, frames in segs for _ in range(int(frames))]
 
 
 def readings_from(
@@ -145,25 +112,6 @@ def readings_from(
     return out
 
 
-def count_transitions(
-    label_sequences: LabelSequences, labels: Sequence[str] | None = None
-) -> np.ndarray:
-    """The naive estimate: counted label changes, rows normalised (zero rows stay zero).
-
-    ``labels`` fixes the matrix order (default: sorted names in the data).
-    """
-    seqs = _sequences(label_sequences)
-    names = list(labels) if labels is not None else sorted({x for s in seqs for x in s})
-    index = {x: i for i, x in enumerate(names)}
-    counts = np.zeros((len(names), len(names)))
-    for s in seqs:
-        for a, b in zip(s, s[1:], strict=False):
-            if a != b:
-                counts[index[a], index[b]] += 1
-    sums = counts.sum(axis=1, keepdims=True)
-    return np.divide(counts, sums, out=np.zeros_like(counts), where=sums > 0)
-
-
 class BehaviourModel:
     """Action-level behaviour learned from per-frame labels; see the module docstring."""
 
@@ -175,7 +123,7 @@ class BehaviourModel:
         cls,
         label_sequences: LabelSequences,
         confusion: Confusion | None = None,
-        fps: float = 20,
+        fps: float = WORKING_FPS,
         *,
         labels: Sequence[str] | None = None,
         max_seconds: float = 10.0,

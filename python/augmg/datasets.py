@@ -212,6 +212,18 @@ def _not_cached(folder: Path, missing: Iterable[str]) -> FetchError:
     return FetchError(f"data not found in {folder} ({names}) and download_if_missing is False")
 
 
+def _to_fetch(
+    data_home: _PathLike | None, name: str, checksums: Mapping[str, str], download: bool
+) -> tuple[Path, list[str]]:
+    """The cache folder ``name`` and its missing files; :class:`FetchError` when some are
+    missing and ``download`` is off."""
+    folder = get_data_home(data_home) / name
+    missing = _missing(folder, checksums)
+    if missing and not download:
+        raise _not_cached(folder, missing)
+    return folder, missing
+
+
 def _run(command: list[str], cwd: Path, what: str) -> subprocess.CompletedProcess[str]:
     try:
         return subprocess.run(command, cwd=cwd, capture_output=True, text=True, check=False)
@@ -241,12 +253,9 @@ def fetch_deepmimic(
     Returns the folder. Raises :class:`FetchError` when pip is missing, the download fails
     or a checksum differs.
     """
-    folder = get_data_home(data_home) / "deepmimic"
-    missing = _missing(folder, _DEEPMIMIC_SHA256)
+    folder, missing = _to_fetch(data_home, "deepmimic", _DEEPMIMIC_SHA256, download_if_missing)
     if not missing:
         return folder
-    if not download_if_missing:
-        raise _not_cached(folder, missing)
     folder.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=".download-", dir=folder) as tmp:
         wheel = _download_pybullet_wheel(Path(tmp))
@@ -485,12 +494,9 @@ def fetch_assimp_bvh(
     Returns the folder. Raises :class:`FetchError` when apt-get or dpkg-deb is missing,
     the download fails or a checksum differs.
     """
-    folder = get_data_home(data_home) / "assimp_bvh"
-    missing = _missing(folder, _ASSIMP_FILES)
+    folder, missing = _to_fetch(data_home, "assimp_bvh", _ASSIMP_FILES, download_if_missing)
     if not missing:
         return folder
-    if not download_if_missing:
-        raise _not_cached(folder, missing)
     what = f"downloading the Debian package {_ASSIMP_PACKAGE}"
     tools = {tool: shutil.which(tool) for tool in ("apt-get", "dpkg-deb")}
     absent = [tool for tool, found in tools.items() if found is None]

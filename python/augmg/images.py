@@ -1,4 +1,4 @@
-"""Small image helpers on numpy and the standard library: PNG files, a bitmap font, charts.
+"""Small image helpers on numpy: PNG files (the core's codec), a bitmap font, charts.
 
 - ``write_png`` / ``read_png``: 8-bit RGB PNGs (reading also takes RGBA, dropping alpha).
 - ``draw_text`` / ``text_width``: a built-in 5x7 pixel font, clipped at the image borders.
@@ -8,23 +8,16 @@
 from __future__ import annotations
 
 import os
-import struct
-import zlib
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
+from augmg import _native
+
 Image = npt.NDArray[np.uint8]
 PathLike = str | os.PathLike[str]
-
-_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-
-
-def _chunk(kind: bytes, body: bytes) -> bytes:
-    crc = zlib.crc32(kind + body)
-    return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", crc)
 
 
 def write_png(path: PathLike, rgb: Image) -> Path:
@@ -34,92 +27,15 @@ def write_png(path: PathLike, rgb: Image) -> Path:
         raise ValueError(
             f"write_png needs a non-empty (H, W, 3) uint8 array, got {a.dtype} {a.shape}"
         )
-    h, w = a.shape[:2]
-    raw = np.zeros((h, 1 + 3 * w), np.uint8)  # column 0 holds each row's filter type (0)
-    raw[:, 1:] = a.reshape(h, 3 * w)
-    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)
     out = Path(path)
-    out.write_bytes(
-        _SIGNATURE
-        + _chunk(b"IHDR", header)
-        + _chunk(b"IDAT", zlib.compress(raw.tobytes(), 6))
-        + _chunk(b"IEND", b"")
-    )
+    _native.write_png(out, np.ascontiguousarray(a))
     return out
 
 
-def _unfilter_sequential(ftype: int, line: bytes, prev: bytes, bpp: int) -> Image:
-    """Undo filter 3 (Average) or 4 (Paeth) on one row, byte by byte as in the PNG spec."""
-    cur = bytearray(line)
-    for i in range(len(cur)):
-        a = cur[i - bpp] if i >= bpp else 0
-        b = prev[i]
-        if ftype == 3:
-            pred = (a + b) >> 1
-        else:
-            c = prev[i - bpp] if i >= bpp else 0
-            p = a + b - c
-            pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-            pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-        cur[i] = (cur[i] + pred) & 255
-    return np.frombuffer(bytes(cur), np.uint8)
-
-
 def read_png(path: PathLike) -> Image:
-    """Read an 8-bit RGB or RGBA non-interlaced PNG as (H, W, 3) uint8; ValueError otherwise."""
-    p = Path(path)
-    data = p.read_bytes()
-    if not data.startswith(_SIGNATURE):
-        raise ValueError(f"{p}: not a PNG file")
-    pos, header, idat = len(_SIGNATURE), b"", []
-    while True:
-        if pos + 12 > len(data):
-            raise ValueError(f"{p}: truncated PNG (no IEND chunk)")
-        n, kind = struct.unpack(">I4s", data[pos : pos + 8])
-        body, crc = data[pos + 8 : pos + 8 + n], data[pos + 8 + n : pos + 12 + n]
-        if len(crc) != 4 or zlib.crc32(kind + body) != struct.unpack(">I", crc)[0]:
-            raise ValueError(f"{p}: truncated or corrupt {kind!r} chunk (CRC mismatch)")
-        pos += 12 + n
-        if kind == b"IHDR":
-            header = body
-        elif kind == b"IDAT":
-            idat.append(body)
-        elif kind == b"IEND":
-            break
-    if len(header) != 13:
-        raise ValueError(f"{p}: missing or malformed IHDR chunk")
-    w, h, depth, ctype, comp, filt, interlace = struct.unpack(">IIBBBBB", header)
-    if depth != 8 or ctype not in (2, 6) or comp or filt or interlace or not w or not h:
-        raise ValueError(
-            f"{p}: unsupported PNG (bit depth {depth}, colour type {ctype}, interlace "
-            f"{interlace}); only 8-bit RGB/RGBA non-interlaced images are read"
-        )
-    bpp = 3 if ctype == 2 else 4
-    stride = w * bpp
-    try:
-        raw = zlib.decompress(b"".join(idat))
-    except zlib.error as e:
-        raise ValueError(f"{p}: corrupt image data ({e})") from e
-    if len(raw) < h * (stride + 1):
-        raise ValueError(f"{p}: image data too short for {w}x{h}")
-    rows = np.frombuffer(raw, np.uint8, h * (stride + 1)).reshape(h, stride + 1)
-    out = np.empty((h, stride), np.uint8)
-    prev = np.zeros(stride, np.uint8)
-    for y in range(h):
-        ftype, line = int(rows[y, 0]), rows[y, 1:]
-        if ftype == 0:
-            cur = line
-        elif ftype == 1:  # Sub: running sum per channel, modulo 256
-            cur = (np.cumsum(line.reshape(w, bpp), axis=0, dtype=np.int64) & 255).ravel()
-        elif ftype == 2:  # Up
-            cur = line + prev
-        elif ftype in (3, 4):
-            cur = _unfilter_sequential(ftype, line.tobytes(), prev.tobytes(), bpp)
-        else:
-            raise ValueError(f"{p}: bad filter type {ftype} in row {y}")
-        out[y] = cur
-        prev = out[y]
-    return out.reshape(h, w, bpp)[:, :, :3].copy()
+    """Read a PNG as (H, W, 3) uint8 RGB (alpha dropped, gray expanded); ValueError if it is
+    not a readable PNG."""
+    return _native.read_png(Path(path))
 
 
 # 5x7 glyphs: 7 characters per glyph, one per row, each a base-32 digit whose 5 bits are the

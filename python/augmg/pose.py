@@ -60,53 +60,16 @@ __all__ = [
 
 _PathLike = str | os.PathLike[str]
 
-BODY_JOINTS: tuple[str, ...] = (
-    "head",
-    "neck",
-    "pelvis",
-    "left_shoulder",
-    "right_shoulder",
-    "left_elbow",
-    "right_elbow",
-    "left_wrist",
-    "right_wrist",
-    "left_hip",
-    "right_hip",
-    "left_knee",
-    "right_knee",
-    "left_ankle",
-    "right_ankle",
-)
+BODY_JOINTS: tuple[str, ...] = _native.BODY_JOINTS
 """The 15 joints of the 10-part body model, in the order :meth:`Keypoints.body` gives them."""
 
-BODY_EXTRAS: tuple[str, ...] = (
-    "nose",
-    "left_eye",
-    "right_eye",
-    "left_ear",
-    "right_ear",
-    "left_heel",
-    "right_heel",
-    "left_toe",
-    "right_toe",
-)
+BODY_EXTRAS: tuple[str, ...] = _native.BODY_EXTRAS
 """Optional extra body joints (used by the viewpoint rules when a source has them)."""
 
-BODY_PARTS: tuple[tuple[str, str, str], ...] = (
-    ("head", "neck", "head"),
-    ("torso", "pelvis", "neck"),
-    ("left_upper_arm", "left_shoulder", "left_elbow"),
-    ("right_upper_arm", "right_shoulder", "right_elbow"),
-    ("left_lower_arm", "left_elbow", "left_wrist"),
-    ("right_lower_arm", "right_elbow", "right_wrist"),
-    ("left_upper_leg", "left_hip", "left_knee"),
-    ("right_upper_leg", "right_hip", "right_knee"),
-    ("left_lower_leg", "left_knee", "left_ankle"),
-    ("right_lower_leg", "right_knee", "right_ankle"),
-)
+BODY_PARTS: tuple[tuple[str, str, str], ...] = _native.BODY_PARTS
 """The 10 parts as (name, proximal joint, distal joint)."""
 
-VIEWPOINTS: tuple[str, ...] = ("front", "back", "left", "right")
+VIEWPOINTS: tuple[str, ...] = _native.VIEWPOINTS
 """Viewpoint classes; ``left``: the camera is at the person's left (they face image-left)."""
 
 
@@ -475,28 +438,23 @@ def look_at(
 ) -> npt.NDArray[np.float64]:
     """A 3x4 pinhole projection ``K [R | -R eye]`` looking from ``eye`` at ``target`` (image y
     down, principal point at the centre of ``size`` = (width, height), focal in pixels)."""
-    e = np.asarray(eye, dtype=np.float64)
-    fwd = np.asarray(target, dtype=np.float64) - e
-    fwd /= np.linalg.norm(fwd)
-    right = np.cross(fwd, np.asarray(up, dtype=np.float64))
-    right /= np.linalg.norm(right)
-    down = np.cross(fwd, right)
-    r = np.stack([right, down, fwd])
-    k = np.array([[focal, 0.0, size[0] / 2.0], [0.0, focal, size[1] / 2.0], [0.0, 0.0, 1.0]])
-    return k @ np.hstack([r, (-r @ e)[:, None]])
+
+    def vec3(v: Sequence[float]) -> tuple[float, float, float]:
+        x, y, z = (float(c) for c in v)
+        return x, y, z
+
+    return _native.look_at(
+        vec3(eye), vec3(target), float(focal), (float(size[0]), float(size[1])), vec3(up)
+    )
 
 
 def project(camera: npt.ArrayLike, points: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """Projects world points (..., 3) with a 3x4 camera to pixels (..., 2); points behind the
     camera become NaN."""
-    p = np.asarray(camera, dtype=np.float64)
+    p = np.ascontiguousarray(np.asarray(camera, dtype=np.float64))
     x = np.asarray(points, dtype=np.float64)
-    h = x @ p[:, :3].T + p[:, 3]
-    w = h[..., 2:3]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        uv = h[..., :2] / w
-    uv[(w[..., 0] <= 1e-9)] = np.nan
-    return uv
+    uv = _native.project(p, np.ascontiguousarray(x.reshape(-1, 3)))
+    return uv.reshape(*x.shape[:-1], 2)
 
 
 # --- drawing ----------------------------------------------------------------------------

@@ -8,8 +8,8 @@ window smoothing, trained and applied as one :class:`ActionRecognizer`.
 Settings ``train`` takes (thesis values as defaults where it gives one):
 
 ========================  ======================================================  ==========
-``fps``                   working frame rate videos are decoded at                20
-``size``                  working (width, height)                                 (160, 120)
+``fps``                   working frame rate videos are decoded at                WORKING_FPS
+``size``                  working (width, height)                                 WORKING_SIZE
 ``points``                salient points per frame                                10
 ``min_distance``          pixels between two points of a frame                    6
 ``min_magnitude``         slowest flow (pixels/frame) a point may have            0.25
@@ -48,26 +48,14 @@ import numpy as np
 import numpy.typing as npt
 
 from augmg import _native
+from augmg._native import WORKING_FPS, WORKING_SIZE
+from augmg.labels import spans, spans_to_frames
 from augmg.video import Video, load_video
 
 __all__ = ["ActionRecognizer", "Evaluation", "Recognition", "read_labels"]
 
 VideoInput = Union[str, "os.PathLike[str]", Video, npt.NDArray[np.uint8]]
 LabelInput = Union[str, "os.PathLike[str]", Sequence[Any], Mapping[str, Any]]
-
-
-def _segments_to_frames(segments: Sequence[Mapping[str, Any]], frames: int) -> list[str | None]:
-    out: list[str | None] = [None] * frames
-    for k, s in enumerate(segments):
-        try:
-            start, end, label = int(s["start"]), int(s["end"]), str(s["label"])
-        except (KeyError, TypeError, ValueError) as e:
-            raise ValueError(f"segment {k}: needs integer start, end and a label ({e})") from e
-        if not 0 <= start <= end:
-            raise ValueError(f"segment {k}: start {start} and end {end} (end exclusive)")
-        for f in range(start, min(end, frames)):
-            out[f] = label
-    return out
 
 
 def read_labels(labels: LabelInput, frames: int) -> list[str | None]:
@@ -90,12 +78,12 @@ def read_labels(labels: LabelInput, frames: int) -> list[str | None]:
             if "labels" in labels:
                 labels = labels["labels"]
             elif "segments" in labels:
-                return _segments_to_frames(labels["segments"], frames)
+                return spans_to_frames(labels["segments"], frames)
             else:
                 raise ValueError("a labels dict needs 'labels' or 'segments'")
         seq = list(labels)
         if seq and all(isinstance(s, Mapping) for s in seq):
-            return _segments_to_frames(seq, frames)
+            return spans_to_frames(seq, frames)
         for t, x in enumerate(seq):
             if x is not None and not isinstance(x, str):
                 raise ValueError(f"frame {t}: label {x!r} is not a str or None")
@@ -118,13 +106,7 @@ class Recognition:
 
     def segments(self) -> list[dict[str, Any]]:
         """The smoothed labels as segments ``{"start", "end", "label"}`` (end exclusive)."""
-        out: list[dict[str, Any]] = []
-        for f, x in enumerate(self.labels):
-            if out and out[-1]["label"] == x:
-                out[-1]["end"] = f + 1
-            else:
-                out.append({"start": f, "end": f + 1, "label": x})
-        return out
+        return spans(self.labels)
 
 
 @dataclass(frozen=True)
@@ -147,8 +129,9 @@ class Evaluation:
         if len(truth) != len(recognised):
             raise ValueError(f"{len(truth)} true sequences but {len(recognised)} recognitions")
         index = {a: i for i, a in enumerate(labels)}
-        raw = np.zeros((len(labels), len(labels)), np.int64)
-        smoothed = np.zeros_like(raw)
+        true_i: list[int | None] = []
+        raw_i: list[int] = []
+        smoothed_i: list[int] = []
         for k, (t, r) in enumerate(zip(truth, recognised, strict=True)):
             if len(t) != len(r.labels):
                 raise ValueError(f"video {k}: {len(t)} true labels but {len(r.labels)} frames")
@@ -157,8 +140,12 @@ class Evaluation:
                     continue
                 if a not in index:
                     raise ValueError(f"video {k}: true action {a!r} is not one of {list(labels)}")
-                raw[index[a], index[x]] += 1
-                smoothed[index[a], index[y]] += 1
+                true_i.append(index[a])
+                raw_i.append(index[x])
+                smoothed_i.append(index[y])
+        n = len(labels)
+        raw = _native.confusion_counts(n, true_i, raw_i).astype(np.int64)
+        smoothed = _native.confusion_counts(n, true_i, smoothed_i).astype(np.int64)
         return cls(list(labels), raw, smoothed)
 
     @staticmethod
@@ -232,7 +219,7 @@ class ActionRecognizer:
         videos: Sequence[VideoInput],
         labels: Sequence[LabelInput],
         *,
-        size: tuple[int, int] = (160, 120),
+        size: tuple[int, int] = WORKING_SIZE,
         progress: _native.Progress | None = None,
         **params: Any,
     ) -> ActionRecognizer:
@@ -241,7 +228,7 @@ class ActionRecognizer:
         settings in this module's table. ``progress.cancel()`` stops it with ``Cancelled``."""
         if isinstance(videos, (str, os.PathLike)) or len(videos) != len(labels):
             raise ValueError("give a list of videos and one labels entry per video")
-        fps = float(params.get("fps", 20.0))
+        fps = float(params.get("fps", WORKING_FPS))
         frames = [_gray_frames(v, tuple(size), fps) for v in videos]
         per_frame = [read_labels(lab, f.shape[0]) for lab, f in zip(labels, frames, strict=True)]
         return cls(_native.ActionRecognizer.train(frames, per_frame, params, progress))

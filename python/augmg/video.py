@@ -3,7 +3,7 @@
 ``load_video`` decodes MP4/H.264 (B-frames in presentation order), VP9, AVI and anything
 else FFmpeg reads, or image sequences (a directory of ``.png``/``.jpg`` files in natural
 order, or a printf pattern such as ``frames/%04d.png``), to gray (or RGB) ``uint8`` frames
-at a working size (default 160x120) and rate (default 20 fps):
+at a working size (default ``WORKING_SIZE``, 160x120) and rate (default ``WORKING_FPS``, 20 fps):
 
 - Size: letterboxed by default (aspect kept, centred, black bars; ``fit="stretch"`` fills
   the frame instead), area-filtered. ``Video.placement`` maps source pixels to frame pixels.
@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from augmg import _native
-from augmg._native import VideoError
+from augmg._native import WORKING_FPS, WORKING_SIZE, VideoError
 
 __all__ = [
     "Placement",
@@ -128,8 +128,8 @@ class Video:
 
 def load_video(
     path: _PathLike,
-    size: tuple[int, int] | None = (160, 120),
-    fps: float | None = 20.0,
+    size: tuple[int, int] | None = WORKING_SIZE,
+    fps: float | None = WORKING_FPS,
     gray: bool = True,
     *,
     fit: Literal["letterbox", "stretch"] = "letterbox",

@@ -2,12 +2,16 @@
 
 pub mod augment;
 pub mod behaviour;
+pub mod container;
 pub mod features;
 pub mod graph;
 pub mod learn;
 pub mod motion;
+pub mod png;
 pub mod pose;
 pub mod progress;
 pub mod recognition;
 pub mod rng;
 pub mod video;
+
+pub use video::{WORKING_FPS, WORKING_SIZE};

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use augmg_core::behaviour::{BehaviourModel, Confusion, FitOptions};
+use augmg_core::behaviour::{BehaviourModel, ConfusionRates, FitOptions};
 use augmg_core::rng::SplitMix64;
 
 const NAMES: [&str; 5] = ["jab", "hook", "uppercut", "defend", "kick"];
@@ -76,7 +76,7 @@ fn noisy(truth: &[usize], confusion: &[Vec<f64>], rng: &mut SplitMix64) -> Vec<S
         .collect()
 }
 
-fn as_map(confusion: &[Vec<f64>]) -> Confusion {
+fn as_map(confusion: &[Vec<f64>]) -> ConfusionRates {
     let mut out = BTreeMap::new();
     for (i, row) in confusion.iter().enumerate() {
         out.insert(
@@ -243,7 +243,7 @@ fn bad_input_is_refused() {
     assert!(err.to_string().contains("punch"), "{err}");
     c.get_mut("jab").unwrap().insert("hook".into(), -0.1);
     assert!(BehaviourModel::fit(&[vec!["jab", "hook"]], Some(&c), &o).is_err());
-    let zero: Confusion = [("a", 0.0), ("b", 0.0)]
+    let zero: ConfusionRates = [("a", 0.0), ("b", 0.0)]
         .iter()
         .map(|&(k, _)| {
             (

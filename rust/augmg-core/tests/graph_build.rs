@@ -201,7 +201,7 @@ fn percentile_per_joint(rows: &[Vec<f64>], p: f64) -> Vec<f64> {
 /// `foot_lock`, the lock is applied and the frames after the blend that a carried lock
 /// and its release may change are checked too.
 fn check_blend_continuity(g: &MotionGraph, foot_lock: bool) {
-    use augmg_core::graph::{render_path, EdgeKind, GraphStructure, Node, Placement, EASE};
+    use augmg_core::graph::{render_path, EdgeKind, FloorTransform, GraphStructure, Node, EASE};
     let db = g.database();
     let k = g.window();
     let inside: Vec<Vec<f64>> = db.clips().iter().flat_map(|c| jumps(&c.motion)).collect();
@@ -243,7 +243,7 @@ fn check_blend_continuity(g: &MotionGraph, foot_lock: bool) {
             &one,
             k,
             &[into, blend, out],
-            Placement::default(),
+            FloorTransform::default(),
             pre + k + after + lead,
         );
         if foot_lock {

@@ -29,7 +29,11 @@ fn saved_graph() -> &'static [u8] {
     })
 }
 
-fn load_bytes(bytes: &[u8]) -> Result<MotionGraph, augmg_core::motion::MotionError> {
+/// Bytes before the body of a saved graph: magic (6), kind length (1), "motion_graph" (12),
+/// version (4), CRC-32 (4).
+const CONTAINER_HEADER: usize = 27;
+
+fn load_bytes(bytes: &[u8]) -> Result<MotionGraph, augmg_core::graph::GraphError> {
     let path = std::env::temp_dir().join(format!(
         "augmg_fuzz_{}_{:?}.augmg",
         std::process::id(),
@@ -85,10 +89,11 @@ proptest! {
     /// break a walk (or the graph must still work).
     #[test]
     fn corrupted_version_2_files_error_or_work(at in any::<usize>(), byte in any::<u8>()) {
+        // A version-2 file: the graph's own layout around the same body.
         let saved = saved_graph();
-        let mut bytes = saved[..8].to_vec();
+        let mut bytes = b"AUGMGGRF".to_vec();
         bytes.extend_from_slice(&2u32.to_le_bytes());
-        bytes.extend_from_slice(&saved[16..]);
+        bytes.extend_from_slice(&saved[CONTAINER_HEADER..]);
         let i = 12 + at % (bytes.len() - 12);
         bytes[i] = byte;
         if let Ok(g) = load_bytes(&bytes) {

@@ -8,28 +8,14 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use augmg_core::behaviour::{
-    BehaviourError, BehaviourModel, Confusion, FitOptions, Hmm, HmmFitOptions, Learn,
-    SegmentReadings,
+    BehaviourModel, ConfusionRates, FitOptions, Hmm, HmmFitOptions, Learn, SegmentReadings,
 };
-use augmg_core::motion::MotionError;
-use numpy::ndarray::{Array1, Array2};
-use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
-};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::convert::{matrix, vector};
 use crate::errors::guarded;
-
-fn core(e: BehaviourError) -> MotionError {
-    MotionError::from(e)
-}
-
-fn matrix(py: Python<'_>, rows: usize, cols: usize, values: Vec<f64>) -> Bound<'_, PyArray2<f64>> {
-    Array2::from_shape_vec((rows, cols), values)
-        .expect("rows x cols values")
-        .into_pyarray(py)
-}
 
 fn symbols(seq: &[i64], k: usize) -> PyResult<Vec<usize>> {
     seq.iter()
@@ -112,7 +98,7 @@ impl PyHmm {
             },
         };
         let model = &self.inner;
-        let fit = guarded(py, || model.fit(&seqs, &options).map_err(core))?;
+        let fit = guarded(py, || model.fit(&seqs, &options))?;
         Ok(PyHmm {
             inner: fit.model,
             history: fit.history,
@@ -128,7 +114,7 @@ impl PyHmm {
             .map(|(k, s)| symbols(s, k))
             .collect::<PyResult<Vec<_>>>()?;
         let model = &self.inner;
-        guarded(py, || model.log_likelihood(&seqs).map_err(core))
+        guarded(py, || model.log_likelihood(&seqs))
     }
 
     /// Most likely state path: (joint log-probability, states (T,) int64).
@@ -139,9 +125,9 @@ impl PyHmm {
     ) -> PyResult<(f64, Bound<'py, PyArray1<i64>>)> {
         let obs = symbols(&sequence, 0)?;
         let model = &self.inner;
-        let (score, path) = guarded(py, || model.viterbi(&obs).map_err(core))?;
+        let (score, path) = guarded(py, || model.viterbi(&obs))?;
         let path: Vec<i64> = path.into_iter().map(|s| s as i64).collect();
-        Ok((score, Array1::from(path).into_pyarray(py)))
+        Ok((score, vector(py, path)))
     }
 
     /// Posterior state probabilities (T, n).
@@ -152,7 +138,7 @@ impl PyHmm {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let obs = symbols(&sequence, 0)?;
         let model = &self.inner;
-        let post = guarded(py, || model.posteriors(&obs).map_err(core))?;
+        let post = guarded(py, || model.posteriors(&obs))?;
         Ok(matrix(py, obs.len(), model.n_states(), post))
     }
 
@@ -166,17 +152,15 @@ impl PyHmm {
         seed: u64,
     ) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>)> {
         let model = &self.inner;
-        let (s, o) = guarded(py, || model.sample(n, seed).map_err(core))?;
-        let conv = |v: Vec<usize>| {
-            Array1::from(v.into_iter().map(|x| x as i64).collect::<Vec<_>>()).into_pyarray(py)
-        };
+        let (s, o) = guarded(py, || model.sample(n, seed))?;
+        let conv = |v: Vec<usize>| vector(py, v.into_iter().map(|x| x as i64).collect::<Vec<_>>());
         Ok((conv(s), conv(o)))
     }
 
     /// Start probabilities (n,).
     #[getter]
     fn startprob<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.start().to_vec()).into_pyarray(py)
+        vector(py, self.inner.start().to_vec())
     }
 
     /// Transition matrix (n, n).
@@ -221,7 +205,7 @@ pub struct PyBehaviourModel {
 impl PyBehaviourModel {
     /// Learns from sequences of per-frame action names (see `augmg.BehaviourModel.fit`).
     #[staticmethod]
-    #[pyo3(signature = (sequences, confusion=None, fps=20.0, max_seconds=10.0, max_iter=300, tol=1e-6, labels=None, min_seconds=0.5, readings=None))]
+    #[pyo3(signature = (sequences, confusion=None, fps=augmg_core::WORKING_FPS, max_seconds=10.0, max_iter=300, tol=1e-6, labels=None, min_seconds=0.5, readings=None))]
     #[allow(clippy::too_many_arguments)]
     fn fit(
         py: Python<'_>,
@@ -233,7 +217,7 @@ impl PyBehaviourModel {
         tol: f64,
         labels: Option<Vec<String>>,
         min_seconds: f64,
-        readings: Option<(Confusion, Confusion)>,
+        readings: Option<(ConfusionRates, ConfusionRates)>,
     ) -> PyResult<Self> {
         let options = FitOptions {
             fps,
@@ -249,12 +233,9 @@ impl PyBehaviourModel {
             ));
         }
         let readings = readings.map(|(segments, frames)| SegmentReadings { segments, frames });
-        let inner = guarded(py, || {
-            match &readings {
-                Some(r) => BehaviourModel::fit_with_readings(&sequences, r, &options),
-                None => BehaviourModel::fit(&sequences, confusion.as_ref(), &options),
-            }
-            .map_err(core)
+        let inner = guarded(py, || match &readings {
+            Some(r) => BehaviourModel::fit_with_readings(&sequences, r, &options),
+            None => BehaviourModel::fit(&sequences, confusion.as_ref(), &options),
         })?;
         Ok(PyBehaviourModel { inner })
     }
@@ -309,7 +290,7 @@ impl PyBehaviourModel {
 
     /// (A,) start probabilities.
     fn start_probabilities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.start_probabilities().to_vec()).into_pyarray(py)
+        vector(py, self.inner.start_probabilities().to_vec())
     }
 
     /// (A, D) duration probabilities: column d - 1 is P(a segment lasts d frames).
@@ -326,7 +307,7 @@ impl PyBehaviourModel {
 
     /// (A,) mean segment length of each action in frames.
     fn mean_durations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.mean_durations()).into_pyarray(py)
+        vector(py, self.inner.mean_durations())
     }
 
     /// (A, M) emission probabilities (rows: actions; columns: `observed`).
@@ -345,21 +326,19 @@ impl PyBehaviourModel {
         seed: u64,
     ) -> PyResult<Vec<(String, usize)>> {
         let model = &self.inner;
-        guarded(py, || {
-            model.sample(start.as_deref(), seconds, seed).map_err(core)
-        })
+        guarded(py, || model.sample(start.as_deref(), seconds, seed))
     }
 
     /// The most likely action of every frame (semi-Markov Viterbi).
     fn decode(&self, py: Python<'_>, labels: Vec<String>) -> PyResult<Vec<String>> {
         let model = &self.inner;
-        guarded(py, || model.decode(&labels).map_err(core))
+        guarded(py, || model.decode(&labels))
     }
 
     /// Total log-likelihood of label sequences (-inf if one is impossible).
     fn log_likelihood(&self, py: Python<'_>, sequences: Vec<Vec<String>>) -> PyResult<f64> {
         let model = &self.inner;
-        guarded(py, || model.log_likelihood(&sequences).map_err(core))
+        guarded(py, || model.log_likelihood(&sequences))
     }
 
     /// The model as versioned JSON text.
@@ -370,20 +349,20 @@ impl PyBehaviourModel {
     /// A model from JSON text written by `to_json`.
     #[staticmethod]
     fn from_json(py: Python<'_>, text: String) -> PyResult<Self> {
-        let inner = guarded(py, || BehaviourModel::from_json(&text).map_err(core))?;
+        let inner = guarded(py, || BehaviourModel::from_json(&text))?;
         Ok(PyBehaviourModel { inner })
     }
 
     /// Writes the model as JSON.
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let model = &self.inner;
-        guarded(py, || model.save(&path).map_err(core))
+        guarded(py, || model.save(&path))
     }
 
     /// Reads a model saved with `save`.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = guarded(py, || BehaviourModel::load(&path).map_err(core))?;
+        let inner = guarded(py, || BehaviourModel::load(&path))?;
         Ok(PyBehaviourModel { inner })
     }
 }

@@ -4,8 +4,6 @@
 //! Work runs without the GIL; core errors become `ValueError` (`OSError` for files) and a panic a
 //! `RuntimeError`.
 
-use std::borrow::Cow;
-use std::fmt::Display;
 use std::path::PathBuf;
 
 use augmg_core::features::{
@@ -14,83 +12,16 @@ use augmg_core::features::{
     WordGrouping,
 };
 use augmg_core::learn::{persist, LearnError};
-use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2,
-    PyReadonlyArray3, PyUntypedArrayMethods,
+    PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3,
+    PyUntypedArrayMethods,
 };
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-/// An error the bindings can report: its text, and whether it is about a file.
-pub trait BoundaryError: Display {
-    /// Whether this is an I/O error (becomes `OSError`).
-    fn is_io(&self) -> bool {
-        false
-    }
-}
-
-impl BoundaryError for LearnError {
-    fn is_io(&self) -> bool {
-        matches!(self, LearnError::Io { .. })
-    }
-}
-
-impl BoundaryError for features::FeatureError {
-    fn is_io(&self) -> bool {
-        matches!(self, features::FeatureError::Learn(LearnError::Io { .. }))
-    }
-}
-
-/// Runs `work` without the GIL; errors become `ValueError`/`OSError`, panics `RuntimeError`.
-pub fn detached<T, E, F>(py: Python<'_>, work: F) -> PyResult<T>
-where
-    T: Send,
-    E: BoundaryError + Send,
-    F: FnOnce() -> Result<T, E> + Send,
-{
-    let outcome = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
-    match outcome {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(e)) if e.is_io() => Err(PyOSError::new_err(e.to_string())),
-        Ok(Err(e)) => Err(PyValueError::new_err(e.to_string())),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(PyRuntimeError::new_err(format!(
-                "internal error in augmg core: {what}"
-            )))
-        }
-    }
-}
-
-/// The array's values in C order: borrowed when contiguous, else copied.
-pub fn values<'a, T, D>(a: &'a numpy::PyReadonlyArray<'_, T, D>) -> Cow<'a, [T]>
-where
-    T: numpy::Element + Copy,
-    D: numpy::ndarray::Dimension,
-{
-    match a.as_slice() {
-        Ok(s) => Cow::Borrowed(s),
-        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
-    }
-}
-
-/// A `(rows, cols)` float32 array from row-major values.
-pub fn matrix<T: numpy::Element>(
-    py: Python<'_>,
-    rows: usize,
-    cols: usize,
-    v: Vec<T>,
-) -> Bound<'_, PyArray2<T>> {
-    Array2::from_shape_vec((rows, cols), v)
-        .expect("shape matches")
-        .into_pyarray(py)
-}
+use crate::convert::{cube, matrix, values, vector};
+use crate::errors::guarded;
 
 fn check_same_shape(a: &[usize], b: &[usize]) -> PyResult<()> {
     if a != b {
@@ -123,7 +54,7 @@ pub fn silhouette<'py>(
         ..Default::default()
     };
     let (ra, rb) = (&*va, &*vb);
-    let m = detached(py, || {
+    let m = guarded(py, || {
         Ok::<_, LearnError>(features::silhouette(ra, rb, w, h, &params))
     })?;
     Ok(matrix(py, h, w, m))
@@ -158,13 +89,11 @@ pub fn optical_flow<'py>(
     };
     let (va, vb) = (values(&a), values(&b));
     let (ra, rb) = (&*va, &*vb);
-    let f = detached(py, || {
+    let f = guarded(py, || {
         Ok::<_, LearnError>(features::optical_flow_f32(ra, rb, w, h, &params))
     })?;
     let flat: Vec<f32> = f.u.iter().zip(&f.v).flat_map(|(u, v)| [*u, *v]).collect();
-    Ok(Array3::from_shape_vec((h, w, 2), flat)
-        .expect("shape")
-        .into_pyarray(py))
+    Ok(cube(py, (h, w, 2), flat))
 }
 
 fn points_array<'py>(
@@ -176,10 +105,7 @@ fn points_array<'py>(
         .flat_map(|p| [p.t, p.y as u32, p.x as u32])
         .collect();
     let mags: Vec<f32> = pts.iter().map(|p| p.magnitude).collect();
-    (
-        matrix(py, pts.len(), 3, flat),
-        Array1::from(mags).into_pyarray(py),
-    )
+    (matrix(py, pts.len(), 3, flat), vector(py, mags))
 }
 
 /// Salient points (N, 3) as (t, y, x) and their flow magnitudes (N,).
@@ -214,7 +140,7 @@ pub fn salient_points<'py>(
     };
     let (vm, vk) = (values(&magnitude), values(&mask));
     let (rm, rk) = (&*vm, &*vk);
-    let pts = detached(py, || {
+    let pts = guarded(py, || {
         Ok::<_, LearnError>(features::salient_points(rm, rk, w, t, &params))
     })?;
     Ok(points_array(py, &pts))
@@ -294,7 +220,7 @@ pub fn sift3d<'py>(
     let data = values(&volume);
     let d = &*data;
     let dim = params.dim();
-    let out = detached(py, || {
+    let out = guarded(py, || {
         let sift = Sift3d::new(params)?;
         let vol = Volume::new(d, w, h, frames)?;
         Ok::<_, features::FeatureError>(sift.describe_points(&vol, &pts))
@@ -363,7 +289,7 @@ pub fn extract_features<'py>(
     };
     let data = values(&frames);
     let d = &*data;
-    let k = detached(py, || {
+    let k = guarded(py, || {
         let v = GrayVideo::new(d, w, h)?;
         features::extract(&v, &params)
     })?;
@@ -385,7 +311,7 @@ pub fn word_histograms<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
     let (vf, vw) = (values(&frames), values(&words));
     let (rf, rw) = (&*vf, &*vw);
-    let h = detached(py, || {
+    let h = guarded(py, || {
         features::frame_histograms(rf, rw, n_frames, vocab_size, window)
     })?;
     Ok(matrix(py, n_frames, vocab_size, h))
@@ -428,7 +354,7 @@ impl PyVocabulary {
             n_init,
             seed,
         };
-        let inner = detached(py, || Vocabulary::train(d, dim, &params))?;
+        let inner = guarded(py, || Vocabulary::train(d, dim, &params))?;
         Ok(Self { inner })
     }
 
@@ -440,15 +366,15 @@ impl PyVocabulary {
     ) -> PyResult<Bound<'py, PyArray1<u32>>> {
         let v = values(&data);
         let d = &*v;
-        let w = detached(py, || self.inner.words(d))?;
-        Ok(Array1::from(w).into_pyarray(py))
+        let w = guarded(py, || self.inner.words(d))?;
+        Ok(vector(py, w))
     }
 
     /// Sum of squared distances of descriptors to their words' centres.
     fn inertia(&self, py: Python<'_>, data: PyReadonlyArray2<'_, f32>) -> PyResult<f64> {
         let v = values(&data);
         let d = &*v;
-        detached(py, || self.inner.inertia(d))
+        guarded(py, || self.inner.inertia(d))
     }
 
     /// Word centres (K, D).
@@ -480,19 +406,19 @@ impl PyVocabulary {
     /// A vocabulary from `to_bytes` output.
     #[staticmethod]
     fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = detached(py, || Vocabulary::from_bytes(data))?;
+        let inner = guarded(py, || Vocabulary::from_bytes(data))?;
         Ok(Self { inner })
     }
 
     /// Writes the vocabulary to a file.
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        detached(py, || persist::save(&path, &self.inner.to_bytes()))
+        guarded(py, || persist::save(&path, &self.inner.to_bytes()))
     }
 
     /// Reads a vocabulary file.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = detached(py, || {
+        let inner = guarded(py, || {
             let b = persist::load(&path)?;
             Vocabulary::from_bytes(&b)
         })?;
@@ -523,7 +449,7 @@ impl PyWordGrouping {
         let k = histograms.shape()[1];
         let v = values(&histograms);
         let d = &*v;
-        let inner = detached(py, || {
+        let inner = guarded(py, || {
             WordGrouping::fit(d, k, &GroupingParams { threshold })
         })?;
         Ok(Self { inner })
@@ -538,7 +464,7 @@ impl PyWordGrouping {
         let (n, k) = rows_of(histograms.shape());
         let v = values(&histograms);
         let d = &*v;
-        let out = detached(py, || self.inner.transform(d))?;
+        let out = guarded(py, || self.inner.transform(d))?;
         Ok(matrix(py, n, k, out))
     }
 
@@ -562,7 +488,7 @@ impl PyWordGrouping {
     /// A grouping from `to_bytes` output.
     #[staticmethod]
     fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = detached(py, || WordGrouping::from_bytes(data))?;
+        let inner = guarded(py, || WordGrouping::from_bytes(data))?;
         Ok(Self { inner })
     }
 }

@@ -1,25 +1,25 @@
-//! Motion graph bindings: `distance_matrix`, `Progress` and `MotionGraph`.
+//! Motion graph bindings: `distance_matrix` and `MotionGraph`.
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::{Arc, RwLock, RwLockReadGuard, RwLockWriteGuard};
+use std::sync::{RwLock, RwLockReadGuard, RwLockWriteGuard};
 
 use augmg_core::augment::{self, AugmentOptions, Side};
 use augmg_core::graph::{
-    default_weights, BuildOptions, ClipDatabase, DistanceInputs, FrameLabels, MotionGraph,
-    PointCloud, Threshold, Walk, WalkCosts, WalkOptions,
+    default_weights, BuildOptions, ClipDatabase, DistanceInputs, FrameLabels, GraphError,
+    MotionGraph, PointCloud, Threshold, Walk, WalkCosts, WalkOptions,
 };
-use augmg_core::progress::Progress;
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::augment::{parse_route_use, quality_dict, PyAugmentCandidate};
+use crate::convert::matrix;
 use crate::errors::{guarded, to_py};
 use crate::motion::PyMotion;
 use crate::pose::{kp_from, parse_view};
+use crate::progress::PyProgress;
 
 /// Largest matrix `distance_matrix` returns (per side).
 const MAX_DENSE: usize = 5000;
@@ -77,44 +77,9 @@ pub fn distance_matrix<'py>(
     let (na, nb) = (ma.frame_count(), mb.frame_count());
     let values = guarded(py, || {
         let (ca, cb) = (PointCloud::new(ma, &w), PointCloud::new(mb, &w));
-        Ok(DistanceInputs::new(&ca, &cb, window)?.dense())
+        Ok::<_, GraphError>(DistanceInputs::new(&ca, &cb, window)?.dense())
     })?;
-    Ok(Array2::from_shape_vec((na, nb), values)
-        .expect("shape matches")
-        .into_pyarray(py))
-}
-
-/// Progress of a long computation; `cancel()` stops it (it raises `Cancelled`).
-#[pyclass(name = "Progress", module = "augmg._native", frozen)]
-pub struct PyProgress {
-    pub inner: Arc<Progress>,
-}
-
-#[pymethods]
-impl PyProgress {
-    #[new]
-    fn new() -> Self {
-        PyProgress {
-            inner: Arc::new(Progress::new()),
-        }
-    }
-
-    /// Fraction of the work done, 0..1.
-    #[getter]
-    fn fraction(&self) -> f64 {
-        self.inner.fraction()
-    }
-
-    /// Ask the computation to stop.
-    fn cancel(&self) {
-        self.inner.cancel()
-    }
-
-    /// True once cancelled.
-    #[getter]
-    fn cancelled(&self) -> bool {
-        self.inner.is_cancelled()
-    }
+    Ok(matrix(py, na, nb, values))
 }
 
 /// Parses "25%" (percentile) or a number (absolute distance).
@@ -334,7 +299,7 @@ impl PyMotionGraph {
                 Some(v) => v,
                 None => augmg_core::pose::MatchView::Viewpoint(
                     augmg_core::pose::estimate_viewpoint(&kp)
-                        .map_err(|e| augmg_core::motion::MotionError::Invalid(e.to_string()))?
+                        .map_err(|e| GraphError::Invalid(e.to_string()))?
                         .viewpoint,
                 ),
             };

@@ -5,15 +5,13 @@ use std::path::PathBuf;
 use augmg_core::learn::{
     self, persist, Components, Gamma, KMeansParams, Pca, Strategy, Svm, SvmParams,
 };
-use numpy::ndarray::Array1;
-use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
-};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use crate::features::{detached, matrix, values};
+use crate::convert::{matrix, values, vector};
+use crate::errors::guarded;
 
 /// Flat k-means (greedy k-means++ and Lloyd, scikit-learn's rules) of data (N, D) float32:
 /// returns (centers (k, D), labels (N,), inertia, iterations).
@@ -44,11 +42,11 @@ pub fn kmeans<'py>(
         n_init,
         seed,
     };
-    let fit = detached(py, || learn::kmeans(d, dim, &params))?;
+    let fit = guarded(py, || learn::kmeans(d, dim, &params))?;
     let k = fit.k();
     Ok((
         matrix(py, k, dim, fit.centers),
-        Array1::from(fit.labels).into_pyarray(py),
+        vector(py, fit.labels),
         fit.inertia,
         fit.iterations,
     ))
@@ -63,7 +61,7 @@ pub fn smooth_labels<'py>(
     window: usize,
 ) -> Bound<'py, PyArray1<u32>> {
     let v = values(&labels);
-    Array1::from(learn::smooth_labels(&v, window)).into_pyarray(py)
+    vector(py, learn::smooth_labels(&v, window))
 }
 
 /// Principal component analysis (fit on (N, D) float32).
@@ -90,7 +88,7 @@ impl PyPca {
             Some(c) => Components::Count(c),
             None => Components::Variance(variance),
         };
-        let inner = detached(py, || Pca::fit(d, dim, keep))?;
+        let inner = guarded(py, || Pca::fit(d, dim, keep))?;
         Ok(Self { inner })
     }
 
@@ -103,7 +101,7 @@ impl PyPca {
         let n = data.shape()[0];
         let v = values(&data);
         let d = &*v;
-        let out = detached(py, || self.inner.transform(d))?;
+        let out = guarded(py, || self.inner.transform(d))?;
         Ok(matrix(py, n, self.inner.n_components(), out))
     }
 
@@ -121,19 +119,19 @@ impl PyPca {
     /// Variance along each axis.
     #[getter]
     fn explained_variance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.explained_variance.clone()).into_pyarray(py)
+        vector(py, self.inner.explained_variance.clone())
     }
 
     /// Fraction of the total variance along each axis.
     #[getter]
     fn explained_variance_ratio<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.explained_variance_ratio.clone()).into_pyarray(py)
+        vector(py, self.inner.explained_variance_ratio.clone())
     }
 
     /// Per-feature training mean.
     #[getter]
     fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        Array1::from(self.inner.mean.clone()).into_pyarray(py)
+        vector(py, self.inner.mean.clone())
     }
 
     /// The model as versioned bytes.
@@ -144,44 +142,22 @@ impl PyPca {
     /// A model from `to_bytes` output.
     #[staticmethod]
     fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = detached(py, || Pca::from_bytes(data))?;
+        let inner = guarded(py, || Pca::from_bytes(data))?;
         Ok(Self { inner })
     }
 }
 
-/// `gamma` given as a float, "scale" or "auto".
-pub(crate) fn parse_gamma(g: &Bound<'_, PyAny>) -> PyResult<Gamma> {
-    if let Ok(s) = g.extract::<String>() {
-        match s.as_str() {
-            "scale" => Ok(Gamma::Scale),
-            "auto" => Ok(Gamma::Auto),
-            _ => Err(PyValueError::new_err(format!(
-                "gamma {s:?}: a float, 'scale' or 'auto'"
-            ))),
-        }
-    } else {
-        Ok(Gamma::Value(g.extract::<f64>()?))
+/// An RBF width from Python: a float, "scale" or "auto".
+fn parse_gamma(g: &Bound<'_, PyAny>) -> PyResult<Gamma> {
+    match g.extract::<String>() {
+        Ok(s) => Gamma::parse(&s).map_err(PyValueError::new_err),
+        Err(_) => Ok(Gamma::Value(g.extract::<f64>()?)),
     }
 }
 
 /// A multi-class scheme by name.
-pub(crate) fn parse_strategy(s: &str) -> PyResult<Strategy> {
-    match s {
-        "ova_ovo" => Ok(Strategy::OneVsAllOneVsOne),
-        "ovo" => Ok(Strategy::OneVsOne),
-        "ova" => Ok(Strategy::OneVsAll),
-        _ => Err(PyValueError::new_err(format!(
-            "unknown strategy {s:?}: use 'ova_ovo' (thesis), 'ovo' or 'ova'"
-        ))),
-    }
-}
-
-fn strategy_name(s: Strategy) -> &'static str {
-    match s {
-        Strategy::OneVsAllOneVsOne => "ova_ovo",
-        Strategy::OneVsOne => "ovo",
-        Strategy::OneVsAll => "ova",
-    }
+fn parse_strategy(s: &str) -> PyResult<Strategy> {
+    Strategy::parse(s).map_err(PyValueError::new_err)
 }
 
 /// A multi-class RBF SVM (thesis: one-vs-all, one-vs-one breaks ties).
@@ -221,7 +197,7 @@ impl PySvm {
         let dim = x.shape()[1];
         let (vx, vy) = (values(&x), values(&y));
         let (rx, ry) = (&*vx, &*vy);
-        let inner = detached(py, || Svm::train(rx, dim, ry, &params))?;
+        let inner = guarded(py, || Svm::train(rx, dim, ry, &params))?;
         Ok(Self { inner })
     }
 
@@ -233,8 +209,8 @@ impl PySvm {
     ) -> PyResult<Bound<'py, PyArray1<u32>>> {
         let v = values(&x);
         let d = &*v;
-        let labels = detached(py, || self.inner.predict(d))?;
-        Ok(Array1::from(labels).into_pyarray(py))
+        let labels = guarded(py, || self.inner.predict(d))?;
+        Ok(vector(py, labels))
     }
 
     /// Labels (N,) and scores (N, classes): one-vs-all decision values (votes for "ovo").
@@ -247,12 +223,9 @@ impl PySvm {
         let n = x.shape()[0];
         let v = values(&x);
         let d = &*v;
-        let p = detached(py, || self.inner.predict_scores(d))?;
+        let p = guarded(py, || self.inner.predict_scores(d))?;
         let k = self.inner.classes.len();
-        Ok((
-            Array1::from(p.labels).into_pyarray(py),
-            matrix(py, n, k, p.scores),
-        ))
+        Ok((vector(py, p.labels), matrix(py, n, k, p.scores)))
     }
 
     /// Class labels, ascending (score columns follow this order).
@@ -270,7 +243,7 @@ impl PySvm {
     /// The multi-class strategy.
     #[getter]
     fn strategy(&self) -> &'static str {
-        strategy_name(self.inner.strategy)
+        self.inner.strategy.name()
     }
 
     /// Number of distinct support vectors over all machines.
@@ -287,19 +260,19 @@ impl PySvm {
     /// A model from `to_bytes` output.
     #[staticmethod]
     fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = detached(py, || Svm::from_bytes(data))?;
+        let inner = guarded(py, || Svm::from_bytes(data))?;
         Ok(Self { inner })
     }
 
     /// Writes the model to a file.
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        detached(py, || persist::save(&path, &self.inner.to_bytes()))
+        guarded(py, || persist::save(&path, &self.inner.to_bytes()))
     }
 
     /// Reads a model file.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = detached(py, || {
+        let inner = guarded(py, || {
             let b = persist::load(&path)?;
             Svm::from_bytes(&b)
         })?;

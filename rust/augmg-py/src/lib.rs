@@ -2,13 +2,16 @@
 
 mod augment;
 mod behaviour;
+mod convert;
 mod deepmimic;
 mod errors;
 mod features;
 mod graph;
+mod images;
 mod learn;
 mod motion;
 mod pose;
+mod progress;
 mod recognition;
 mod video;
 
@@ -18,7 +21,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BvhError", m.py().get_type::<errors::BvhError>())?;
     m.add("Cancelled", m.py().get_type::<errors::Cancelled>())?;
-    m.add_class::<graph::PyProgress>()?;
+    m.add_class::<progress::PyProgress>()?;
     m.add_class::<graph::PyMotionGraph>()?;
     m.add_class::<augment::PyAugmentCandidate>()?;
     m.add_function(wrap_pyfunction!(graph::distance_matrix, m)?)?;
@@ -26,6 +29,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(motion::load_bvh, m)?)?;
     m.add_function(wrap_pyfunction!(deepmimic::load_deepmimic, m)?)?;
     video::register(m)?;
+    images::register(m)?;
     features::register(m)?;
     learn::register(m)?;
     behaviour::register(m)?;

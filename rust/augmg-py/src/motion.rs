@@ -2,13 +2,13 @@
 
 use std::path::PathBuf;
 
-use augmg_core::motion::{read_bvh, write_bvh, Channel, Joint, Motion, Skeleton};
+use augmg_core::motion::{read_bvh, write_bvh, Channel, Joint, Motion, MotionError, Skeleton};
 use glam::{DMat3, DQuat, DVec3};
-use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::convert::{matrix, quat_array, vec3_array};
 use crate::errors::guarded;
 
 /// An end site as (joint index, offset).
@@ -24,30 +24,6 @@ pub struct PyMotion {
 #[pyfunction]
 pub fn load_bvh(py: Python<'_>, path: PathBuf) -> PyResult<PyMotion> {
     guarded(py, || read_bvh(&path)).map(|inner| PyMotion { inner })
-}
-
-fn vec3_array<'py>(
-    py: Python<'py>,
-    frames: usize,
-    joints: usize,
-    v: &[DVec3],
-) -> Bound<'py, PyArray3<f64>> {
-    let flat: Vec<f64> = v.iter().flat_map(|p| p.to_array()).collect();
-    Array3::from_shape_vec((frames, joints, 3), flat)
-        .expect("shape matches")
-        .into_pyarray(py)
-}
-
-fn quat_array<'py>(
-    py: Python<'py>,
-    frames: usize,
-    joints: usize,
-    q: &[DQuat],
-) -> Bound<'py, PyArray3<f64>> {
-    let flat: Vec<f64> = q.iter().flat_map(|q| [q.w, q.x, q.y, q.z]).collect();
-    Array3::from_shape_vec((frames, joints, 4), flat)
-        .expect("shape matches")
-        .into_pyarray(py)
 }
 
 fn parse_channels(names: &[String], joint: &str) -> PyResult<Vec<Channel>> {
@@ -122,9 +98,7 @@ impl PyMotion {
     fn offsets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let joints = self.inner.skeleton().joints();
         let flat: Vec<f64> = joints.iter().flat_map(|j| j.offset.to_array()).collect();
-        Array2::from_shape_vec((joints.len(), 3), flat)
-            .expect("shape matches")
-            .into_pyarray(py)
+        matrix(py, joints.len(), 3, flat)
     }
 
     /// End sites as (joint index, offset) pairs.
@@ -170,7 +144,7 @@ impl PyMotion {
 
     /// World joint positions, (F, J, 3), in the motion's own axes and units.
     fn world_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let pos = guarded(py, || Ok(self.inner.world_positions()))?;
+        let pos = guarded(py, || Ok::<_, MotionError>(self.inner.world_positions()))?;
         Ok(vec3_array(
             py,
             self.inner.frame_count(),
@@ -181,7 +155,7 @@ impl PyMotion {
 
     /// World joint rotations (w, x, y, z), (F, J, 4).
     fn world_rotations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let (rot, _) = guarded(py, || Ok(self.inner.world_transforms()))?;
+        let (rot, _) = guarded(py, || Ok::<_, MotionError>(self.inner.world_transforms()))?;
         Ok(quat_array(
             py,
             self.inner.frame_count(),

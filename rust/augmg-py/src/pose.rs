@@ -8,55 +8,22 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
+use glam::DVec3;
+
 use augmg_core::pose::{
     self, BBox, KeypointFormat, Keypoints, LandmarkModel, MotionBoxParams, PoseError, PoseOptions,
     RgbImage, SkeletonBodyMap, INPUT_SIZE,
 };
-use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{
-    IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods,
+    PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods,
 };
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
+use crate::convert::{matrix, values, vec3_array, vector};
+use crate::errors::guarded;
 use crate::motion::PyMotion;
-
-/// Runs `work` without the GIL; errors become `ValueError`/`OSError`, panics `RuntimeError`.
-fn detached<T, F>(py: Python<'_>, work: F) -> PyResult<T>
-where
-    T: Send,
-    F: FnOnce() -> Result<T, PoseError> + Send,
-{
-    let outcome = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
-    match outcome {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(e @ PoseError::Io { .. })) => Err(PyOSError::new_err(e.to_string())),
-        Ok(Err(e)) => Err(PyValueError::new_err(e.to_string())),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(PyRuntimeError::new_err(format!(
-                "internal error in augmg core: {what}"
-            )))
-        }
-    }
-}
-
-/// C-order values of an array (copied when not contiguous).
-fn values<T, D>(a: &numpy::PyReadonlyArray<'_, T, D>) -> Vec<T>
-where
-    T: numpy::Element + Copy,
-    D: numpy::ndarray::Dimension,
-{
-    match a.as_slice() {
-        Ok(s) => s.to_vec(),
-        Err(_) => a.as_array().iter().copied().collect(),
-    }
-}
 
 fn parse_format(name: Option<&str>) -> PyResult<Option<KeypointFormat>> {
     name.map(|n| {
@@ -76,26 +43,15 @@ fn kp_dict<'py>(py: Python<'py>, kp: &Keypoints) -> PyResult<Bound<'py, PyDict>>
     let n = kp.len();
     d.set_item("names", kp.names.clone())?;
     let xy: Vec<f64> = kp.xy.iter().flatten().copied().collect();
-    d.set_item(
-        "xy",
-        Array2::from_shape_vec((n, 2), xy)
-            .expect("n x 2")
-            .into_pyarray(py),
-    )?;
-    d.set_item("scores", Array1::from(kp.scores.clone()).into_pyarray(py))?;
+    d.set_item("xy", matrix(py, n, 2, xy))?;
+    d.set_item("scores", vector(py, kp.scores.clone()))?;
     d.set_item("format", kp.format.name())?;
     d.set_item("frame", kp.frame)?;
     d.set_item("image_size", kp.image_size)?;
-    d.set_item(
-        "z",
-        kp.z.as_ref()
-            .map(|z| Array1::from(z.clone()).into_pyarray(py)),
-    )?;
+    d.set_item("z", kp.z.as_ref().map(|z| vector(py, z.clone())))?;
     d.set_item(
         "presence",
-        kp.presence
-            .as_ref()
-            .map(|p| Array1::from(p.clone()).into_pyarray(py)),
+        kp.presence.as_ref().map(|p| vector(py, p.clone())),
     )?;
     d.set_item("person_score", kp.person_score)?;
     Ok(d)
@@ -120,7 +76,7 @@ pub(crate) fn kp_from(
     let flat = values(xy);
     let xy: Vec<[f64; 2]> = flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
     let format = parse_format(format)?.unwrap_or(KeypointFormat::Named);
-    let mut kp = Keypoints::new(names, xy, values(scores), format);
+    let mut kp = Keypoints::new(names, xy, values(scores).into_owned(), format);
     if let Some(z) = z {
         if z.shape() != [n] {
             return Err(PyValueError::new_err(format!(
@@ -128,7 +84,7 @@ pub(crate) fn kp_from(
                 z.shape()
             )));
         }
-        kp.z = Some(values(z));
+        kp.z = Some(values(z).into_owned());
     }
     Ok(kp)
 }
@@ -136,7 +92,7 @@ pub(crate) fn kp_from(
 /// Loads (once per path) and optimises a BlazePose landmark model; later calls are cached.
 #[pyfunction]
 pub fn pose_model_load(py: Python<'_>, path: PathBuf) -> PyResult<()> {
-    detached(py, || LandmarkModel::load(&path).map(|_| ()))
+    guarded(py, || LandmarkModel::load(&path).map(|_| ()))
 }
 
 /// Runs the landmark network on a 256x256x3 float32 crop (RGB 0..1): returns
@@ -155,11 +111,8 @@ pub fn pose_landmarks<'py>(
         )));
     }
     let input = values(&crop);
-    let out = detached(py, || LandmarkModel::load(&path)?.run(&input))?;
-    Ok((
-        Array1::from(out.raw).into_pyarray(py).into_any(),
-        out.person,
-    ))
+    let out = guarded(py, || LandmarkModel::load(&path)?.run(&input))?;
+    Ok((vector(py, out.raw).into_any(), out.person))
 }
 
 /// Estimates the 2D pose in an RGB uint8 image (H, W, 3) around `box` (x0, y0, x1, y1), or
@@ -188,7 +141,7 @@ pub fn estimate_pose<'py>(
         refine_passes,
         ..PoseOptions::default()
     };
-    let est = detached(py, || {
+    let est = guarded(py, || {
         let m = LandmarkModel::load(&model)?;
         let img = RgbImage {
             data: &data,
@@ -239,8 +192,8 @@ pub fn motion_box<'py>(
         dilate,
         min_fraction,
     };
-    let b = detached(py, || {
-        Ok(pose::motion_box(&a, &b, &c, shape[1], shape[0], &params))
+    let b = guarded(py, || {
+        Ok::<_, PoseError>(pose::motion_box(&a, &b, &c, shape[1], shape[0], &params))
     })?;
     Ok(b.map(|b| (b.x0, b.y0, b.x1, b.y1)))
 }
@@ -255,7 +208,7 @@ pub fn read_keypoints<'py>(
     image_size: Option<(u32, u32)>,
 ) -> PyResult<Bound<'py, PyList>> {
     let format = parse_format(format)?;
-    let all = detached(py, || pose::read_keypoints(&path, format, image_size))?;
+    let all = guarded(py, || pose::read_keypoints(&path, format, image_size))?;
     let list = PyList::empty(py);
     for kp in &all {
         list.append(kp_dict(py, kp)?)?;
@@ -284,7 +237,7 @@ pub fn body_keypoints<'py>(
                 "presence must have one value per name",
             ));
         }
-        kp.presence = Some(values(&p));
+        kp.presence = Some(values(&p).into_owned());
     }
     let body = kp.body_with(&overrides.unwrap_or_default());
     kp_dict(py, &body)
@@ -303,7 +256,7 @@ pub fn estimate_viewpoint<'py>(
     z: Option<PyReadonlyArray1<'py, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
-    let e = detached(py, || pose::estimate_viewpoint(&kp))?;
+    let e = guarded(py, || pose::estimate_viewpoint(&kp))?;
     let d = PyDict::new(py);
     d.set_item("viewpoint", e.viewpoint.name())?;
     d.set_item("yaw", e.yaw)?;
@@ -323,14 +276,28 @@ pub fn body_positions<'py>(
     mapping: Option<HashMap<String, String>>,
 ) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
     let m = &motion.inner;
-    let (names, pos) = detached(py, || {
+    let (names, pos) = guarded(py, || {
         let map = SkeletonBodyMap::new(m.skeleton(), &mapping.unwrap_or_default())?;
-        Ok((map.names.clone(), map.positions(m)))
+        Ok::<_, PoseError>((map.names.clone(), map.positions(m)))
     })?;
     let (f, j) = (m.frame_count(), names.len());
-    let flat: Vec<f64> = pos.iter().flat_map(|p| p.to_array()).collect();
-    let arr = Array3::from_shape_vec((f, j, 3), flat).expect("F x J x 3");
-    Ok((names, arr.into_pyarray(py).into_any()))
+    Ok((names, vec3_array(py, f, j, &pos).into_any()))
+}
+
+/// A 3x4 projection matrix as a core camera.
+fn camera_from(c: &PyReadonlyArray2<'_, f64>) -> PyResult<pose::Camera> {
+    if c.shape() != [3, 4] {
+        return Err(PyValueError::new_err(format!(
+            "camera must be a 3x4 projection matrix, got shape {:?}",
+            c.shape()
+        )));
+    }
+    let v = values(c);
+    let mut p = [[0.0; 4]; 3];
+    for (i, row) in p.iter_mut().enumerate() {
+        row.copy_from_slice(&v[i * 4..i * 4 + 4]);
+    }
+    Ok(pose::Camera { p })
 }
 
 /// A 3x4 camera or a viewpoint name as a match view; `None` when neither is given.
@@ -339,20 +306,7 @@ pub(crate) fn parse_view(
     viewpoint: Option<&str>,
 ) -> PyResult<Option<pose::MatchView>> {
     Ok(match (camera, viewpoint) {
-        (Some(c), _) => {
-            if c.shape() != [3, 4] {
-                return Err(PyValueError::new_err(format!(
-                    "camera must be a 3x4 projection matrix, got shape {:?}",
-                    c.shape()
-                )));
-            }
-            let v = values(c);
-            let mut p = [[0.0; 4]; 3];
-            for (i, row) in p.iter_mut().enumerate() {
-                row.copy_from_slice(&v[i * 4..i * 4 + 4]);
-            }
-            Some(pose::MatchView::Camera(pose::Camera { p }))
-        }
+        (Some(c), _) => Some(pose::MatchView::Camera(camera_from(c)?)),
         (None, Some(name)) => Some(pose::MatchView::Viewpoint(
             pose::Viewpoint::parse(name).ok_or_else(|| {
                 PyValueError::new_err(format!(
@@ -362,6 +316,48 @@ pub(crate) fn parse_view(
         )),
         (None, None) => None,
     })
+}
+
+/// A 3x4 pinhole projection `K [R | -R eye]` looking from `eye` at `target` (image y down,
+/// principal point at the centre of `size` = (width, height), `focal` in pixels).
+#[pyfunction]
+#[pyo3(signature = (eye, target, focal, size, up=(0.0, 1.0, 0.0)))]
+pub fn look_at(
+    py: Python<'_>,
+    eye: (f64, f64, f64),
+    target: (f64, f64, f64),
+    focal: f64,
+    size: (f64, f64),
+    up: (f64, f64, f64),
+) -> Bound<'_, PyArray2<f64>> {
+    let v = |t: (f64, f64, f64)| DVec3::new(t.0, t.1, t.2);
+    let cam = pose::Camera::look_at(v(eye), v(target), v(up), focal, size.0 / 2.0, size.1 / 2.0);
+    matrix(py, 3, 4, cam.p.iter().flatten().copied().collect())
+}
+
+/// World points (N, 3) projected to pixels (N, 2) by a 3x4 camera; points behind it are NaN.
+#[pyfunction]
+pub fn project<'py>(
+    py: Python<'py>,
+    camera: PyReadonlyArray2<'py, f64>,
+    points: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let cam = camera_from(&camera)?;
+    if points.shape()[1] != 3 {
+        return Err(PyValueError::new_err(format!(
+            "points must be (N, 3), got shape {:?}",
+            points.shape()
+        )));
+    }
+    let v = values(&points);
+    let uv: Vec<f64> = v
+        .chunks_exact(3)
+        .flat_map(|p| {
+            cam.project(DVec3::new(p[0], p[1], p[2]))
+                .unwrap_or([f64::NAN, f64::NAN])
+        })
+        .collect();
+    Ok(matrix(py, uv.len() / 2, 2, uv))
 }
 
 /// The `top` best mocap frames for a 2D pose: `[(clip index, frame, cost)]`, lowest cost
@@ -392,7 +388,7 @@ pub fn match_pose<'py>(
         length_weight,
         ..pose::MatchOptions::default()
     };
-    let found = detached(py, || {
+    let found = guarded(py, || {
         let view = match view {
             Some(v) => v,
             None => pose::MatchView::Viewpoint(pose::estimate_viewpoint(&kp)?.viewpoint),
@@ -417,5 +413,15 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(estimate_viewpoint, m)?)?;
     m.add_function(wrap_pyfunction!(body_positions, m)?)?;
     m.add_function(wrap_pyfunction!(match_pose, m)?)?;
+    m.add_function(wrap_pyfunction!(look_at, m)?)?;
+    m.add_function(wrap_pyfunction!(project, m)?)?;
+    let py = m.py();
+    m.add("BODY_JOINTS", PyTuple::new(py, pose::BODY_JOINTS)?)?;
+    m.add("BODY_EXTRAS", PyTuple::new(py, pose::BODY_EXTRAS)?)?;
+    m.add("BODY_PARTS", PyTuple::new(py, pose::BODY_PARTS)?)?;
+    m.add(
+        "VIEWPOINTS",
+        PyTuple::new(py, pose::Viewpoint::ALL.map(|v| v.name()))?,
+    )?;
     Ok(())
 }

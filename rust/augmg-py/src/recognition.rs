@@ -3,130 +3,43 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use augmg_core::features::{Difference, GrayVideo, GroupingParams};
-use augmg_core::learn::Components;
-use augmg_core::recognition::{ActionRecognizer, RecognitionError, RecognizerParams};
-use numpy::ndarray::Array1;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use augmg_core::features::GrayVideo;
+use augmg_core::recognition::{
+    ActionRecognizer, ConfusionCounts, RecognitionError, RecognizerParams, SettingError,
+    SettingValue,
+};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
+use pyo3::types::{PyBytes, PyFloat};
 
-use crate::errors::Cancelled;
-use crate::features::{matrix, values};
-use crate::graph::PyProgress;
-use crate::learn::{parse_gamma, parse_strategy};
+use crate::convert::{matrix, values, vector};
+use crate::errors::guarded;
+use crate::progress::PyProgress;
 
-/// The keyword settings `train` accepts (see `python/augmg/recognition.py` for their meaning).
-const PARAMS: &[&str] = &[
-    "fps",
-    "points",
-    "min_distance",
-    "min_magnitude",
-    "silhouette_threshold",
-    "difference",
-    "flow_levels",
-    "flow_window",
-    "sift_radius",
-    "sift_grid",
-    "branching",
-    "depth",
-    "kmeans_iter",
-    "seed",
-    "vocabulary_sample",
-    "histogram_window",
-    "grouping_threshold",
-    "pca",
-    "svm_c",
-    "svm_gamma",
-    "svm_strategy",
-    "svm_sample",
-    "smoothing_window",
-];
-
-fn to_py(e: RecognitionError) -> PyErr {
-    use augmg_core::learn::LearnError;
-    match e {
-        RecognitionError::Cancelled => Cancelled::new_err("cancelled"),
-        RecognitionError::Learn(LearnError::Io { .. }) => PyOSError::new_err(e.to_string()),
-        _ => PyValueError::new_err(e.to_string()),
+/// A Python keyword value as a core setting value (`TypeError` for other kinds).
+fn setting_value(v: &Bound<'_, PyAny>) -> PyResult<SettingValue> {
+    if v.is_none() {
+        Ok(SettingValue::Absent)
+    } else if let Ok(s) = v.extract::<String>() {
+        Ok(SettingValue::Text(s))
+    } else if v.is_instance_of::<PyFloat>() {
+        Ok(SettingValue::Float(v.extract()?))
+    } else if let Ok(i) = v.extract::<i64>() {
+        Ok(SettingValue::Int(i))
+    } else {
+        Ok(SettingValue::Float(v.extract()?))
     }
 }
 
-/// Runs `work` without the GIL; panics become `RuntimeError`.
-fn detached<T: Send>(
-    py: Python<'_>,
-    work: impl FnOnce() -> Result<T, RecognitionError> + Send,
-) -> PyResult<T> {
-    match py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work))) {
-        Ok(r) => r.map_err(to_py),
-        Err(panic) => {
-            let what = panic
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| panic.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(PyRuntimeError::new_err(format!(
-                "internal error in augmg core: {what}"
-            )))
-        }
-    }
-}
-
+/// The recogniser settings from `train`'s keywords, set by name in the core.
 fn parse_params(given: HashMap<String, Bound<'_, PyAny>>) -> PyResult<RecognizerParams> {
     let mut p = RecognizerParams::default();
     for (key, v) in given {
-        match key.as_str() {
-            "fps" => p.fps = v.extract()?,
-            "points" => p.extract.salient.count = v.extract()?,
-            "min_distance" => p.extract.salient.min_distance = v.extract()?,
-            "min_magnitude" => p.extract.salient.min_magnitude = v.extract()?,
-            "silhouette_threshold" => p.extract.silhouette.threshold = v.extract()?,
-            "difference" => {
-                p.extract.silhouette.difference = match v.extract::<String>()?.as_str() {
-                    "previous" => Difference::Previous,
-                    "central" => Difference::Central,
-                    other => {
-                        return Err(PyValueError::new_err(format!(
-                            "difference {other:?}: 'previous' or 'central'"
-                        )))
-                    }
-                }
-            }
-            "flow_levels" => p.extract.flow.levels = v.extract()?,
-            "flow_window" => p.extract.flow.window_radius = v.extract()?,
-            "sift_radius" => p.extract.sift.radius = v.extract()?,
-            "sift_grid" => p.extract.sift.grid = v.extract()?,
-            "branching" => p.vocabulary.branching = v.extract()?,
-            "depth" => p.vocabulary.depth = v.extract()?,
-            "kmeans_iter" => p.vocabulary.max_iter = v.extract()?,
-            "seed" => p.vocabulary.seed = v.extract()?,
-            "vocabulary_sample" => p.vocabulary_sample = v.extract()?,
-            "histogram_window" => p.histogram_window = v.extract()?,
-            "grouping_threshold" => {
-                p.grouping = v
-                    .extract::<Option<f32>>()?
-                    .map(|threshold| GroupingParams { threshold })
-            }
-            "pca" => {
-                p.pca = if let Ok(n) = v.extract::<usize>() {
-                    Components::Count(n)
-                } else {
-                    Components::Variance(v.extract::<f64>()?)
-                }
-            }
-            "svm_c" => p.svm.c = v.extract()?,
-            "svm_gamma" => p.svm.gamma = parse_gamma(&v)?,
-            "svm_strategy" => p.svm.strategy = parse_strategy(&v.extract::<String>()?)?,
-            "svm_sample" => p.svm_sample = v.extract()?,
-            "smoothing_window" => p.smoothing_window = v.extract()?,
-            _ => {
-                return Err(PyValueError::new_err(format!(
-                    "unknown recogniser setting {key:?}; known: {}",
-                    PARAMS.join(", ")
-                )))
-            }
-        }
+        p.set(&key, setting_value(&v)?).map_err(|e| match e {
+            SettingError::WrongType { .. } => PyTypeError::new_err(e.to_string()),
+            _ => PyValueError::new_err(e.to_string()),
+        })?;
     }
     Ok(p)
 }
@@ -182,7 +95,7 @@ impl PyActionRecognizer {
         let params = parse_params(params.unwrap_or_default())?;
         let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
         let frames = Frames::new(&videos);
-        let inner = detached(py, || {
+        let inner = guarded(py, || {
             ActionRecognizer::train(&frames.videos()?, &labels, &params, &progress)
         })?;
         Ok(Self { inner })
@@ -202,11 +115,11 @@ impl PyActionRecognizer {
         let n = video.shape()[0];
         let one = [video];
         let frames = Frames::new(&one);
-        let r = detached(py, || self.inner.predict(&frames.videos()?[0]))?;
+        let r = guarded(py, || self.inner.predict(&frames.videos()?[0]))?;
         let a = self.inner.labels.len();
         Ok((
-            Array1::from(r.raw).into_pyarray(py),
-            Array1::from(r.smoothed).into_pyarray(py),
+            vector(py, r.raw),
+            vector(py, r.smoothed),
             matrix(py, n, a, r.scores),
         ))
     }
@@ -223,7 +136,7 @@ impl PyActionRecognizer {
     ) -> PyResult<(Bound<'py, PyArray2<u64>>, Bound<'py, PyArray2<u64>>)> {
         let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
         let frames = Frames::new(&videos);
-        let (raw, smoothed) = detached(py, || {
+        let (raw, smoothed) = guarded(py, || {
             self.inner.evaluate(&frames.videos()?, &labels, &progress)
         })?;
         let a = self.inner.labels.len();
@@ -242,7 +155,7 @@ impl PyActionRecognizer {
         let n = video.shape()[0];
         let one = [video];
         let frames = Frames::new(&one);
-        let x = detached(py, || self.inner.features(&frames.videos()?[0]))?;
+        let x = guarded(py, || self.inner.features(&frames.videos()?[0]))?;
         Ok(matrix(py, n, self.inner.feature_dim(), x))
     }
 
@@ -296,19 +209,19 @@ impl PyActionRecognizer {
     /// From `to_bytes` output.
     #[staticmethod]
     fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = detached(py, || ActionRecognizer::from_bytes(data))?;
+        let inner = guarded(py, || ActionRecognizer::from_bytes(data))?;
         Ok(Self { inner })
     }
 
     /// Writes the model to `path`.
     fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        detached(py, || self.inner.save(&path))
+        guarded(py, || self.inner.save(&path))
     }
 
     /// Reads a model written by `save`.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = detached(py, || ActionRecognizer::load(&path))?;
+        let inner = guarded(py, || ActionRecognizer::load(&path))?;
         Ok(Self { inner })
     }
 
@@ -317,6 +230,28 @@ impl PyActionRecognizer {
     }
 }
 
+/// Confusion counts (classes, classes) uint64 of true class indices (`None`: not counted)
+/// against predicted ones; pairs with an index out of range are skipped.
+#[pyfunction]
+pub fn confusion_counts(
+    py: Python<'_>,
+    classes: usize,
+    truth: Vec<Option<u32>>,
+    predicted: Vec<u32>,
+) -> PyResult<Bound<'_, PyArray2<u64>>> {
+    if truth.len() != predicted.len() {
+        return Err(PyValueError::new_err(format!(
+            "{} true labels but {} predicted",
+            truth.len(),
+            predicted.len()
+        )));
+    }
+    let c = ConfusionCounts::tally(classes, &truth, &predicted);
+    Ok(matrix(py, classes, classes, c.counts))
+}
+
+/// Registers the recogniser class and `confusion_counts` on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(confusion_counts, m)?)?;
     m.add_class::<PyActionRecognizer>()
 }

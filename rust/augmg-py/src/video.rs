@@ -5,39 +5,13 @@
 
 use std::path::PathBuf;
 
-use augmg_core::video::{self, Backend, DecodeOptions, Fit, SourceKind, VideoError as CoreError};
-use numpy::ndarray::{Array1, Array3, Array4};
-use numpy::IntoPyArray;
+use augmg_core::video::{self, Backend, DecodeOptions, Fit, SourceKind};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-pyo3::create_exception!(
-    _native,
-    VideoError,
-    PyValueError,
-    "A video or image sequence that cannot be decoded; the message names the file and frame."
-);
-
-fn to_py(err: CoreError) -> PyErr {
-    VideoError::new_err(err.to_string())
-}
-
-/// Runs `work` without the GIL; errors and panics become `VideoError`.
-fn detached<T: Send>(
-    py: Python<'_>,
-    path: &std::path::Path,
-    work: impl FnOnce() -> Result<T, CoreError> + Send,
-) -> PyResult<T> {
-    let outcome = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
-    match outcome {
-        Ok(result) => result.map_err(to_py),
-        Err(_) => Err(VideoError::new_err(format!(
-            "{}: internal error in augmg core while decoding",
-            path.display()
-        ))),
-    }
-}
+use crate::convert::{array4, cube, vector};
+use crate::errors::{guarded, VideoError};
 
 fn parse_backend(name: &str) -> PyResult<Backend> {
     Backend::parse(name).ok_or_else(|| {
@@ -50,7 +24,7 @@ fn parse_backend(name: &str) -> PyResult<Backend> {
 /// Decodes a video file, image directory or printf pattern into
 /// `(frames, info)`: frames (F, H, W) or (F, H, W, 3) uint8 and a dict of facts.
 #[pyfunction]
-#[pyo3(signature = (path, size=Some((160, 120)), fps=Some(20.0), gray=true, fit="letterbox", sequence_fps=25.0, backend="auto"))]
+#[pyo3(signature = (path, size=Some(augmg_core::WORKING_SIZE), fps=Some(augmg_core::WORKING_FPS), gray=true, fit="letterbox", sequence_fps=25.0, backend="auto"))]
 #[allow(clippy::too_many_arguments)]
 pub fn load_video<'py>(
     py: Python<'py>,
@@ -73,7 +47,7 @@ pub fn load_video<'py>(
         sequence_fps,
         backend: parse_backend(backend)?,
     };
-    let v = detached(py, &path, || video::load_video(&path, &opts))?;
+    let v = guarded(py, || video::load_video(&path, &opts))?;
     let (n, h, w, c) = (
         v.frame_count(),
         v.height as usize,
@@ -81,24 +55,15 @@ pub fn load_video<'py>(
         v.channels as usize,
     );
     let frames = if c == 1 {
-        Array3::from_shape_vec((n, h, w), v.frames)
-            .expect("shape matches")
-            .into_pyarray(py)
-            .into_any()
+        cube(py, (n, h, w), v.frames).into_any()
     } else {
-        Array4::from_shape_vec((n, h, w, c), v.frames)
-            .expect("shape matches")
-            .into_pyarray(py)
-            .into_any()
+        array4(py, (n, h, w, c), v.frames).into_any()
     };
     let info = PyDict::new(py);
     info.set_item("fps", v.fps)?;
     let indices: Vec<i64> = v.source_indices.iter().map(|&i| i as i64).collect();
-    info.set_item("source_indices", Array1::from(indices).into_pyarray(py))?;
-    info.set_item(
-        "source_times",
-        Array1::from(v.source_times).into_pyarray(py),
-    )?;
+    info.set_item("source_indices", vector(py, indices))?;
+    info.set_item("source_times", vector(py, v.source_times))?;
     let p = v.placement;
     let place = PyDict::new(py);
     place.set_item("scale_x", p.scale_x)?;
@@ -140,7 +105,7 @@ pub fn video_frames_rgb<'py>(
     backend: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
     let backend = parse_backend(backend)?;
-    let frames = detached(py, &path, || video::frames_rgb(&path, &indices, backend))?;
+    let frames = guarded(py, || video::frames_rgb(&path, &indices, backend))?;
     let (h, w) = frames
         .first()
         .map(|f| (f.height as usize, f.width as usize))
@@ -158,10 +123,7 @@ pub fn video_frames_rgb<'py>(
         }
         flat.extend_from_slice(&f.data);
     }
-    Ok(Array4::from_shape_vec((k, h, w, 3), flat)
-        .expect("shape matches")
-        .into_pyarray(py)
-        .into_any())
+    Ok(array4(py, (k, h, w, 3), flat).into_any())
 }
 
 /// Which container decoders this build has: `{"native": bool, "cli": bool, "default": str}`.
@@ -183,8 +145,10 @@ pub fn video_backends(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
-/// Registers the video functions and `VideoError` on the module.
+/// Registers the video functions, `VideoError` and the working rate and size on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("WORKING_FPS", augmg_core::WORKING_FPS)?;
+    m.add("WORKING_SIZE", augmg_core::WORKING_SIZE)?;
     m.add("VideoError", m.py().get_type::<VideoError>())?;
     m.add_function(wrap_pyfunction!(load_video, m)?)?;
     m.add_function(wrap_pyfunction!(video_frames_rgb, m)?)?;

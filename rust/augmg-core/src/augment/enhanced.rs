@@ -22,10 +22,10 @@
 use rayon::prelude::*;
 
 use super::options::{AugmentOptions, Side};
+use crate::graph::GraphError;
 use crate::graph::{
     DistanceInputs, EdgeKind, MotionGraph, Node, PointCloud, Route, RouteCost, Transition,
 };
-use crate::motion::MotionError;
 
 /// A candidate reference point: frame `frame` of graph clip `clip` and its 2D match cost.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,7 +65,7 @@ pub fn enhanced_candidates(
     from: &Side,
     to: &Side,
     opts: &AugmentOptions,
-) -> Result<Vec<Route>, MotionError> {
+) -> Result<Vec<Route>, GraphError> {
     opts.check()?;
     let db = graph.database();
     for r in references {
@@ -74,7 +74,7 @@ pub fn enhanced_candidates(
             .get(r.clip)
             .is_none_or(|c| r.frame >= c.motion.frame_count())
         {
-            return Err(MotionError::Invalid(format!(
+            return Err(GraphError::Invalid(format!(
                 "reference frame {} of clip {} is outside the graph's clips",
                 r.frame, r.clip
             )));
@@ -161,7 +161,7 @@ where
         self.graph.window()
     }
 
-    fn slice(&self, clip: usize, start: usize, end: usize) -> Result<PointCloud, MotionError> {
+    fn slice(&self, clip: usize, start: usize, end: usize) -> Result<PointCloud, GraphError> {
         let m = self.graph.database().clips()[clip]
             .motion
             .slice(start, end)?;
@@ -169,7 +169,7 @@ where
     }
 
     /// best[x]: the cheapest blend from an A-side frame into w ending at z0 = z - x.
-    fn entering(&self, w: usize, z: usize) -> Result<Vec<Option<Best>>, MotionError> {
+    fn entering(&self, w: usize, z: usize) -> Result<Vec<Option<Best>>, GraphError> {
         let k = self.window();
         let lo = z.saturating_sub(self.opts.max_enter).max(k);
         if lo > z {
@@ -193,7 +193,7 @@ where
     }
 
     /// best[y]: the cheapest blend out of w starting at z2 = z + y into a B-side frame.
-    fn leaving(&self, w: usize, z: usize) -> Result<Vec<Option<Best>>, MotionError> {
+    fn leaving(&self, w: usize, z: usize) -> Result<Vec<Option<Best>>, GraphError> {
         let k = self.window();
         let nw = self.clouds[w].frames;
         if nw < k || z + k > nw {
@@ -218,17 +218,11 @@ where
     }
 
     /// The exact D and alignment of entry (i, j) between two graph clips.
-    fn transition(
-        &self,
-        a: usize,
-        i: usize,
-        b: usize,
-        j: usize,
-    ) -> Result<Transition, MotionError> {
+    fn transition(&self, a: usize, i: usize, b: usize, j: usize) -> Result<Transition, GraphError> {
         let inputs = DistanceInputs::new(&self.clouds[a], &self.clouds[b], self.window())?;
         let (cost, alignment) = inputs
             .entry(i, j)
-            .ok_or_else(|| MotionError::Invalid(format!("entry ({i}, {j}) does not fit")))?;
+            .ok_or_else(|| GraphError::Invalid(format!("entry ({i}, {j}) does not fit")))?;
         Ok(Transition {
             from_clip: a,
             i,
@@ -239,7 +233,7 @@ where
         })
     }
 
-    fn route(&self, r: &Reference) -> Result<Option<Route>, MotionError> {
+    fn route(&self, r: &Reference) -> Result<Option<Route>, GraphError> {
         let (w, z, k) = (r.clip, r.frame, self.window());
         let (Some((x, inb)), Some((y, outb))) = (
             cheapest(&self.entering(w, z)?, self.per_frame),

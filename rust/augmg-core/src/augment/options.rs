@@ -1,7 +1,7 @@
 //! What an augmentation search looks for and how it weighs the terms.
 
 use crate::graph::ClipDatabase;
-use crate::motion::MotionError;
+use crate::graph::GraphError;
 use crate::pose::MatchOptions;
 
 /// One end of the change: every frame with a label, or a frame range of one clip.
@@ -22,10 +22,10 @@ impl Side {
     pub(crate) fn resolve<'a>(
         &'a self,
         db: &'a ClipDatabase,
-    ) -> Result<impl Fn(usize, usize) -> bool + Sync + 'a, MotionError> {
+    ) -> Result<impl Fn(usize, usize) -> bool + Sync + 'a, GraphError> {
         let label = match self {
             Side::Label(name) => Some(db.label_id(name).ok_or_else(|| {
-                MotionError::Invalid(format!(
+                GraphError::Invalid(format!(
                     "unknown label '{name}'; the graph has {:?}",
                     db.label_names()
                 ))
@@ -33,7 +33,7 @@ impl Side {
             Side::Frames { clip, start, end } => {
                 let n = db.clips().get(*clip).map(|c| c.motion.frame_count());
                 if n.is_none_or(|n| start >= end || *end > n) {
-                    return Err(MotionError::Invalid(format!(
+                    return Err(GraphError::Invalid(format!(
                         "frames {start}..{end} of clip {clip} are empty or outside the graph's clips"
                     )));
                 }
@@ -89,10 +89,10 @@ impl Default for AugmentOptions {
 }
 
 impl AugmentOptions {
-    pub(crate) fn check(&self) -> Result<(), MotionError> {
+    pub(crate) fn check(&self) -> Result<(), GraphError> {
         let ok = |v: f64| v.is_finite() && v >= 0.0;
         if self.candidates == 0 || !ok(self.responsiveness) || !ok(self.match_weight) {
-            return Err(MotionError::Invalid(
+            return Err(GraphError::Invalid(
                 "augment: candidates must be positive, responsiveness and match_weight finite and non-negative".into(),
             ));
         }

@@ -4,12 +4,12 @@ use std::collections::HashMap;
 
 use super::enhanced::{enhanced_candidates, Reference};
 use super::options::{AugmentOptions, Side};
+use crate::graph::GraphError;
 use crate::graph::{MotionGraph, Route};
-use crate::motion::MotionError;
 use crate::pose::{match_pose, Keypoints, MatchClip, MatchView};
 
-fn pose_error(e: crate::pose::PoseError) -> MotionError {
-    MotionError::Invalid(e.to_string())
+fn pose_error(e: crate::pose::PoseError) -> GraphError {
+    GraphError::Invalid(e.to_string())
 }
 
 /// The `opts.candidates` frames of the graph's clips (any clip and label) whose projection
@@ -21,7 +21,7 @@ pub fn reference_points(
     view: MatchView,
     overrides: &HashMap<String, String>,
     opts: &AugmentOptions,
-) -> Result<Vec<Reference>, MotionError> {
+) -> Result<Vec<Reference>, GraphError> {
     opts.check()?;
     let clips = graph
         .database()
@@ -51,7 +51,7 @@ pub fn augment_candidates(
     overrides: &HashMap<String, String>,
     (from, to): (&Side, &Side),
     opts: &AugmentOptions,
-) -> Result<Vec<Route>, MotionError> {
+) -> Result<Vec<Route>, GraphError> {
     let references = reference_points(graph, kp, view, overrides, opts)?;
     enhanced_candidates(graph, &references, from, to, opts)
 }

@@ -340,15 +340,28 @@ fn augment_insert_discard_save_load_and_walk() {
     without.discard_augmented(id).unwrap();
     without.save(&path).unwrap();
     let saved = std::fs::read(&path).unwrap();
-    // Version 1: no checksum (bytes 12..16), no empty list (0) and id counter (1) at the end.
-    let mut bytes = saved[..12].to_vec();
-    bytes.extend_from_slice(&saved[16..saved.len() - 2]);
-    bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
+    // Version 1: the graph's own layout (magic, version, no checksum) around the container's
+    // body (after its 27-byte header) without the empty list (0) and id counter (1) at the end.
+    let mut bytes = b"AUGMGGRF".to_vec();
+    bytes.extend_from_slice(&1u32.to_le_bytes());
+    bytes.extend_from_slice(&saved[27..saved.len() - 2]);
     let v1 = dir.join("v1.augmg");
     std::fs::write(&v1, bytes).unwrap();
     let old = MotionGraph::load(&v1).unwrap();
     assert!(old.augmented().is_empty());
     assert_eq!(old.structure().edges, plain.edges);
+    // Version 3: the graph's own layout with a CRC-32 of the body.
+    let body = &saved[27..];
+    let mut bytes = b"AUGMGGRF".to_vec();
+    bytes.extend_from_slice(&3u32.to_le_bytes());
+    bytes.extend_from_slice(&crc32fast::hash(body).to_le_bytes());
+    bytes.extend_from_slice(body);
+    let v3 = dir.join("v3.augmg");
+    std::fs::write(&v3, bytes).unwrap();
+    assert_eq!(
+        MotionGraph::load(&v3).unwrap().structure().edges,
+        plain.edges
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -376,7 +389,7 @@ fn augment_blend_alignments_hold_in_clip_coordinates() {
             &g.database().clips()[t.to_clip].motion,
         );
         let (wa, wb, n) = (ma.world_positions(), mb.world_positions(), ma.joint_count());
-        let place = crate::graph::Placement::default().then_inner(&t.alignment);
+        let place = crate::graph::FloorTransform::default().then_inner(&t.alignment);
         let mut sum = 0.0;
         for p in 0..k {
             let (fa, fb) = (t.i + 1 - k + p, t.j + p);

@@ -1,7 +1,5 @@
 //! Errors of the behaviour model and its HMMs.
 
-use crate::motion::MotionError;
-
 /// What can go wrong when building, fitting, applying or reading a behaviour model.
 #[derive(Debug, thiserror::Error)]
 pub enum BehaviourError {
@@ -24,19 +22,6 @@ pub enum BehaviourError {
     },
 }
 
-impl From<BehaviourError> for MotionError {
-    fn from(err: BehaviourError) -> Self {
-        match err {
-            BehaviourError::Io { path, source } => MotionError::Io {
-                path: path.into(),
-                source,
-            },
-            other => MotionError::Invalid(other.to_string()),
-        }
-    }
-}
-
-/// Shorthand for an `Invalid` error.
 pub(crate) fn invalid(message: impl Into<String>) -> BehaviourError {
     BehaviourError::Invalid(message.into())
 }

@@ -27,7 +27,7 @@ pub use error::BehaviourError;
 pub use hmm::{Hmm, HmmFit, HmmFitOptions, Learn};
 pub use hsmm::{Counts, Hsmm, HsmmFit, HsmmFitOptions, DURATION_FLOOR};
 pub use model::{
-    BehaviourModel, Confusion, FitOptions, FitSummary, SegmentReadings, DECODE_FLOOR,
+    BehaviourModel, ConfusionRates, FitOptions, FitSummary, SegmentReadings, DECODE_FLOOR,
     DEFAULT_MIN_SECONDS, EMISSION_FLOOR, FORMAT, FORMAT_VERSION,
 };
 pub use readings::Readings;

@@ -33,15 +33,15 @@ pub const EMISSION_FLOOR: f64 = 1e-6;
 pub const DECODE_FLOOR: f64 = 1e-12;
 
 /// A confusion matrix: `{true action: {observed label: probability (or count)}}`.
-pub type Confusion = BTreeMap<String, BTreeMap<String, f64>>;
+pub type ConfusionRates = BTreeMap<String, BTreeMap<String, f64>>;
 
 /// How a recogniser reads whole segments (see [`Readings`]): `segments` is `{true action:
 /// {action read: p}}`, `frames` is `{action read: {observed label: p}}` (rows normalised and
 /// floored like a confusion matrix).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SegmentReadings {
-    pub segments: Confusion,
-    pub frames: Confusion,
+    pub segments: ConfusionRates,
+    pub frames: ConfusionRates,
 }
 
 /// What the observed labels say about the actions.
@@ -50,14 +50,14 @@ enum Evidence<'a> {
     /// Every label is the truth.
     Truth,
     /// Independent frame errors.
-    Frames(&'a Confusion),
+    Frames(&'a ConfusionRates),
     /// Whole-segment readings, then frame errors.
     Segments(&'a SegmentReadings),
 }
 
 impl<'a> Evidence<'a> {
     /// The matrix whose rows name the actions and whose columns are observed labels.
-    fn rows(self) -> Option<&'a Confusion> {
+    fn rows(self) -> Option<&'a ConfusionRates> {
         match self {
             Evidence::Truth => None,
             Evidence::Frames(c) => Some(c),
@@ -93,7 +93,7 @@ pub struct FitOptions {
 impl Default for FitOptions {
     fn default() -> Self {
         FitOptions {
-            fps: 20.0,
+            fps: crate::WORKING_FPS,
             max_seconds: 10.0,
             min_seconds: DEFAULT_MIN_SECONDS,
             max_iter: 300,
@@ -178,7 +178,7 @@ fn longest_run<T: PartialEq>(seq: &[T]) -> usize {
 
 /// Emission rows from a confusion matrix over `labels` (hidden) and `observed` (columns).
 fn confusion_rows(
-    confusion: &Confusion,
+    confusion: &ConfusionRates,
     labels: &[String],
     observed: &[String],
 ) -> Result<Vec<f64>, BehaviourError> {
@@ -222,7 +222,7 @@ impl BehaviourModel {
     /// row that is missing, negative or sums to zero, a bad `fps`.
     pub fn fit<S: AsRef<str>>(
         sequences: &[Vec<S>],
-        confusion: Option<&Confusion>,
+        confusion: Option<&ConfusionRates>,
         options: &FitOptions,
     ) -> Result<Self, BehaviourError> {
         let evidence = confusion.map_or(Evidence::Truth, Evidence::Frames);

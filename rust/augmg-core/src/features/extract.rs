@@ -24,7 +24,7 @@ pub struct ExtractParams {
 
 /// Salient points of a video and their descriptors.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Keypoints {
+pub struct PointFeatures {
     /// The points, in frame order.
     pub points: Vec<SalientPoint>,
     /// Descriptors, `points.len() x dim` row-major.
@@ -33,7 +33,7 @@ pub struct Keypoints {
     pub dim: usize,
 }
 
-impl Keypoints {
+impl PointFeatures {
     /// Frame index of each point.
     pub fn frames(&self) -> Vec<u32> {
         self.points.iter().map(|p| p.t).collect()
@@ -102,11 +102,11 @@ fn bounding_box(mask: &[u8], w: usize, h: usize, margin: usize) -> (usize, usize
 }
 
 /// Runs the feature pass over a whole video.
-pub fn extract(video: &GrayVideo, params: &ExtractParams) -> Result<Keypoints, FeatureError> {
+pub fn extract(video: &GrayVideo, params: &ExtractParams) -> Result<PointFeatures, FeatureError> {
     let sift = Sift3d::new(params.sift.clone())?;
     let dim = sift.dim();
     if video.is_empty() {
-        return Ok(Keypoints {
+        return Ok(PointFeatures {
             points: Vec::new(),
             descriptors: Vec::new(),
             dim,
@@ -131,7 +131,7 @@ pub fn extract(video: &GrayVideo, params: &ExtractParams) -> Result<Keypoints, F
         points.extend(p);
         descriptors.extend(d);
     }
-    Ok(Keypoints {
+    Ok(PointFeatures {
         points,
         descriptors,
         dim,

@@ -17,7 +17,7 @@ mod error;
 mod video;
 
 pub use error::FeatureError;
-pub use extract::{extract, ExtractParams, Keypoints};
+pub use extract::{extract, ExtractParams, PointFeatures};
 pub use flow::{optical_flow, optical_flow_f32, Flow, FlowParams};
 pub use histogram::{frame_histograms, GroupingParams, WordGrouping, DEFAULT_HISTOGRAM_WINDOW};
 pub use salient::{salient_points, SalientParams, SalientPoint};

@@ -1,6 +1,7 @@
 //! The clip database: labelled motions on one skeleton at one frame rate.
 
-use crate::motion::{Motion, MotionError};
+use crate::graph::GraphError;
+use crate::motion::Motion;
 
 /// Action labels of a source clip, in its own frames.
 #[derive(Clone, Debug)]
@@ -36,9 +37,9 @@ pub struct ClipDatabase {
 
 impl ClipDatabase {
     /// An empty database at `fps`.
-    pub fn new(fps: f64) -> Result<Self, MotionError> {
+    pub fn new(fps: f64) -> Result<Self, GraphError> {
         if !(fps.is_finite() && fps > 0.0) {
-            return Err(MotionError::Invalid(format!(
+            return Err(GraphError::Invalid(format!(
                 "fps must be positive, got {fps}"
             )));
         }
@@ -129,7 +130,7 @@ impl ClipDatabase {
     /// Adds a motion with its labels: checks the skeleton against the first clip, drops a
     /// leading reference pose (a jump far larger than the clip's normal frame-to-frame
     /// motion, e.g. a T-pose frame 0), resamples to the database rate.
-    pub fn add(&mut self, motion: &Motion, labels: FrameLabels) -> Result<(), MotionError> {
+    pub fn add(&mut self, motion: &Motion, labels: FrameLabels) -> Result<(), GraphError> {
         let name = motion.name.clone();
         if let Some(first) = self.clips.first() {
             let (a, b) = (first.motion.skeleton(), motion.skeleton());
@@ -139,7 +140,7 @@ impl ClipDatabase {
                     .zip(b.joints())
                     .all(|(x, y)| x.name == y.name && x.parent == y.parent);
             if !same {
-                return Err(MotionError::Invalid(format!(
+                return Err(GraphError::Invalid(format!(
                     "clip '{name}' has another skeleton than clip '{}' (joint names or hierarchy differ)",
                     first.name
                 )));
@@ -175,12 +176,12 @@ fn per_frame_labels(
     labels: &FrameLabels,
     frames: usize,
     clip: &str,
-) -> Result<Vec<String>, MotionError> {
+) -> Result<Vec<String>, GraphError> {
     match labels {
         FrameLabels::Whole(l) => Ok(vec![l.clone(); frames]),
         FrameLabels::PerFrame(v) => {
             if v.len() != frames {
-                return Err(MotionError::Invalid(format!(
+                return Err(GraphError::Invalid(format!(
                     "clip '{clip}': {} frame labels for {frames} frames",
                     v.len()
                 )));
@@ -191,7 +192,7 @@ fn per_frame_labels(
             let mut out = vec![fallback.clone(); frames];
             for (start, end, label) in segments {
                 if start >= end || *end > frames {
-                    return Err(MotionError::Invalid(format!(
+                    return Err(GraphError::Invalid(format!(
                         "clip '{clip}': segment {start}..{end} ('{label}') is empty or outside 0..{frames}"
                     )));
                 }

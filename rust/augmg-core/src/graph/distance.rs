@@ -9,7 +9,7 @@
 use rayon::prelude::*;
 
 use super::point_cloud::{FrameSums, PointCloud, WindowSums};
-use crate::motion::MotionError;
+use crate::graph::GraphError;
 
 /// Rows of D computed together; the cross terms of a band take (BAND + k) x Nb x 3 floats.
 pub const BAND: usize = 128;
@@ -85,14 +85,14 @@ impl Band {
 impl<'a> DistanceInputs<'a> {
     /// Prepares clips A and B, which need the same points and weights (clouds of one
     /// skeleton made with the same joint weights).
-    pub fn new(a: &'a PointCloud, b: &'a PointCloud, window: usize) -> Result<Self, MotionError> {
+    pub fn new(a: &'a PointCloud, b: &'a PointCloud, window: usize) -> Result<Self, GraphError> {
         if a.joints != b.joints || a.weights != b.weights {
-            return Err(MotionError::Invalid(
+            return Err(GraphError::Invalid(
                 "the two clips need the same skeleton and joint weights for a distance".into(),
             ));
         }
         if window == 0 {
-            return Err(MotionError::Invalid(
+            return Err(GraphError::Invalid(
                 "window must be at least one frame".into(),
             ));
         }

@@ -3,6 +3,7 @@
 
 mod database;
 mod distance;
+mod error;
 mod foot_lock;
 mod motion_graph;
 mod point_cloud;
@@ -15,6 +16,7 @@ mod walk;
 
 pub use database::{Clip, ClipDatabase, FrameLabels};
 pub use distance::{Alignment, Band, DistanceInputs, BAND};
+pub use error::GraphError;
 pub use foot_lock::{lock_feet, lock_targets, two_bone_ik, LegChain, LockLimits, EASE};
 pub use motion_graph::{
     BuildOptions, MotionGraph, Segment, Summary, Walk, WalkOptions, FORMAT_VERSION,
@@ -25,7 +27,7 @@ pub use quality::{assess, foot_joints, ContactRule, TransitionQuality};
 pub use route::{AugmentedTransition, Route, RouteCost};
 pub use structure::{Edge, EdgeKind, GraphStructure, Node};
 pub use synthesis::{
-    blend_weight, render_blend, render_path, render_route, Frames, Placement, RouteFrames,
+    blend_weight, render_blend, render_path, render_route, FloorTransform, Frames, RouteFrames,
 };
 pub use transitions::{
     find_candidates, label_pair, select, threshold_value, Candidates, Histogram, SearchOptions,

@@ -10,12 +10,14 @@ use super::point_cloud::default_weights;
 use super::quality::{assess, foot_joints, ContactRule, TransitionQuality};
 use super::route::{AugmentedTransition, Route};
 use super::structure::{EdgeKind, GraphStructure};
-use super::synthesis::{render_blend, render_path, render_route, Frames, Placement};
+use super::synthesis::{render_blend, render_path, render_route, FloorTransform, Frames};
 use super::transitions::{
     find_candidates, select, Histogram, SearchOptions, Threshold, Transition,
 };
 use super::walk::{plan_walk, random_walk, WalkCosts, WalkPlan};
-use crate::motion::{Motion, MotionError};
+use crate::container::{self, Refusal};
+use crate::graph::GraphError;
+use crate::motion::Motion;
 use crate::progress::Progress;
 
 /// Options for building a graph.
@@ -135,31 +137,35 @@ struct StoredV1 {
     summary: Summary,
 }
 
-const MAGIC: &[u8; 8] = b"AUGMGGRF";
+/// Magic tag of the graph's own layout (versions 1 to 3, read only).
+const LEGACY_MAGIC: &[u8; 8] = b"AUGMGGRF";
+/// Kind of a graph in the project's container ([`crate::container`]).
+const KIND: &str = "motion_graph";
 /// Version of the saved format; bump on any change of the serialised types. Version 2 adds
-/// augmented transitions, version 3 a CRC-32 of the body after the version; version 1 and 2
-/// files still load.
-pub const FORMAT_VERSION: u32 = 3;
+/// augmented transitions, version 3 a CRC-32 of the body after the version, version 4 moves
+/// the graph into the project's container (same body as versions 2 and 3); versions 1 to 3
+/// (the graph's own `AUGMGGRF` layout) still load.
+pub const FORMAT_VERSION: u32 = 4;
 
 impl MotionGraph {
     /// Finds transitions between all clips, selects them by threshold and prunes.
-    pub fn build(db: ClipDatabase, options: &BuildOptions) -> Result<MotionGraph, MotionError> {
+    pub fn build(db: ClipDatabase, options: &BuildOptions) -> Result<MotionGraph, GraphError> {
         MotionGraph::build_with_progress(db, options, &Progress::new())
     }
 
-    /// `build`, reporting progress and stopping with `MotionError::Cancelled` on request.
+    /// `build`, reporting progress and stopping with `GraphError::Cancelled` on request.
     pub fn build_with_progress(
         db: ClipDatabase,
         options: &BuildOptions,
         progress: &Progress,
-    ) -> Result<MotionGraph, MotionError> {
+    ) -> Result<MotionGraph, GraphError> {
         let first = db
             .clips()
             .first()
-            .ok_or_else(|| MotionError::Invalid("a motion graph needs at least one clip".into()))?;
+            .ok_or_else(|| GraphError::Invalid("a motion graph needs at least one clip".into()))?;
         let k = options.window;
         if k < 2 {
-            return Err(MotionError::Invalid(format!(
+            return Err(GraphError::Invalid(format!(
                 "window must be at least 2 frames, got {k}"
             )));
         }
@@ -170,13 +176,13 @@ impl MotionGraph {
         if weights.len() != first.motion.joint_count()
             || weights.iter().any(|w| !w.is_finite() || *w < 0.0)
         {
-            return Err(MotionError::Invalid(format!(
+            return Err(GraphError::Invalid(format!(
                 "weights: need {} finite non-negative values, one per joint",
                 first.motion.joint_count()
             )));
         }
         if !weights.iter().any(|&w| w > 0.0) {
-            return Err(MotionError::Invalid(
+            return Err(GraphError::Invalid(
                 "weights: at least one joint needs a positive weight".into(),
             ));
         }
@@ -189,7 +195,7 @@ impl MotionGraph {
         let mut per_label = HashMap::new();
         for ((a, b), th) in &options.per_label {
             let (Some(la), Some(lb)) = (db.label_id(a), db.label_id(b)) else {
-                return Err(MotionError::Invalid(format!(
+                return Err(GraphError::Invalid(format!(
                     "threshold override for unknown labels ({a}, {b})"
                 )));
             };
@@ -253,7 +259,7 @@ impl MotionGraph {
     /// Adds a two-part transition (e.g. a candidate of `augment::candidates`) and returns
     /// its id. Its clips, frames and labels must be valid for this graph, and its departure
     /// and arrival must lie on the pruned graph's segments.
-    pub fn add_augmented(&mut self, route: Route) -> Result<u32, MotionError> {
+    pub fn add_augmented(&mut self, route: Route) -> Result<u32, GraphError> {
         self.check_route(&route)?;
         let id = self.next_id;
         self.next_id += 1;
@@ -263,12 +269,12 @@ impl MotionGraph {
     }
 
     /// Removes augmented transition `id` and returns it.
-    pub fn discard_augmented(&mut self, id: u32) -> Result<AugmentedTransition, MotionError> {
+    pub fn discard_augmented(&mut self, id: u32) -> Result<AugmentedTransition, GraphError> {
         let at = self
             .augmented
             .iter()
             .position(|a| a.id == id)
-            .ok_or_else(|| MotionError::Invalid(format!("no augmented transition {id}")))?;
+            .ok_or_else(|| GraphError::Invalid(format!("no augmented transition {id}")))?;
         let removed = self.augmented.remove(at);
         self.refresh();
         Ok(removed)
@@ -292,15 +298,11 @@ impl MotionGraph {
         self.graph.check(&self.db, self.window)
     }
 
-    fn check_route(&self, r: &Route) -> Result<(), MotionError> {
+    fn check_route(&self, r: &Route) -> Result<(), GraphError> {
         let k = self.window;
         let clips = self.db.clips();
         let len = |c: usize| clips.get(c).map(|c| c.motion.frame_count());
-        let bad = |what: &str| {
-            Err(MotionError::Invalid(format!(
-                "augmented transition: {what}"
-            )))
-        };
+        let bad = |what: &str| Err(GraphError::Invalid(format!("augmented transition: {what}")));
         let (a, w, b) = (r.first.from_clip, r.via(), r.second.to_clip);
         let (Some(na), Some(nw), Some(nb)) = (len(a), len(w), len(b)) else {
             return bad("clip index out of range");
@@ -332,18 +334,18 @@ impl MotionGraph {
 
     /// Augmented transition `id` played with `lead` frames of A before and of B after: the
     /// motion and the output frame where its first blend starts.
-    pub fn augmented_clip(&self, id: u32, lead: usize) -> Result<(Motion, usize), MotionError> {
+    pub fn augmented_clip(&self, id: u32, lead: usize) -> Result<(Motion, usize), GraphError> {
         let route = self
             .augmented
             .iter()
             .find(|a| a.id == id)
-            .ok_or_else(|| MotionError::Invalid(format!("no augmented transition {id}")))?
+            .ok_or_else(|| GraphError::Invalid(format!("no augmented transition {id}")))?
             .route;
         self.route_clip(&route, lead)
     }
 
     /// A route (added or not) played with `lead` frames of A before and of B after.
-    pub fn route_clip(&self, route: &Route, lead: usize) -> Result<(Motion, usize), MotionError> {
+    pub fn route_clip(&self, route: &Route, lead: usize) -> Result<(Motion, usize), GraphError> {
         self.check_route(route)?;
         let k = self.window;
         let (dep, arr) = (route.departure(k), route.arrival(k));
@@ -353,11 +355,11 @@ impl MotionGraph {
         let lead_in = self.clip_frames(
             dep.clip,
             dep.frame - before..dep.frame,
-            Placement::default(),
+            FloorTransform::default(),
         );
         t.extend(lead_in.0);
         r.extend(lead_in.1);
-        let played = render_route(&self.db, route, k, Placement::default());
+        let played = render_route(&self.db, route, k, FloorTransform::default());
         t.extend(played.translations);
         r.extend(played.rotations);
         let lead_out = self.clip_frames(arr.clip, arr.frame..arr.frame + after, played.end);
@@ -379,7 +381,7 @@ impl MotionGraph {
         &self,
         clip: usize,
         frames: std::ops::Range<usize>,
-        place: Placement,
+        place: FloorTransform,
     ) -> (Vec<glam::DVec3>, Vec<glam::DQuat>) {
         let m = &self.db.clips()[clip].motion;
         let n = m.joint_count();
@@ -401,7 +403,7 @@ impl MotionGraph {
 
     /// Distance, foot skate and root velocity jump of a route played with 3 frames around
     /// it; `distance` is the route's enhanced total, the skate covers all its frames.
-    pub fn route_quality(&self, route: &Route) -> Result<TransitionQuality, MotionError> {
+    pub fn route_quality(&self, route: &Route) -> Result<TransitionQuality, GraphError> {
         let (m, pre) = self.route_clip(route, 3)?;
         let motions: Vec<&Motion> = self.db.clips().iter().map(|c| &c.motion).collect();
         let rule = ContactRule::fit(&motions);
@@ -456,25 +458,25 @@ impl MotionGraph {
         segments: &[(String, f64)],
         options: &WalkOptions,
         seed: u64,
-    ) -> Result<Walk, MotionError> {
+    ) -> Result<Walk, GraphError> {
         let fps = self.db.fps();
         let mut target = Vec::new();
         for (label, seconds) in segments {
             let id = self.db.label_id(label).ok_or_else(|| {
-                MotionError::Invalid(format!(
+                GraphError::Invalid(format!(
                     "unknown label '{label}'; the graph has {:?}",
                     self.db.label_names()
                 ))
             })?;
             if !(seconds.is_finite() && *seconds > 0.0) {
-                return Err(MotionError::Invalid(format!(
+                return Err(GraphError::Invalid(format!(
                     "duration of '{label}' must be positive, got {seconds}"
                 )));
             }
             let frames = (seconds * fps).round().max(1.0) as usize;
             target.extend(std::iter::repeat_n(id, frames));
             if target.len() as f64 > MAX_WALK_SECONDS * fps {
-                return Err(MotionError::Invalid(format!(
+                return Err(GraphError::Invalid(format!(
                     "a walk lasts at most {MAX_WALK_SECONDS} s"
                 )));
             }
@@ -496,9 +498,9 @@ impl MotionGraph {
         seconds: f64,
         seed: u64,
         options: &WalkOptions,
-    ) -> Result<Walk, MotionError> {
+    ) -> Result<Walk, GraphError> {
         if !(seconds.is_finite() && seconds > 0.0 && seconds <= MAX_WALK_SECONDS) {
-            return Err(MotionError::Invalid(format!(
+            return Err(GraphError::Invalid(format!(
                 "a random walk lasts more than 0 and at most {MAX_WALK_SECONDS} s, got {seconds}"
             )));
         }
@@ -510,7 +512,7 @@ impl MotionGraph {
     /// Locks feet in contact (by the clips' contact rule, in both poses of a blend) on
     /// the blended frames of `out`, rendered from this graph, carrying a lock at most
     /// [`LOCK_CARRY`] frames past its blend (see `lock_feet`); changes `out.rotations` only.
-    pub fn lock_feet(&self, out: &mut Frames) -> Result<(), MotionError> {
+    pub fn lock_feet(&self, out: &mut Frames) -> Result<(), GraphError> {
         let clips: Vec<&Motion> = self.db.clips().iter().map(|c| &c.motion).collect();
         let rule = ContactRule::fit(&clips);
         let feet = foot_joints(clips[0].skeleton());
@@ -553,13 +555,13 @@ impl MotionGraph {
         frames: usize,
         name: &str,
         foot_lock: bool,
-    ) -> Result<Walk, MotionError> {
+    ) -> Result<Walk, GraphError> {
         let mut out = render_path(
             &self.db,
             &self.active,
             self.window,
             &plan.edges,
-            Placement::default(),
+            FloorTransform::default(),
             frames,
         );
         if foot_lock {
@@ -604,12 +606,12 @@ impl MotionGraph {
         &self,
         index: usize,
         lead: usize,
-    ) -> Result<(Motion, usize), MotionError> {
+    ) -> Result<(Motion, usize), GraphError> {
         let t = *self
             .graph
             .transitions
             .get(index)
-            .ok_or_else(|| MotionError::Invalid(format!("transition {index} out of range")))?;
+            .ok_or_else(|| GraphError::Invalid(format!("transition {index} out of range")))?;
         let k = self.window;
         let (start, arrive) = (t.i + 1 - k, t.j + k);
         let from = &self.db.clips()[t.from_clip].motion;
@@ -627,7 +629,7 @@ impl MotionGraph {
         let blend = render_blend(&self.db, &t, k);
         translations.extend(blend.0);
         rotations.extend(blend.1);
-        let place = Placement::default().then_inner(&t.alignment);
+        let place = FloorTransform::default().then_inner(&t.alignment);
         let lead_out = self.clip_frames(t.to_clip, arrive..arrive + after, place);
         translations.extend(lead_out.0);
         rotations.extend(lead_out.1);
@@ -642,7 +644,7 @@ impl MotionGraph {
     }
 
     /// Distance, foot skate and root velocity jump of every kept transition.
-    pub fn transition_quality(&self) -> Result<Vec<TransitionQuality>, MotionError> {
+    pub fn transition_quality(&self) -> Result<Vec<TransitionQuality>, GraphError> {
         let motions: Vec<&Motion> = self.db.clips().iter().map(|c| &c.motion).collect();
         let rule = ContactRule::fit(&motions);
         (0..self.graph.transitions.len())
@@ -699,38 +701,67 @@ impl MotionGraph {
         s
     }
 
-    /// Saves the graph (with its clips) in a versioned binary format.
-    pub fn save(&self, path: &Path) -> Result<(), MotionError> {
+    /// Saves the graph (with its clips) in the project's checksummed container.
+    pub fn save(&self, path: &Path) -> Result<(), GraphError> {
         let body = postcard::to_stdvec(self)
-            .map_err(|e| MotionError::Invalid(format!("cannot encode graph: {e}")))?;
-        let mut bytes = Vec::with_capacity(body.len() + 16);
-        bytes.extend_from_slice(MAGIC);
-        bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        bytes.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
-        bytes.extend_from_slice(&body);
-        std::fs::write(path, bytes).map_err(|source| MotionError::Io {
+            .map_err(|e| GraphError::Invalid(format!("cannot encode graph: {e}")))?;
+        let bytes = container::seal(KIND, FORMAT_VERSION, &body);
+        std::fs::write(path, bytes).map_err(|source| GraphError::Io {
             path: path.to_path_buf(),
             source,
         })
     }
 
-    /// Loads a graph saved by `save`; other files or versions give a clear error.
-    pub fn load(path: &Path) -> Result<MotionGraph, MotionError> {
-        let bytes = std::fs::read(path).map_err(|source| MotionError::Io {
+    /// Loads a graph saved by `save` (any format version); other files give a clear error.
+    pub fn load(path: &Path) -> Result<MotionGraph, GraphError> {
+        let bytes = std::fs::read(path).map_err(|source| GraphError::Io {
             path: path.to_path_buf(),
             source,
         })?;
         let shown = path.display();
-        if bytes.len() < 12 || &bytes[..8] != MAGIC {
-            return Err(MotionError::Invalid(format!(
+        let corrupt =
+            |e: postcard::Error| GraphError::Invalid(format!("{shown}: corrupt motion graph: {e}"));
+        let mut graph: MotionGraph = if container::is_container(&bytes) {
+            let sealed = container::open(KIND, FORMAT_VERSION, &bytes).map_err(|r| {
+                GraphError::Invalid(match r {
+                    Refusal::Damaged => {
+                        format!("{shown}: the motion graph file is damaged (checksum mismatch)")
+                    }
+                    Refusal::TooNew { version } => format!(
+                        "{shown}: motion graph format version {version}, this build reads versions 1 to {FORMAT_VERSION}"
+                    ),
+                    Refusal::Truncated => format!("{shown}: truncated motion graph"),
+                    other => format!("{shown}: not an AugMG motion graph file ({other})"),
+                })
+            })?;
+            postcard::from_bytes(sealed.payload).map_err(corrupt)?
+        } else {
+            Self::decode_legacy(&bytes, &shown.to_string())?
+        };
+        graph
+            .check_loaded()
+            .map_err(|e| GraphError::Invalid(format!("{shown}: corrupt motion graph: {e}")))?;
+        for a in &graph.augmented {
+            graph.check_route(&a.route).map_err(|e| {
+                GraphError::Invalid(format!("{shown}: augmented transition {}: {e}", a.id))
+            })?;
+        }
+        graph.refresh();
+        Ok(graph)
+    }
+
+    /// A graph in its own layout: `AUGMGGRF`, version (u32 LE), for version 3 a CRC-32 of the
+    /// body, then the body (version 1 without augmented transitions).
+    fn decode_legacy(bytes: &[u8], shown: &str) -> Result<MotionGraph, GraphError> {
+        if bytes.len() < 12 || &bytes[..8] != LEGACY_MAGIC {
+            return Err(GraphError::Invalid(format!(
                 "{shown}: not an AugMG motion graph file"
             )));
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
-        let corrupt = |e: postcard::Error| {
-            MotionError::Invalid(format!("{shown}: corrupt motion graph: {e}"))
-        };
-        let mut graph: MotionGraph = match version {
+        let corrupt =
+            |e: postcard::Error| GraphError::Invalid(format!("{shown}: corrupt motion graph: {e}"));
+        Ok(match version {
             1 => {
                 let v1: StoredV1 = postcard::from_bytes(&bytes[12..]).map_err(corrupt)?;
                 MotionGraph {
@@ -746,32 +777,22 @@ impl MotionGraph {
                 }
             }
             2 => postcard::from_bytes(&bytes[12..]).map_err(corrupt)?,
-            FORMAT_VERSION => {
+            3 => {
                 let (Some(stored), Some(body)) = (bytes.get(12..16), bytes.get(16..)) else {
-                    return Err(MotionError::Invalid(format!("{shown}: truncated motion graph")));
+                    return Err(GraphError::Invalid(format!("{shown}: truncated motion graph")));
                 };
                 if crc32fast::hash(body).to_le_bytes() != stored {
-                    return Err(MotionError::Invalid(format!(
+                    return Err(GraphError::Invalid(format!(
                         "{shown}: the motion graph file is damaged (checksum mismatch)"
                     )));
                 }
                 postcard::from_bytes(body).map_err(corrupt)?
             }
             _ => {
-                return Err(MotionError::Invalid(format!(
+                return Err(GraphError::Invalid(format!(
                     "{shown}: motion graph format version {version}, this build reads versions 1 to {FORMAT_VERSION}"
                 )))
             }
-        };
-        graph
-            .check_loaded()
-            .map_err(|e| MotionError::Invalid(format!("{shown}: corrupt motion graph: {e}")))?;
-        for a in &graph.augmented {
-            graph.check_route(&a.route).map_err(|e| {
-                MotionError::Invalid(format!("{shown}: augmented transition {}: {e}", a.id))
-            })?;
-        }
-        graph.refresh();
-        Ok(graph)
+        })
     }
 }

@@ -12,13 +12,13 @@ use crate::motion::slerp_shortest;
 
 /// A floor-plane rigid transform: p -> R_y(theta) p + (x, 0, z).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Placement {
+pub struct FloorTransform {
     pub theta: f64,
     pub x: f64,
     pub z: f64,
 }
 
-impl Placement {
+impl FloorTransform {
     /// Applies the transform to a point.
     pub fn apply(&self, p: DVec3) -> DVec3 {
         self.yaw() * p + DVec3::new(self.x, 0.0, self.z)
@@ -30,9 +30,9 @@ impl Placement {
     }
 
     /// `self` after `inner`: p -> self(inner(p)).
-    pub fn then_inner(&self, inner: &Alignment) -> Placement {
+    pub fn then_inner(&self, inner: &Alignment) -> FloorTransform {
         let t = self.yaw() * DVec3::new(inner.x0, 0.0, inner.z0);
-        Placement {
+        FloorTransform {
             theta: self.theta + inner.theta,
             x: self.x + t.x,
             z: self.z + t.z,
@@ -63,7 +63,7 @@ fn push_frame(
     db: &ClipDatabase,
     clip: usize,
     frame: usize,
-    place: &Placement,
+    place: &FloorTransform,
     t: &mut Vec<DVec3>,
     r: &mut Vec<DQuat>,
 ) {
@@ -91,7 +91,7 @@ fn push_blended(
     t: &Transition,
     window: usize,
     p: usize,
-    (place, target): (&Placement, &Placement),
+    (place, target): (&FloorTransform, &FloorTransform),
     out: (&mut Vec<DVec3>, &mut Vec<DQuat>),
 ) {
     let (mut ta, mut ra, mut tb, mut rb) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -113,7 +113,7 @@ fn push_blended(
 
 /// The k blended frames of transition `t` with the source placed at the identity.
 pub fn render_blend(db: &ClipDatabase, t: &Transition, window: usize) -> (Vec<DVec3>, Vec<DQuat>) {
-    let place = Placement::default();
+    let place = FloorTransform::default();
     let target = place.then_inner(&t.alignment);
     let (mut translations, mut rotations) = (Vec::new(), Vec::new());
     for p in 0..window {
@@ -136,7 +136,7 @@ pub struct RouteFrames {
     /// (clip, frame) each output frame comes from (for blends: the nearer half's source).
     pub sources: Vec<(usize, usize)>,
     /// B's placement, where the path continues.
-    pub end: Placement,
+    pub end: FloorTransform,
 }
 
 /// A route played from `place`: the first blend (A placed by `place`, w by place then
@@ -146,7 +146,7 @@ pub fn render_route(
     db: &ClipDatabase,
     route: &Route,
     window: usize,
-    place: Placement,
+    place: FloorTransform,
 ) -> RouteFrames {
     let w_place = place.then_inner(&route.first.alignment);
     let b_place = w_place.then_inner(&route.second.alignment);
@@ -199,7 +199,7 @@ pub fn render_path(
     graph: &GraphStructure,
     window: usize,
     path: &[usize],
-    start: Placement,
+    start: FloorTransform,
     max_frames: usize,
 ) -> Frames {
     let mut out = Frames {

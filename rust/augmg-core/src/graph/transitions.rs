@@ -7,7 +7,7 @@ use std::sync::Mutex;
 use super::database::ClipDatabase;
 use super::distance::{Alignment, DistanceInputs};
 use super::point_cloud::PointCloud;
-use crate::motion::MotionError;
+use crate::graph::GraphError;
 use crate::progress::Progress;
 
 /// A transition from clip `from_clip` to `to_clip` at distance entry (i, j): frames
@@ -71,7 +71,7 @@ pub fn find_candidates(
     db: &ClipDatabase,
     options: &SearchOptions,
     progress: &Progress,
-) -> Result<Candidates, MotionError> {
+) -> Result<Candidates, GraphError> {
     let clouds: Vec<PointCloud> = db
         .clips()
         .iter()
@@ -140,7 +140,7 @@ pub fn find_candidates(
                 progress.advance(1);
             });
             if progress.is_cancelled() {
-                return Err(MotionError::Cancelled);
+                return Err(GraphError::Cancelled);
             }
         }
     }

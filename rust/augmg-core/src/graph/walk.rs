@@ -3,7 +3,7 @@
 
 use super::database::ClipDatabase;
 use super::structure::{EdgeKind, GraphStructure};
-use crate::motion::MotionError;
+use crate::graph::GraphError;
 use crate::rng::SplitMix64;
 
 /// Knobs of the label-following search.
@@ -111,15 +111,15 @@ pub fn plan_walk(
     target: &[u32],
     costs: WalkCosts,
     seed: u64,
-) -> Result<WalkPlan, MotionError> {
+) -> Result<WalkPlan, GraphError> {
     let nodes = graph.nodes.len();
     if nodes == 0 || graph.edges.is_empty() {
-        return Err(MotionError::Invalid(
+        return Err(GraphError::Invalid(
             "the motion graph is empty: no transitions survived pruning".into(),
         ));
     }
     if target.is_empty() {
-        return Err(MotionError::Invalid(
+        return Err(GraphError::Invalid(
             "a walk needs at least one frame".into(),
         ));
     }
@@ -223,7 +223,7 @@ pub fn plan_walk(
             }
         }
         let (cost, mut t, last) = finish.ok_or_else(|| {
-            MotionError::Invalid(
+            GraphError::Invalid(
                 "no walk plays the requested frames: forcing augmented transitions removed \
                  every way on"
                     .into(),
@@ -255,9 +255,9 @@ pub fn random_walk(
     graph: &GraphStructure,
     frames: usize,
     seed: u64,
-) -> Result<WalkPlan, MotionError> {
+) -> Result<WalkPlan, GraphError> {
     if graph.nodes.is_empty() || graph.edges.is_empty() {
-        return Err(MotionError::Invalid(
+        return Err(GraphError::Invalid(
             "the motion graph is empty: no transitions survived pruning".into(),
         ));
     }

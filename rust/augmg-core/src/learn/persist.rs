@@ -1,29 +1,24 @@
-//! Versioned binary model files: a magic tag, the model kind, a format version, a CRC-32 of
-//! the body, then the model in `postcard` (compact serde) encoding. Files of the first
-//! container (magic `AUGMG\0`, no checksum) still load.
+//! Versioned binary model files in the project's one container ([`crate::container`]): the
+//! model kind, a format version, a CRC-32 and the model in `postcard` (compact serde)
+//! encoding. Files of the two earlier layouts (magic `AUGMG\x01` with a checksum of the body
+//! only, and `AUGMG\0` without a checksum) still load.
 
 use super::LearnError;
+use crate::container::{self, Refusal};
 use serde::{de::DeserializeOwned, Serialize};
 
-/// The checksummed container.
-const MAGIC: &[u8; 6] = b"AUGMG\x01";
-/// The first container, without a checksum (read only).
+/// The second layout: checksum of the body only (read only).
+const MAGIC_V1: &[u8; 6] = b"AUGMG\x01";
+/// The first layout, without a checksum (read only).
 const MAGIC_V0: &[u8; 6] = b"AUGMG\0";
 
 /// Encodes `value` as a model of `kind` at format `version`.
 pub fn encode<T: Serialize>(kind: &str, version: u32, value: &T) -> Vec<u8> {
     let body = postcard::to_allocvec(value).expect("postcard encoding of an in-memory model");
-    let mut out = Vec::with_capacity(body.len() + kind.len() + 15);
-    out.extend_from_slice(MAGIC);
-    out.push(kind.len() as u8);
-    out.extend_from_slice(kind.as_bytes());
-    out.extend_from_slice(&version.to_le_bytes());
-    out.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
-    out.extend_from_slice(&body);
-    out
+    container::seal(kind, version, &body)
 }
 
-/// Decodes a model of `kind`; refuses other kinds, versions newer than `version` and bodies
+/// Decodes a model of `kind`; refuses other kinds, versions newer than `version` and files
 /// whose checksum differs (a damaged file).
 pub fn decode<T: DeserializeOwned>(
     kind: &str,
@@ -31,12 +26,36 @@ pub fn decode<T: DeserializeOwned>(
     bytes: &[u8],
 ) -> Result<T, LearnError> {
     let bad = |m: String| LearnError::Format(m);
-    let checked = bytes.starts_with(MAGIC);
-    if bytes.len() < MAGIC.len() + 1 || !(checked || bytes.starts_with(MAGIC_V0)) {
+    let body = if container::is_container(bytes) {
+        container::open(kind, version, bytes)
+            .map_err(|r| match r {
+                Refusal::NotContainer => bad("not an AugMG model (bad magic)".into()),
+                Refusal::Truncated => bad("truncated header".into()),
+                Refusal::Damaged => bad(format!("{kind}: the file is damaged (checksum mismatch)")),
+                Refusal::WrongKind { found } => {
+                    bad(format!("expected a {kind} model, found {found}"))
+                }
+                Refusal::TooNew { version: v } => bad(format!(
+                    "{kind} format version {v} is newer than this build reads ({version})"
+                )),
+            })?
+            .payload
+    } else {
+        decode_legacy(kind, version, bytes)?
+    };
+    postcard::from_bytes(body).map_err(|e| bad(format!("{kind}: {e}")))
+}
+
+/// The body of a file in one of the two earlier layouts: magic, kind length, kind, version
+/// (u32 LE), then (`AUGMG\x01` only) a CRC-32 of the body, then the body.
+fn decode_legacy<'a>(kind: &str, version: u32, bytes: &'a [u8]) -> Result<&'a [u8], LearnError> {
+    let bad = |m: String| LearnError::Format(m);
+    let checked = bytes.starts_with(MAGIC_V1);
+    if bytes.len() < MAGIC_V1.len() + 1 || !(checked || bytes.starts_with(MAGIC_V0)) {
         return Err(bad("not an AugMG model (bad magic)".into()));
     }
-    let n = bytes[MAGIC.len()] as usize;
-    let kind_start = MAGIC.len() + 1;
+    let n = bytes[MAGIC_V1.len()] as usize;
+    let kind_start = MAGIC_V1.len() + 1;
     let version_end = kind_start + n + 4;
     let body_start = version_end + if checked { 4 } else { 0 };
     if bytes.len() < body_start {
@@ -61,7 +80,7 @@ pub fn decode<T: DeserializeOwned>(
             )));
         }
     }
-    postcard::from_bytes(body).map_err(|e| bad(format!("{kind}: {e}")))
+    Ok(body)
 }
 
 /// Writes encoded model bytes to `path`.
@@ -89,13 +108,26 @@ mod tests {
         let value: Vec<f64> = vec![1.5, -2.0, 3.25];
         let bytes = encode("demo", 3, &value);
         assert_eq!(decode::<Vec<f64>>("demo", 3, &bytes).unwrap(), value);
-        // The first container: no checksum.
+        let body = postcard::to_allocvec(&value).unwrap();
+        // The first layout: no checksum.
         let mut old = MAGIC_V0.to_vec();
         old.push(4);
         old.extend_from_slice(b"demo");
         old.extend_from_slice(&3u32.to_le_bytes());
-        old.extend_from_slice(&postcard::to_allocvec(&value).unwrap());
+        old.extend_from_slice(&body);
         assert_eq!(decode::<Vec<f64>>("demo", 3, &old).unwrap(), value);
+        // The second layout: a checksum of the body only.
+        let mut v1 = MAGIC_V1.to_vec();
+        v1.push(4);
+        v1.extend_from_slice(b"demo");
+        v1.extend_from_slice(&3u32.to_le_bytes());
+        v1.extend_from_slice(&crc32fast::hash(&body).to_le_bytes());
+        v1.extend_from_slice(&body);
+        assert_eq!(decode::<Vec<f64>>("demo", 3, &v1).unwrap(), value);
+        let mut damaged = v1.clone();
+        *damaged.last_mut().unwrap() ^= 0x10;
+        let err = decode::<Vec<f64>>("demo", 3, &damaged).unwrap_err();
+        assert!(err.to_string().contains("damaged"), "{err}");
         // Any changed byte of the body is caught.
         for i in 19..bytes.len() {
             let mut damaged = bytes.clone();

@@ -1,18 +1,12 @@
-//! A small seeded pseudo-random generator (xoshiro256++ seeded by SplitMix64), so models are
-//! reproducible bit for bit on every platform without an outside crate.
+//! A small seeded pseudo-random generator (xoshiro256++ seeded by [`crate::rng`]'s SplitMix64),
+//! so models are reproducible bit for bit on every platform without an outside crate.
+
+use crate::rng::splitmix64;
 
 /// Deterministic 64-bit generator: same seed, same sequence.
 #[derive(Debug, Clone)]
 pub struct Rng {
     s: [u64; 4],
-}
-
-/// One SplitMix64 step: mixes `x` into a well-spread 64-bit value (also used to derive seeds).
-pub fn splitmix64(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 /// Derives an independent seed for a sub-task (e.g. a tree node) from a parent seed and an id.

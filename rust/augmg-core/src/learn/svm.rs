@@ -40,6 +40,41 @@ pub enum Strategy {
     OneVsAll,
 }
 
+impl Strategy {
+    /// Parses `"ova_ovo"` (thesis), `"ovo"` or `"ova"`; the error says what is accepted.
+    pub fn parse(name: &str) -> Result<Strategy, String> {
+        match name {
+            "ova_ovo" => Ok(Strategy::OneVsAllOneVsOne),
+            "ovo" => Ok(Strategy::OneVsOne),
+            "ova" => Ok(Strategy::OneVsAll),
+            _ => Err(format!(
+                "unknown strategy {name:?}: use 'ova_ovo' (thesis), 'ovo' or 'ova'"
+            )),
+        }
+    }
+
+    /// The name `parse` reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::OneVsAllOneVsOne => "ova_ovo",
+            Strategy::OneVsOne => "ovo",
+            Strategy::OneVsAll => "ova",
+        }
+    }
+}
+
+impl Gamma {
+    /// Parses `"scale"` or `"auto"` (a number is [`Gamma::Value`]); the error says what is
+    /// accepted.
+    pub fn parse(name: &str) -> Result<Gamma, String> {
+        match name {
+            "scale" => Ok(Gamma::Scale),
+            "auto" => Ok(Gamma::Auto),
+            _ => Err(format!("gamma {name:?}: a float, 'scale' or 'auto'")),
+        }
+    }
+}
+
 /// SVM training settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SvmParams {

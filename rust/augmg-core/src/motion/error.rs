@@ -22,9 +22,6 @@ pub enum MotionError {
     /// Arrays or parameters that do not describe a valid motion.
     #[error("{0}")]
     Invalid(String),
-    /// The caller cancelled the computation.
-    #[error("cancelled")]
-    Cancelled,
 }
 
 impl MotionError {

@@ -17,35 +17,18 @@
 use std::collections::HashMap;
 
 /// The 15 joints of the body model, in this fixed order.
+#[rustfmt::skip]
 pub const BODY_JOINTS: [&str; 15] = [
-    "head",
-    "neck",
-    "pelvis",
-    "left_shoulder",
-    "right_shoulder",
-    "left_elbow",
-    "right_elbow",
-    "left_wrist",
-    "right_wrist",
-    "left_hip",
-    "right_hip",
-    "left_knee",
-    "right_knee",
-    "left_ankle",
+    "head", "neck", "pelvis", "left_shoulder", "right_shoulder", "left_elbow", "right_elbow",
+    "left_wrist", "right_wrist", "left_hip", "right_hip", "left_knee", "right_knee", "left_ankle",
     "right_ankle",
 ];
 
 /// Optional extra joints, used by the viewpoint rules when a source has them.
+#[rustfmt::skip]
 pub const BODY_EXTRAS: [&str; 9] = [
-    "nose",
-    "left_eye",
-    "right_eye",
-    "left_ear",
-    "right_ear",
-    "left_heel",
-    "right_heel",
-    "left_toe",
-    "right_toe",
+    "nose", "left_eye", "right_eye", "left_ear", "right_ear", "left_heel", "right_heel",
+    "left_toe", "right_toe",
 ];
 
 /// The 10 parts as (name, proximal joint, distal joint).

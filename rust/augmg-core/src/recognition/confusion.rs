@@ -4,14 +4,14 @@ use serde::{Deserialize, Serialize};
 
 /// `counts[t * n + p]` frames of true class `t` were recognised as `p`.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Confusion {
+pub struct ConfusionCounts {
     /// Number of classes.
     pub classes: usize,
     /// Row-major counts, `classes x classes`.
     pub counts: Vec<u64>,
 }
 
-impl Confusion {
+impl ConfusionCounts {
     /// Counts pairs of true and predicted class indices (pairs with a `None` truth are skipped).
     pub fn tally(classes: usize, truth: &[Option<u32>], predicted: &[u32]) -> Self {
         let mut counts = vec![0u64; classes * classes];
@@ -26,7 +26,7 @@ impl Confusion {
     }
 
     /// Adds another matrix of the same size.
-    pub fn add(&mut self, other: &Confusion) {
+    pub fn add(&mut self, other: &ConfusionCounts) {
         for (a, b) in self.counts.iter_mut().zip(&other.counts) {
             *a += b;
         }
@@ -70,7 +70,7 @@ mod tests {
 
     #[test]
     fn tally_counts_pairs_and_skips_unlabelled() {
-        let c = Confusion::tally(2, &[Some(0), Some(0), Some(1), None], &[0, 1, 1, 0]);
+        let c = ConfusionCounts::tally(2, &[Some(0), Some(0), Some(1), None], &[0, 1, 1, 0]);
         assert_eq!(c.counts, vec![1, 1, 0, 1]);
         assert_eq!(c.total(), 3);
         assert!((c.accuracy() - 2.0 / 3.0).abs() < 1e-12);

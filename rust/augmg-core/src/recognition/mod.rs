@@ -7,7 +7,7 @@ mod error;
 mod params;
 mod recognizer;
 
-pub use confusion::Confusion;
+pub use confusion::ConfusionCounts;
 pub use error::RecognitionError;
-pub use params::RecognizerParams;
+pub use params::{RecognizerParams, SettingError, SettingValue};
 pub use recognizer::{ActionRecognizer, Recognition, RECOGNIZER_VERSION};

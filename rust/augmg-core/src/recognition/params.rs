@@ -1,7 +1,9 @@
 //! Every setting of the recogniser; defaults are the thesis's values where it gives one.
 
-use crate::features::{ExtractParams, GroupingParams, VocabularyParams, DEFAULT_HISTOGRAM_WINDOW};
-use crate::learn::{Components, SvmParams, DEFAULT_SMOOTHING_WINDOW};
+use crate::features::{
+    Difference, ExtractParams, GroupingParams, VocabularyParams, DEFAULT_HISTOGRAM_WINDOW,
+};
+use crate::learn::{Components, Gamma, Strategy, SvmParams, DEFAULT_SMOOTHING_WINDOW};
 
 /// Settings of the whole pipeline.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,7 +33,7 @@ pub struct RecognizerParams {
 impl Default for RecognizerParams {
     fn default() -> Self {
         Self {
-            fps: 20.0,
+            fps: crate::WORKING_FPS,
             extract: ExtractParams::default(),
             vocabulary: VocabularyParams::default(),
             vocabulary_sample: 60_000,
@@ -41,6 +43,172 @@ impl Default for RecognizerParams {
             svm: SvmParams::default(),
             svm_sample: 20_000,
             smoothing_window: DEFAULT_SMOOTHING_WINDOW,
+        }
+    }
+}
+
+/// A setting's value given by name (a Python keyword, a config entry).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SettingValue {
+    /// An integer (also accepted where a float is expected).
+    Int(i64),
+    /// A float.
+    Float(f64),
+    /// A name such as `"central"` or `"scale"`.
+    Text(String),
+    /// No value (`None`): turns an optional stage off.
+    Absent,
+}
+
+/// Why a setting by name was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SettingError {
+    /// No setting has this name.
+    #[error("unknown recogniser setting {name:?}; known: {}", RecognizerParams::SETTINGS.join(", "))]
+    Unknown { name: String },
+    /// The value has the wrong kind (text for a number, a negative count, ...).
+    #[error("setting {name:?}: expected {expected}")]
+    WrongType {
+        name: String,
+        expected: &'static str,
+    },
+    /// The value has the right kind but is not one of the accepted ones.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl RecognizerParams {
+    /// The settings [`RecognizerParams::set`] accepts by name (see `python/augmg/recognition.py`
+    /// for their meaning).
+    pub const SETTINGS: &'static [&'static str] = &[
+        "fps",
+        "points",
+        "min_distance",
+        "min_magnitude",
+        "silhouette_threshold",
+        "difference",
+        "flow_levels",
+        "flow_window",
+        "sift_radius",
+        "sift_grid",
+        "branching",
+        "depth",
+        "kmeans_iter",
+        "seed",
+        "vocabulary_sample",
+        "histogram_window",
+        "grouping_threshold",
+        "pca",
+        "svm_c",
+        "svm_gamma",
+        "svm_strategy",
+        "svm_sample",
+        "smoothing_window",
+    ];
+
+    /// Sets one setting by its name in [`RecognizerParams::SETTINGS`].
+    pub fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
+        let v = Setting { name, value };
+        match name {
+            "fps" => self.fps = v.float()?,
+            "points" => self.extract.salient.count = v.count()?,
+            "min_distance" => self.extract.salient.min_distance = v.float()? as f32,
+            "min_magnitude" => self.extract.salient.min_magnitude = v.float()? as f32,
+            "silhouette_threshold" => self.extract.silhouette.threshold = v.int_in::<u8>()?,
+            "difference" => {
+                self.extract.silhouette.difference = match v.text()? {
+                    "previous" => Difference::Previous,
+                    "central" => Difference::Central,
+                    other => {
+                        return Err(SettingError::Invalid(format!(
+                            "difference {other:?}: 'previous' or 'central'"
+                        )))
+                    }
+                }
+            }
+            "flow_levels" => self.extract.flow.levels = v.count()?,
+            "flow_window" => self.extract.flow.window_radius = v.count()?,
+            "sift_radius" => self.extract.sift.radius = v.count()?,
+            "sift_grid" => self.extract.sift.grid = v.count()?,
+            "branching" => self.vocabulary.branching = v.count()?,
+            "depth" => self.vocabulary.depth = v.count()?,
+            "kmeans_iter" => self.vocabulary.max_iter = v.count()?,
+            "seed" => self.vocabulary.seed = v.int_in::<u64>()?,
+            "vocabulary_sample" => self.vocabulary_sample = v.count()?,
+            "histogram_window" => self.histogram_window = v.count()?,
+            "grouping_threshold" => {
+                self.grouping = match v.value {
+                    SettingValue::Absent => None,
+                    _ => Some(GroupingParams {
+                        threshold: v.float()? as f32,
+                    }),
+                }
+            }
+            "pca" => {
+                self.pca = match v.value {
+                    SettingValue::Int(_) => Components::Count(v.count()?),
+                    _ => Components::Variance(v.float()?),
+                }
+            }
+            "svm_c" => self.svm.c = v.float()?,
+            "svm_gamma" => {
+                self.svm.gamma = match &v.value {
+                    SettingValue::Text(s) => Gamma::parse(s).map_err(SettingError::Invalid)?,
+                    _ => Gamma::Value(v.float()?),
+                }
+            }
+            "svm_strategy" => {
+                self.svm.strategy = Strategy::parse(v.text()?).map_err(SettingError::Invalid)?
+            }
+            "svm_sample" => self.svm_sample = v.count()?,
+            "smoothing_window" => self.smoothing_window = v.count()?,
+            _ => {
+                return Err(SettingError::Unknown {
+                    name: name.to_string(),
+                })
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A named value being read as one kind.
+struct Setting<'a> {
+    name: &'a str,
+    value: SettingValue,
+}
+
+impl Setting<'_> {
+    fn wrong(&self, expected: &'static str) -> SettingError {
+        SettingError::WrongType {
+            name: self.name.to_string(),
+            expected,
+        }
+    }
+
+    fn float(&self) -> Result<f64, SettingError> {
+        match self.value {
+            SettingValue::Float(f) => Ok(f),
+            SettingValue::Int(i) => Ok(i as f64),
+            _ => Err(self.wrong("a number")),
+        }
+    }
+
+    fn int_in<T: TryFrom<i64>>(&self) -> Result<T, SettingError> {
+        match self.value {
+            SettingValue::Int(i) => T::try_from(i).map_err(|_| self.wrong("an integer in range")),
+            _ => Err(self.wrong("an integer")),
+        }
+    }
+
+    fn count(&self) -> Result<usize, SettingError> {
+        self.int_in::<usize>()
+    }
+
+    fn text(&self) -> Result<&str, SettingError> {
+        match &self.value {
+            SettingValue::Text(s) => Ok(s),
+            _ => Err(self.wrong("a name")),
         }
     }
 }

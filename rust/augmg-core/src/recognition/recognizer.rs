@@ -1,6 +1,6 @@
 //! [`ActionRecognizer`]: the trained pipeline from gray frames to per-frame action labels.
 
-use super::{Confusion, RecognitionError, RecognizerParams};
+use super::{ConfusionCounts, RecognitionError, RecognizerParams};
 use crate::features::{
     extract, frame_histograms, ExtractParams, GrayVideo, Vocabulary, WordGrouping,
 };
@@ -278,7 +278,7 @@ impl ActionRecognizer {
         videos: &[GrayVideo<'_>],
         labels: &[Vec<Option<String>>],
         progress: &Progress,
-    ) -> Result<(Confusion, Confusion), RecognitionError> {
+    ) -> Result<(ConfusionCounts, ConfusionCounts), RecognitionError> {
         if videos.len() != labels.len() {
             return Err(RecognitionError::Invalid(format!(
                 "{} videos but {} label lists",
@@ -288,8 +288,10 @@ impl ActionRecognizer {
         }
         progress.add_total(videos.len() as u64);
         let a = self.labels.len();
-        let (mut raw, mut smoothed) =
-            (Confusion::tally(a, &[], &[]), Confusion::tally(a, &[], &[]));
+        let (mut raw, mut smoothed) = (
+            ConfusionCounts::tally(a, &[], &[]),
+            ConfusionCounts::tally(a, &[], &[]),
+        );
         for (i, (v, l)) in videos.iter().zip(labels).enumerate() {
             check_cancel(progress)?;
             if v.len() != l.len() {
@@ -314,8 +316,8 @@ impl ActionRecognizer {
                 })
                 .collect::<Result<_, _>>()?;
             let r = self.predict(v)?;
-            raw.add(&Confusion::tally(a, &truth, &r.raw));
-            smoothed.add(&Confusion::tally(a, &truth, &r.smoothed));
+            raw.add(&ConfusionCounts::tally(a, &truth, &r.raw));
+            smoothed.add(&ConfusionCounts::tally(a, &truth, &r.smoothed));
             progress.advance(1);
         }
         Ok((raw, smoothed))

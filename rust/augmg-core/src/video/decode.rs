@@ -56,7 +56,9 @@ fn open_reader(
 
 #[cfg(feature = "ffmpeg")]
 fn open_native(path: &Path, channels: usize) -> Result<Box<dyn FrameReader>, VideoError> {
-    Ok(Box::new(super::native::NativeReader::open(path, channels)?))
+    Ok(Box::new(super::linked_ffmpeg::NativeReader::open(
+        path, channels,
+    )?))
 }
 
 #[cfg(not(feature = "ffmpeg"))]

@@ -2,6 +2,12 @@
 
 use std::path::PathBuf;
 
+/// The working frame rate every stage decodes and models at (thesis: 20 fps).
+pub const WORKING_FPS: f64 = 20.0;
+
+/// The working frame size (width, height) in pixels (thesis: 160x120).
+pub const WORKING_SIZE: (u32, u32) = (160, 120);
+
 /// How a source frame is fitted into a working size of another aspect ratio.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Fit {
@@ -67,8 +73,8 @@ pub struct DecodeOptions {
 impl Default for DecodeOptions {
     fn default() -> Self {
         DecodeOptions {
-            size: Some((160, 120)),
-            fps: Some(20.0),
+            size: Some(WORKING_SIZE),
+            fps: Some(WORKING_FPS),
             gray: true,
             fit: Fit::Letterbox,
             sequence_fps: 25.0,

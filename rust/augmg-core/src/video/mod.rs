@@ -1,5 +1,5 @@
 //! Video input: containers through FFmpeg, PNG/JPEG sequences through `image`, resampled to
-//! a working size and rate (default 160x120 at 20 fps, gray u8).
+//! a working size and rate ([`WORKING_SIZE`] 160x120 at [`WORKING_FPS`] 20 fps, gray u8).
 //!
 //! # Inputs
 //! - Containers FFmpeg reads (MP4/H.264 with B-frames, VP9 in MP4/WebM, AVI, ...): the best
@@ -74,7 +74,7 @@ mod decode;
 mod error;
 mod frames;
 #[cfg(feature = "ffmpeg")]
-pub mod native;
+pub mod linked_ffmpeg;
 pub mod resize;
 mod sequence;
 mod source;
@@ -82,4 +82,7 @@ pub mod timing;
 
 pub use decode::{default_backend, frame_rgb, frames_rgb, has_native_ffmpeg, load_video};
 pub use error::VideoError;
-pub use frames::{Backend, DecodeOptions, Fit, Placement, RgbFrame, SourceInfo, SourceKind, Video};
+pub use frames::{
+    Backend, DecodeOptions, Fit, Placement, RgbFrame, SourceInfo, SourceKind, Video, WORKING_FPS,
+    WORKING_SIZE,
+};

@@ -1,0 +1,84 @@
+//! numpy <-> Rust conversions shared by every binding module.
+
+use std::borrow::Cow;
+
+use glam::{DQuat, DVec3};
+use numpy::ndarray::{Array1, Array2, Array3, Array4, Dimension};
+use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray};
+use pyo3::prelude::*;
+
+/// The array's values in C order: borrowed when contiguous, else copied.
+pub fn values<'a, T, D>(a: &'a PyReadonlyArray<'_, T, D>) -> Cow<'a, [T]>
+where
+    T: Element + Copy,
+    D: Dimension,
+{
+    match a.as_slice() {
+        Ok(s) => Cow::Borrowed(s),
+        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
+    }
+}
+
+/// A `(len,)` array owning `v`.
+pub fn vector<T: Element>(py: Python<'_>, v: Vec<T>) -> Bound<'_, PyArray1<T>> {
+    Array1::from(v).into_pyarray(py)
+}
+
+/// A `(rows, cols)` array from row-major values.
+pub fn matrix<T: Element>(
+    py: Python<'_>,
+    rows: usize,
+    cols: usize,
+    v: Vec<T>,
+) -> Bound<'_, PyArray2<T>> {
+    Array2::from_shape_vec((rows, cols), v)
+        .expect("rows x cols values")
+        .into_pyarray(py)
+}
+
+/// A `(a, b, c)` array from C-order values.
+pub fn cube<T: Element>(
+    py: Python<'_>,
+    shape: (usize, usize, usize),
+    v: Vec<T>,
+) -> Bound<'_, PyArray3<T>> {
+    Array3::from_shape_vec(shape, v)
+        .expect("a x b x c values")
+        .into_pyarray(py)
+}
+
+/// A `(a, b, c, d)` array from C-order values.
+pub fn array4<T: Element>(
+    py: Python<'_>,
+    shape: (usize, usize, usize, usize),
+    v: Vec<T>,
+) -> Bound<'_, PyArray4<T>> {
+    Array4::from_shape_vec(shape, v)
+        .expect("a x b x c x d values")
+        .into_pyarray(py)
+}
+
+/// Points per frame and joint as a `(frames, joints, 3)` array.
+pub fn vec3_array<'py>(
+    py: Python<'py>,
+    frames: usize,
+    joints: usize,
+    v: &[DVec3],
+) -> Bound<'py, PyArray3<f64>> {
+    cube(
+        py,
+        (frames, joints, 3),
+        v.iter().flat_map(|p| p.to_array()).collect(),
+    )
+}
+
+/// Rotations per frame and joint as a `(frames, joints, 4)` array of (w, x, y, z).
+pub fn quat_array<'py>(
+    py: Python<'py>,
+    frames: usize,
+    joints: usize,
+    q: &[DQuat],
+) -> Bound<'py, PyArray3<f64>> {
+    let flat = q.iter().flat_map(|q| [q.w, q.x, q.y, q.z]).collect();
+    cube(py, (frames, joints, 4), flat)
+}

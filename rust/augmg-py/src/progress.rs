@@ -1,0 +1,39 @@
+//! `Progress`: the one progress-and-cancel handle every long binding takes.
+
+use std::sync::Arc;
+
+use augmg_core::progress::Progress;
+use pyo3::prelude::*;
+
+/// Progress of a long computation; `cancel()` stops it (it raises `Cancelled`).
+#[pyclass(name = "Progress", module = "augmg._native", frozen)]
+pub struct PyProgress {
+    pub inner: Arc<Progress>,
+}
+
+#[pymethods]
+impl PyProgress {
+    #[new]
+    fn new() -> Self {
+        PyProgress {
+            inner: Arc::new(Progress::new()),
+        }
+    }
+
+    /// Fraction of the work done, 0..1.
+    #[getter]
+    fn fraction(&self) -> f64 {
+        self.inner.fraction()
+    }
+
+    /// Ask the computation to stop.
+    fn cancel(&self) {
+        self.inner.cancel()
+    }
+
+    /// True once cancelled.
+    #[getter]
+    fn cancelled(&self) -> bool {
+        self.inner.is_cancelled()
+    }
+}
