@@ -2,7 +2,6 @@
 
 use std::borrow::Cow;
 
-use glam::{DQuat, DVec3};
 use numpy::ndarray::{Array1, Array2, Array3, Array4, Dimension};
 use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray};
 use pyo3::prelude::*;
@@ -58,27 +57,13 @@ pub fn array4<T: Element>(
         .into_pyarray(py)
 }
 
-/// Points per frame and joint as a `(frames, joints, 3)` array.
-pub fn vec3_array<'py>(
-    py: Python<'py>,
+/// `W` values per frame and joint (a point's x, y, z; a rotation's w, x, y, z) as a
+/// `(frames, joints, W)` array.
+pub fn joint_array<const W: usize>(
+    py: Python<'_>,
     frames: usize,
     joints: usize,
-    v: &[DVec3],
-) -> Bound<'py, PyArray3<f64>> {
-    cube(
-        py,
-        (frames, joints, 3),
-        v.iter().flat_map(|p| p.to_array()).collect(),
-    )
-}
-
-/// Rotations per frame and joint as a `(frames, joints, 4)` array of (w, x, y, z).
-pub fn quat_array<'py>(
-    py: Python<'py>,
-    frames: usize,
-    joints: usize,
-    q: &[DQuat],
-) -> Bound<'py, PyArray3<f64>> {
-    let flat = q.iter().flat_map(|q| [q.w, q.x, q.y, q.z]).collect();
-    cube(py, (frames, joints, 4), flat)
+    values: impl Iterator<Item = [f64; W]>,
+) -> Bound<'_, PyArray3<f64>> {
+    cube(py, (frames, joints, W), values.flatten().collect())
 }

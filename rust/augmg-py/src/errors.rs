@@ -72,14 +72,22 @@ impl ToPyErr for GraphError {
     }
 }
 
-impl ToPyErr for LearnError {
-    fn to_py_err(self) -> PyErr {
-        match self {
-            LearnError::Io { .. } => PyOSError::new_err(self.to_string()),
-            _ => PyValueError::new_err(self.to_string()),
+/// `ToPyErr` for errors whose `Io` variant is an `OSError` and every other a `ValueError`.
+macro_rules! io_or_value_error {
+    ($($error:ty),*) => {$(
+        impl ToPyErr for $error {
+            fn to_py_err(self) -> PyErr {
+                if matches!(self, Self::Io { .. }) {
+                    PyOSError::new_err(self.to_string())
+                } else {
+                    PyValueError::new_err(self.to_string())
+                }
+            }
         }
-    }
+    )*};
 }
+
+io_or_value_error!(LearnError, PngError, PoseError, BehaviourError);
 
 impl ToPyErr for FeatureError {
     fn to_py_err(self) -> PyErr {
@@ -90,38 +98,11 @@ impl ToPyErr for FeatureError {
     }
 }
 
-impl ToPyErr for PngError {
-    fn to_py_err(self) -> PyErr {
-        match self {
-            PngError::Io { .. } => PyOSError::new_err(self.to_string()),
-            PngError::Invalid { .. } => PyValueError::new_err(self.to_string()),
-        }
-    }
-}
-
-impl ToPyErr for PoseError {
-    fn to_py_err(self) -> PyErr {
-        match self {
-            PoseError::Io { .. } => PyOSError::new_err(self.to_string()),
-            _ => PyValueError::new_err(self.to_string()),
-        }
-    }
-}
-
 impl ToPyErr for RecognitionError {
     fn to_py_err(self) -> PyErr {
         match self {
             RecognitionError::Cancelled => Cancelled::new_err("cancelled"),
             RecognitionError::Learn(LearnError::Io { .. }) => PyOSError::new_err(self.to_string()),
-            _ => PyValueError::new_err(self.to_string()),
-        }
-    }
-}
-
-impl ToPyErr for BehaviourError {
-    fn to_py_err(self) -> PyErr {
-        match self {
-            BehaviourError::Io { .. } => PyOSError::new_err(self.to_string()),
             _ => PyValueError::new_err(self.to_string()),
         }
     }

@@ -8,7 +8,7 @@ use numpy::{PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::convert::{matrix, quat_array, vec3_array};
+use crate::convert::{joint_array, matrix};
 use crate::errors::guarded;
 
 /// An end site as (joint index, offset).
@@ -35,6 +35,27 @@ fn parse_channels(names: &[String], joint: &str) -> PyResult<Vec<Channel>> {
             })
         })
         .collect()
+}
+
+/// A rotation as (w, x, y, z).
+fn wxyz(q: &DQuat) -> [f64; 4] {
+    [q.w, q.x, q.y, q.z]
+}
+
+impl PyMotion {
+    /// `W` values per frame and joint of this motion as a `(frames, joints, W)` array.
+    fn per_joint<'py, const W: usize>(
+        &self,
+        py: Python<'py>,
+        values: impl Iterator<Item = [f64; W]>,
+    ) -> Bound<'py, PyArray3<f64>> {
+        joint_array(
+            py,
+            self.inner.frame_count(),
+            self.inner.joint_count(),
+            values,
+        )
+    }
 }
 
 #[pymethods]
@@ -124,44 +145,24 @@ impl PyMotion {
 
     /// Local translations (offset + position channels), (F, J, 3).
     fn local_translations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        vec3_array(
-            py,
-            self.inner.frame_count(),
-            self.inner.joint_count(),
-            self.inner.translations(),
-        )
+        self.per_joint(py, self.inner.translations().iter().map(|p| p.to_array()))
     }
 
     /// Local rotations as unit quaternions (w, x, y, z), (F, J, 4).
     fn local_rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        quat_array(
-            py,
-            self.inner.frame_count(),
-            self.inner.joint_count(),
-            self.inner.rotations(),
-        )
+        self.per_joint(py, self.inner.rotations().iter().map(wxyz))
     }
 
     /// World joint positions, (F, J, 3), in the motion's own axes and units.
     fn world_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let pos = guarded(py, || Ok::<_, MotionError>(self.inner.world_positions()))?;
-        Ok(vec3_array(
-            py,
-            self.inner.frame_count(),
-            self.inner.joint_count(),
-            &pos,
-        ))
+        Ok(self.per_joint(py, pos.iter().map(|p| p.to_array())))
     }
 
     /// World joint rotations (w, x, y, z), (F, J, 4).
     fn world_rotations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let (rot, _) = guarded(py, || Ok::<_, MotionError>(self.inner.world_transforms()))?;
-        Ok(quat_array(
-            py,
-            self.inner.frame_count(),
-            self.inner.joint_count(),
-            &rot,
-        ))
+        Ok(self.per_joint(py, rot.iter().map(wxyz)))
     }
 
     /// Extent of the rest pose (joints and end sites) along the up axis Y.

@@ -21,7 +21,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::convert::{matrix, values, vec3_array, vector};
+use crate::convert::{joint_array, matrix, values, vector};
 use crate::errors::guarded;
 use crate::motion::PyMotion;
 
@@ -281,7 +281,10 @@ pub fn body_positions<'py>(
         Ok::<_, PoseError>((map.names.clone(), map.positions(m)))
     })?;
     let (f, j) = (m.frame_count(), names.len());
-    Ok((names, vec3_array(py, f, j, &pos).into_any()))
+    Ok((
+        names,
+        joint_array(py, f, j, pos.iter().map(|p| p.to_array())).into_any(),
+    ))
 }
 
 /// A 3x4 projection matrix as a core camera.

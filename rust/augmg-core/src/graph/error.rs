@@ -10,11 +10,10 @@ pub enum GraphError {
     /// A clip's motion data failed (BVH, resampling, ...).
     #[error(transparent)]
     Motion(#[from] MotionError),
-    /// A graph file could not be read or written.
+    /// A graph file could not be read or written (`source` says why).
     #[error("{}: {source}", path.display())]
     Io {
         path: PathBuf,
-        #[source]
         source: std::io::Error,
     },
     /// Clips, options or a file that do not describe a valid graph.
