@@ -271,15 +271,8 @@ impl PyMotion {
             };
             let layout = match &channels {
                 Some(c) => parse_channels(&c[i], joint_name)?,
-                None if parent.is_none() => vec![
-                    Channel::Xposition,
-                    Channel::Yposition,
-                    Channel::Zposition,
-                    Channel::Zrotation,
-                    Channel::Yrotation,
-                    Channel::Xrotation,
-                ],
-                None => vec![Channel::Zrotation, Channel::Yrotation, Channel::Xrotation],
+                None if parent.is_none() => Channel::ROOT_LAYOUT.to_vec(),
+                None => Channel::ZYX_ROTATION.to_vec(),
             };
             joints.push(Joint {
                 name: joint_name.clone(),

@@ -74,7 +74,7 @@ fn channel_layouts(motion: &Motion) -> Vec<Vec<Channel>> {
             if rotation_fits {
                 layout.extend(axes);
             } else {
-                layout.extend([Channel::Zrotation, Channel::Yrotation, Channel::Xrotation]);
+                layout.extend(Channel::ZYX_ROTATION);
             }
             layout
         })

@@ -14,6 +14,20 @@ pub enum Channel {
 }
 
 impl Channel {
+    /// The usual joint layout: rotations about Z, Y, X (BVH's most common order).
+    pub const ZYX_ROTATION: [Channel; 3] =
+        [Channel::Zrotation, Channel::Yrotation, Channel::Xrotation];
+
+    /// The usual root layout: position X, Y, Z, then [`Channel::ZYX_ROTATION`].
+    pub const ROOT_LAYOUT: [Channel; 6] = [
+        Channel::Xposition,
+        Channel::Yposition,
+        Channel::Zposition,
+        Channel::Zrotation,
+        Channel::Yrotation,
+        Channel::Xrotation,
+    ];
+
     /// Parses a channel name case-insensitively ("Xposition", "zrotation", ...).
     pub fn parse(name: &str) -> Option<Channel> {
         const ALL: [Channel; 6] = [

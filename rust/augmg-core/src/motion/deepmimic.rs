@@ -301,14 +301,7 @@ fn build_skeleton(urdf: &Urdf, file: &str) -> Result<Built, MotionError> {
             name,
             parent: None,
             offset: DVec3::ZERO,
-            channels: vec![
-                Channel::Xposition,
-                Channel::Yposition,
-                Channel::Zposition,
-                Channel::Zrotation,
-                Channel::Yrotation,
-                Channel::Xrotation,
-            ],
+            channels: Channel::ROOT_LAYOUT.to_vec(),
             end_sites: Vec::new(),
         }],
         kinds: vec![(JointKind::Floating, DVec3::X)],
@@ -362,7 +355,7 @@ fn add_children(
                     name: j.name.clone(),
                     parent: Some(parent),
                     offset,
-                    channels: vec![Channel::Zrotation, Channel::Yrotation, Channel::Xrotation],
+                    channels: Channel::ZYX_ROTATION.to_vec(),
                     end_sites: Vec::new(),
                 });
                 built.kinds.push((j.kind, axis));
