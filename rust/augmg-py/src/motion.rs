@@ -2,13 +2,13 @@
 
 use std::path::PathBuf;
 
-use augmg_core::motion::{read_bvh, write_bvh, Channel, Joint, Motion, Skeleton};
+use augmg_core::motion::{read_bvh, write_bvh, Channel, Joint, Motion, MotionError, Skeleton};
 use glam::{DMat3, DQuat, DVec3};
-use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
+use numpy::{PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::convert::{joint_array, matrix};
 use crate::errors::guarded;
 
 /// An end site as (joint index, offset).
@@ -26,30 +26,6 @@ pub fn load_bvh(py: Python<'_>, path: PathBuf) -> PyResult<PyMotion> {
     guarded(py, || read_bvh(&path)).map(|inner| PyMotion { inner })
 }
 
-fn vec3_array<'py>(
-    py: Python<'py>,
-    frames: usize,
-    joints: usize,
-    v: &[DVec3],
-) -> Bound<'py, PyArray3<f64>> {
-    let flat: Vec<f64> = v.iter().flat_map(|p| p.to_array()).collect();
-    Array3::from_shape_vec((frames, joints, 3), flat)
-        .expect("shape matches")
-        .into_pyarray(py)
-}
-
-fn quat_array<'py>(
-    py: Python<'py>,
-    frames: usize,
-    joints: usize,
-    q: &[DQuat],
-) -> Bound<'py, PyArray3<f64>> {
-    let flat: Vec<f64> = q.iter().flat_map(|q| [q.w, q.x, q.y, q.z]).collect();
-    Array3::from_shape_vec((frames, joints, 4), flat)
-        .expect("shape matches")
-        .into_pyarray(py)
-}
-
 fn parse_channels(names: &[String], joint: &str) -> PyResult<Vec<Channel>> {
     names
         .iter()
@@ -59,6 +35,27 @@ fn parse_channels(names: &[String], joint: &str) -> PyResult<Vec<Channel>> {
             })
         })
         .collect()
+}
+
+/// A rotation as (w, x, y, z).
+fn wxyz(q: &DQuat) -> [f64; 4] {
+    [q.w, q.x, q.y, q.z]
+}
+
+impl PyMotion {
+    /// `W` values per frame and joint of this motion as a `(frames, joints, W)` array.
+    fn per_joint<'py, const W: usize>(
+        &self,
+        py: Python<'py>,
+        values: impl Iterator<Item = [f64; W]>,
+    ) -> Bound<'py, PyArray3<f64>> {
+        joint_array(
+            py,
+            self.inner.frame_count(),
+            self.inner.joint_count(),
+            values,
+        )
+    }
 }
 
 #[pymethods]
@@ -122,9 +119,7 @@ impl PyMotion {
     fn offsets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let joints = self.inner.skeleton().joints();
         let flat: Vec<f64> = joints.iter().flat_map(|j| j.offset.to_array()).collect();
-        Array2::from_shape_vec((joints.len(), 3), flat)
-            .expect("shape matches")
-            .into_pyarray(py)
+        matrix(py, joints.len(), 3, flat)
     }
 
     /// End sites as (joint index, offset) pairs.
@@ -150,44 +145,24 @@ impl PyMotion {
 
     /// Local translations (offset + position channels), (F, J, 3).
     fn local_translations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        vec3_array(
-            py,
-            self.inner.frame_count(),
-            self.inner.joint_count(),
-            self.inner.translations(),
-        )
+        self.per_joint(py, self.inner.translations().iter().map(|p| p.to_array()))
     }
 
     /// Local rotations as unit quaternions (w, x, y, z), (F, J, 4).
     fn local_rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        quat_array(
-            py,
-            self.inner.frame_count(),
-            self.inner.joint_count(),
-            self.inner.rotations(),
-        )
+        self.per_joint(py, self.inner.rotations().iter().map(wxyz))
     }
 
     /// World joint positions, (F, J, 3), in the motion's own axes and units.
     fn world_positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let pos = guarded(py, || Ok(self.inner.world_positions()))?;
-        Ok(vec3_array(
-            py,
-            self.inner.frame_count(),
-            self.inner.joint_count(),
-            &pos,
-        ))
+        let pos = guarded(py, || Ok::<_, MotionError>(self.inner.world_positions()))?;
+        Ok(self.per_joint(py, pos.iter().map(|p| p.to_array())))
     }
 
     /// World joint rotations (w, x, y, z), (F, J, 4).
     fn world_rotations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        let (rot, _) = guarded(py, || Ok(self.inner.world_transforms()))?;
-        Ok(quat_array(
-            py,
-            self.inner.frame_count(),
-            self.inner.joint_count(),
-            &rot,
-        ))
+        let (rot, _) = guarded(py, || Ok::<_, MotionError>(self.inner.world_transforms()))?;
+        Ok(self.per_joint(py, rot.iter().map(wxyz)))
     }
 
     /// Extent of the rest pose (joints and end sites) along the up axis Y.
@@ -296,15 +271,8 @@ impl PyMotion {
             };
             let layout = match &channels {
                 Some(c) => parse_channels(&c[i], joint_name)?,
-                None if parent.is_none() => vec![
-                    Channel::Xposition,
-                    Channel::Yposition,
-                    Channel::Zposition,
-                    Channel::Zrotation,
-                    Channel::Yrotation,
-                    Channel::Xrotation,
-                ],
-                None => vec![Channel::Zrotation, Channel::Yrotation, Channel::Xrotation],
+                None if parent.is_none() => Channel::ROOT_LAYOUT.to_vec(),
+                None => Channel::ZYX_ROTATION.to_vec(),
             };
             joints.push(Joint {
                 name: joint_name.clone(),

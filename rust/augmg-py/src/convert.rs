@@ -1,0 +1,69 @@
+//! numpy <-> Rust conversions shared by every binding module.
+
+use std::borrow::Cow;
+
+use numpy::ndarray::{Array1, Array2, Array3, Array4, Dimension};
+use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray};
+use pyo3::prelude::*;
+
+/// The array's values in C order: borrowed when contiguous, else copied.
+pub fn values<'a, T, D>(a: &'a PyReadonlyArray<'_, T, D>) -> Cow<'a, [T]>
+where
+    T: Element + Copy,
+    D: Dimension,
+{
+    match a.as_slice() {
+        Ok(s) => Cow::Borrowed(s),
+        Err(_) => Cow::Owned(a.as_array().iter().copied().collect()),
+    }
+}
+
+/// A `(len,)` array owning `v`.
+pub fn vector<T: Element>(py: Python<'_>, v: Vec<T>) -> Bound<'_, PyArray1<T>> {
+    Array1::from(v).into_pyarray(py)
+}
+
+/// A `(rows, cols)` array from row-major values.
+pub fn matrix<T: Element>(
+    py: Python<'_>,
+    rows: usize,
+    cols: usize,
+    v: Vec<T>,
+) -> Bound<'_, PyArray2<T>> {
+    Array2::from_shape_vec((rows, cols), v)
+        .expect("rows x cols values")
+        .into_pyarray(py)
+}
+
+/// A `(a, b, c)` array from C-order values.
+pub fn cube<T: Element>(
+    py: Python<'_>,
+    shape: (usize, usize, usize),
+    v: Vec<T>,
+) -> Bound<'_, PyArray3<T>> {
+    Array3::from_shape_vec(shape, v)
+        .expect("a x b x c values")
+        .into_pyarray(py)
+}
+
+/// A `(a, b, c, d)` array from C-order values.
+pub fn array4<T: Element>(
+    py: Python<'_>,
+    shape: (usize, usize, usize, usize),
+    v: Vec<T>,
+) -> Bound<'_, PyArray4<T>> {
+    Array4::from_shape_vec(shape, v)
+        .expect("a x b x c x d values")
+        .into_pyarray(py)
+}
+
+/// `W` values per frame and joint (a point's x, y, z; a rotation's w, x, y, z) as a
+/// `(frames, joints, W)` array.
+pub fn joint_array<const W: usize>(
+    py: Python<'_>,
+    frames: usize,
+    joints: usize,
+    values: impl Iterator<Item = [f64; W]>,
+) -> Bound<'_, PyArray3<f64>> {
+    cube(py, (frames, joints, W), values.flatten().collect())
+}
