@@ -5,7 +5,7 @@ Run: .venv/bin/python bench/graph_distance.py [--quick]
 Data: every shared mocap clip (AUGMG_DATA) resampled to 30 fps, grouped by skeleton;
 the distance runs over all frame pairs within each group. Both implementations use the
 same joint points and weights (augmg's default weights, zero-length bones merged the same
-way) and the same formula (DESIGN.md section 4). AugMG time is a full
+way) and the same formula (docs/DESIGN.md §4). AugMG time is a full
 ``MotionGraph.build`` (tiles, local minima, histogram); numpy computes the distance
 matrix in row blocks (BLAS matrix products for the cross terms, k shifted adds for the
 window sums, the closed form per entry). A second run scales one skeleton to 20,000

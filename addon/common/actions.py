@@ -1,6 +1,6 @@
 """Motion <-> Blender Action on an armature whose bone names match the joint names.
 
-Maths (everything in Blender's armature space; see DESIGN.md): for bone b with rest rotation
+Maths (everything in Blender's armature space; see docs/DESIGN.md): for bone b with rest rotation
 R_b (``bone.matrix_local``) and joint j with local rotation L_j, translation t_j (relative to its
 parent) and rest offset o_j, the pose basis is
 

@@ -1,11 +1,10 @@
 """Pictures the add-on draws (the graph's histogram, the Augment section's thumbnails) as
 Blender Images packed into the .blend, and back as pixels or PNG files."""
 
-import struct
-import zlib
-
 import bpy
 import numpy as np
+
+from . import native
 
 
 def store_image(rgba, image, name):
@@ -33,30 +32,10 @@ def image_rgba(image):
     return flat.reshape(height, width, 4)[::-1]
 
 
-def png_bytes(rgba):
-    """An 8-bit RGBA PNG of ``rgba`` (height, width, 4, floats 0..1, top row first): one IDAT
-    chunk, filter type 0 on every row, so the file holds the pixels as they are (Blender's own
-    ``Image.save`` filters rows and splits the data over several chunks)."""
-    height, width = rgba.shape[:2]
-    data = np.clip(np.round(np.asarray(rgba, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
-    raw = np.zeros((height, 1 + 4 * width), dtype=np.uint8)  # filter byte 0 per row
-    raw[:, 1:] = data.reshape(height, 4 * width)
-
-    def chunk(kind, body):
-        return (
-            struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
-        )
-
-    header = struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)
-    return (
-        b"\x89PNG\r\n\x1a\n"
-        + chunk(b"IHDR", header)
-        + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6))
-        + chunk(b"IEND", b"")
-    )
-
-
 def write_png(path, rgba):
-    """Write ``rgba`` as a PNG file."""
-    with open(path, "wb") as f:
-        f.write(png_bytes(rgba))
+    """Write ``rgba`` (height, width, 4, floats 0..1, top row first) as an 8-bit RGBA PNG
+    through the library's codec: one IDAT chunk, filter type 0 on every row, so the file holds
+    the pixels as they are (Blender's own ``Image.save`` filters rows and splits the data over
+    several chunks)."""
+    data = np.clip(np.round(np.asarray(rgba, dtype=np.float64) * 255.0), 0, 255).astype(np.uint8)
+    native.augmg().images.write_rgba_png(path, data)

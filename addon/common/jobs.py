@@ -4,7 +4,7 @@ A job reads Blender data when it is made (on the main thread), works in a thread
 or now (``run``) without touching bpy data, and applies its result to the scene on the main
 thread (:func:`apply`). Only a finished, uncancelled job changes the scene. Each section runs
 at most one job per scene at a time (:func:`running`). Modal timers need a window, so in
-background mode and from scripts the operators run their job synchronously (DESIGN.md §5).
+background mode and from scripts the operators run their job synchronously (docs/docs/DESIGN.md §5).
 """
 
 import threading

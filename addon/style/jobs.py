@@ -4,7 +4,7 @@ motion graph onto the active armature (a new Action with a timeline marker per s
 Motion Graph section's Walk writes it).
 
 Learning and generating run in a background thread (Esc or Cancel stops them), or
-synchronously in background mode and from scripts (DESIGN.md §5). Blender data is read
+synchronously in background mode and from scripts (docs/docs/DESIGN.md §5). Blender data is read
 before the thread starts and written after it ends, on the main thread, and only a finished,
 uncancelled run changes the scene.
 

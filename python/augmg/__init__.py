@@ -1,6 +1,7 @@
 """AugMG: augmented motion graphs for Blender, with a Rust core.
 
-The Python API never imports ``bpy``; the Blender add-on in ``addon/`` builds on it.
+The Python API never imports ``bpy`` and knows nothing of the Blender extension that builds
+on it.
 """
 
 from __future__ import annotations

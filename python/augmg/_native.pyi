@@ -269,8 +269,9 @@ def video_backends() -> dict[str, Any]:
 def read_png(path: str | PathLike[str]) -> npt.NDArray[np.uint8]:
     """A PNG as (H, W, 3) uint8 RGB (alpha dropped, gray expanded)."""
 
-def write_png(path: str | PathLike[str], rgb: npt.NDArray[np.uint8]) -> None:
-    """Writes (H, W, 3) uint8 as an 8-bit RGB PNG (filter type 0 on every row)."""
+def write_png(path: str | PathLike[str], pixels: npt.NDArray[np.uint8]) -> None:
+    """Writes (H, W, 3) or (H, W, 4) uint8 as an 8-bit RGB or RGBA PNG (filter type 0 on every
+    row, one IDAT chunk)."""
 
 # --- features (rust/augmg-py/src/features.rs) ---
 

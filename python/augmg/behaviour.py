@@ -1,4 +1,4 @@
-"""Behaviour model: which action follows which, and for how long (thesis §4.4, DESIGN §4).
+"""Behaviour model: which action follows which, and for how long (thesis §4.4, docs/DESIGN.md §4).
 
 Hidden states are actions and observations are recognised frame labels. The model is an
 explicit-duration hidden semi-Markov model: every action has its own distribution of segment

@@ -1,6 +1,7 @@
 """Small image helpers on numpy: PNG files (the core's codec), a bitmap font, charts.
 
-- ``write_png`` / ``read_png``: 8-bit RGB PNGs (reading also takes RGBA, dropping alpha).
+- ``write_png`` / ``read_png``: 8-bit RGB PNGs (reading also takes RGBA, dropping alpha);
+  ``write_rgba_png`` keeps an alpha channel.
 - ``draw_text`` / ``text_width``: a built-in 5x7 pixel font, clipped at the image borders.
 - ``confusion_png``: a row-normalised confusion matrix with percentages, labels and accuracy.
 """
@@ -20,16 +21,25 @@ Image = npt.NDArray[np.uint8]
 PathLike = str | os.PathLike[str]
 
 
-def write_png(path: PathLike, rgb: Image) -> Path:
-    """Write an (H, W, 3) uint8 array as an 8-bit RGB PNG (filter type 0 on every row)."""
-    a = np.asarray(rgb)
-    if a.dtype != np.uint8 or a.ndim != 3 or a.shape[2] != 3 or 0 in a.shape:
+def _write(path: PathLike, pixels: Image, channels: int, caller: str) -> Path:
+    a = np.asarray(pixels)
+    if a.dtype != np.uint8 or a.ndim != 3 or a.shape[2] != channels or 0 in a.shape:
         raise ValueError(
-            f"write_png needs a non-empty (H, W, 3) uint8 array, got {a.dtype} {a.shape}"
+            f"{caller} needs a non-empty (H, W, {channels}) uint8 array, got {a.dtype} {a.shape}"
         )
     out = Path(path)
     _native.write_png(out, np.ascontiguousarray(a))
     return out
+
+
+def write_png(path: PathLike, rgb: Image) -> Path:
+    """Write an (H, W, 3) uint8 array as an 8-bit RGB PNG (filter type 0 on every row)."""
+    return _write(path, rgb, 3, "write_png")
+
+
+def write_rgba_png(path: PathLike, rgba: Image) -> Path:
+    """Write an (H, W, 4) uint8 array as an 8-bit RGBA PNG (filter type 0 on every row)."""
+    return _write(path, rgba, 4, "write_rgba_png")
 
 
 def read_png(path: PathLike) -> Image:

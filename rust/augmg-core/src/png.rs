@@ -1,4 +1,4 @@
-//! PNG files as 8-bit RGB pixels, through the `image` crate (the one PNG codec of the project).
+//! PNG files as 8-bit RGB (and, for writing, RGBA) pixels, through the `image` crate (the one PNG codec of the project).
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -83,15 +83,35 @@ pub fn read_rgb(path: &Path) -> Result<RgbPixels, PngError> {
 
 /// Writes RGB pixels as an 8-bit RGB PNG: one IDAT chunk, filter type 0 on every row.
 pub fn write_rgb(path: &Path, pixels: &RgbPixels) -> Result<(), PngError> {
-    let expected = pixels.width as usize * pixels.height as usize * 3;
-    if pixels.width == 0 || pixels.height == 0 || pixels.data.len() != expected {
+    write(path, pixels.width, pixels.height, 3, &pixels.data)
+}
+
+/// Writes 8-bit pixels with `channels` bytes each (3: RGB, 4: RGBA), row-major, as a PNG:
+/// one IDAT chunk, filter type 0 on every row (the file holds the pixels as they are).
+pub fn write(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channels: usize,
+    data: &[u8],
+) -> Result<(), PngError> {
+    let (color, kind) = match channels {
+        3 => (ExtendedColorType::Rgb8, "RGB"),
+        4 => (ExtendedColorType::Rgba8, "RGBA"),
+        n => {
+            return Err(invalid(
+                path,
+                format!("{n} channels: PNG pixels need 3 (RGB) or 4 (RGBA)"),
+            ))
+        }
+    };
+    let expected = width as usize * height as usize * channels;
+    if width == 0 || height == 0 || data.len() != expected {
         return Err(invalid(
             path,
             format!(
-                "{} bytes do not make a non-empty {}x{} RGB picture",
-                pixels.data.len(),
-                pixels.width,
-                pixels.height
+                "{} bytes do not make a non-empty {width}x{height} {kind} picture",
+                data.len()
             ),
         ));
     }
@@ -102,12 +122,7 @@ pub fn write_rgb(path: &Path, pixels: &RgbPixels) -> Result<(), PngError> {
     let file = File::create(path).map_err(io)?;
     let mut out = BufWriter::new(file);
     PngEncoder::new_with_quality(&mut out, CompressionType::Default, FilterType::NoFilter)
-        .write_image(
-            &pixels.data,
-            pixels.width,
-            pixels.height,
-            ExtendedColorType::Rgb8,
-        )
+        .write_image(data, width, height, color)
         .map_err(|e| invalid(path, format!("cannot encode PNG: {e}")))?;
     std::io::Write::flush(&mut out).map_err(io)
 }

@@ -1,8 +1,8 @@
-//! `read_png`, `write_png`: PNG files as (H, W, 3) uint8 arrays through the core's codec.
+//! `read_png`, `write_png`: PNG files as (H, W, 3) / (H, W, 4) uint8 arrays through the core's codec.
 
 use std::path::PathBuf;
 
-use augmg_core::png::{self, RgbPixels};
+use augmg_core::png;
 use numpy::{PyArray3, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
@@ -16,20 +16,14 @@ pub fn read_png(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyArray3<u8
     Ok(cube(py, (p.height as usize, p.width as usize, 3), p.data))
 }
 
-/// Writes an (H, W, 3) uint8 array as an 8-bit RGB PNG (filter type 0 on every row).
+/// Writes an (H, W, 3) or (H, W, 4) uint8 array as an 8-bit RGB or RGBA PNG (filter type 0 on
+/// every row, one IDAT chunk).
 #[pyfunction]
-pub fn write_png(py: Python<'_>, path: PathBuf, rgb: PyReadonlyArray3<'_, u8>) -> PyResult<()> {
-    let shape = rgb.shape();
-    let pixels = RgbPixels {
-        width: shape[1] as u32,
-        height: shape[0] as u32,
-        data: if shape[2] == 3 {
-            values(&rgb).into_owned()
-        } else {
-            Vec::new()
-        },
-    };
-    guarded(py, || png::write_rgb(&path, &pixels))
+pub fn write_png(py: Python<'_>, path: PathBuf, pixels: PyReadonlyArray3<'_, u8>) -> PyResult<()> {
+    let shape = pixels.shape();
+    let data = values(&pixels).into_owned();
+    let (height, width, channels) = (shape[0] as u32, shape[1] as u32, shape[2]);
+    guarded(py, || png::write(&path, width, height, channels, &data))
 }
 
 /// Registers the PNG functions on the module.

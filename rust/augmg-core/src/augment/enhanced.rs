@@ -1,4 +1,4 @@
-//! The enhanced distance (thesis eq. 16, Fig. 15; DESIGN.md §4) of candidate reference points.
+//! The enhanced distance (thesis eq. 16, Fig. 15; docs/DESIGN.md §4) of candidate reference points.
 //!
 //! For a reference w_z (frame z of clip w) and offsets 0 <= x <= X, 0 <= y <= Y, the
 //! enhancement nodes are z0 = z - x (where the path is fully in w) and z2 = z + y (where it
@@ -15,7 +15,7 @@
 //! pruned graph, j over B-side frames whose arrival node j+k does; tau is the graph's
 //! transition threshold, so lambda and mu are free of units; c2d is the 2D match cost. The
 //! thesis writes the blends as alpha_i..alpha_{i+k} with omega_{z-k}..omega_z; this follows
-//! the graph's window convention instead (DESIGN.md §4). The terms separate, so the x and y
+//! the graph's window convention instead (docs/docs/DESIGN.md §4). The terms separate, so the x and y
 //! searches run apart; each is one band of distances between the A (or B) clips and a
 //! slice of w of X + k (or Y + k) frames, never an N x N matrix.
 

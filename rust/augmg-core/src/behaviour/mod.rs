@@ -1,4 +1,4 @@
-//! Behaviour model (thesis §4.4, DESIGN §4): which action follows which and for how long.
+//! Behaviour model (thesis §4.4, docs/DESIGN.md §4): which action follows which and for how long.
 //!
 //! - [`Hmm`]: a plain discrete HMM (scaled forward-backward, Baum-Welch over several
 //!   sequences, log-space Viterbi, sampling), checked against `hmmlearn`'s `CategoricalHMM`.

@@ -1,4 +1,4 @@
-//! 3D SIFT descriptors (Scovanner, Ali and Shah 2007; thesis §4.1.1-4.1.2; DESIGN §4).
+//! 3D SIFT descriptors (Scovanner, Ali and Shah 2007; thesis §4.1.1-4.1.2; docs/DESIGN.md §4).
 //!
 //! Around a point (x, y, t) of a gray video volume, each voxel of a sphere of `radius` gives a
 //! spatio-temporal gradient (Lx, Ly, Lt) by central differences, its magnitude

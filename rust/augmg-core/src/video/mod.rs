@@ -44,7 +44,7 @@
 //! # Backends and packaging (decision)
 //! Two container backends give the same frames (gray frames agree to within rounding on
 //! every shared clip; see `tests/video_decode.rs`):
-//! - `native`: `ffmpeg-next` linked against the system FFmpeg (DESIGN §3), cargo feature
+//! - `linked_ffmpeg`: `ffmpeg-next` linked against the system FFmpeg (docs/DESIGN.md §3), cargo feature
 //!   `ffmpeg`, on by default in this crate, so `cargo test` exercises it;
 //! - `cli`: the `ffmpeg`/`ffprobe` programs as subprocesses ([`cli`]).
 //!
@@ -63,9 +63,9 @@
 //! - The program costs little: it pipes frames already scaled to 160x120, so the pipe
 //!   carries ~19 kB a frame; decoding dominates either way.
 //!
-//! Inside Blender, where `ffmpeg` may not be on `PATH` (`AUGMG_FFMPEG` points at one), the
-//! add-on can decode with Blender's own FFmpeg instead: `addon/render/transcode.py` renders a
-//! movie strip to a PNG sequence at the working size, which this module then reads. A
+//! Where `ffmpeg` is not on `PATH` (`AUGMG_FFMPEG` points at one), a development tool decodes
+//! with Blender's own FFmpeg instead: `tools/render/transcode.py` renders a movie strip to a
+//! PNG sequence at the working size, which this module then reads. A
 //! developer who wants the linked decoder in Python builds with
 //! `maturin develop --features ffmpeg` (no `--zig`).
 
