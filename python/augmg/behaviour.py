@@ -21,13 +21,13 @@ video and ``BehaviourModel.fit(..., readings=...)`` learns through them.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 
 from augmg import _native
 from augmg._native import WORKING_FPS, Hmm
+from augmg._saved import SavedNative
 from augmg.labels import LabelSequences, count_transitions, expand, segments
 from augmg.labels import checked_sequences as _sequences
 
@@ -112,11 +112,11 @@ def readings_from(
     return out
 
 
-class BehaviourModel:
+class BehaviourModel(SavedNative):
     """Action-level behaviour learned from per-frame labels; see the module docstring."""
 
-    def __init__(self, native: _native.BehaviourModel) -> None:
-        self._m = native
+    _native_class = _native.BehaviourModel
+    _native: _native.BehaviourModel
 
     @classmethod
     def fit(
@@ -163,37 +163,37 @@ class BehaviourModel:
     @property
     def labels(self) -> list[str]:
         """Action names in matrix order."""
-        return self._m.labels
+        return self._native.labels
 
     @property
     def observed(self) -> list[str]:
         """Observation labels: the actions, then any extra confusion columns."""
-        return self._m.observed
+        return self._native.observed
 
     @property
     def fps(self) -> float:
         """Frames per second of the labels."""
-        return self._m.fps
+        return self._native.fps
 
     @property
     def plain(self) -> bool:
         """Whether the model was fitted without a confusion matrix."""
-        return self._m.plain
+        return self._native.plain
 
     @property
     def iterations(self) -> int:
         """EM iterations run."""
-        return self._m.iterations
+        return self._native.iterations
 
     @property
     def converged(self) -> bool:
         """Whether EM met its tolerance."""
-        return self._m.converged
+        return self._native.converged
 
     @property
     def history(self) -> list[float]:
         """Training log-likelihood before each M-step."""
-        return self._m.history
+        return self._native.history
 
     def transition_matrix(self) -> np.ndarray:
         """(A, A) action-to-action probabilities: zero diagonal, rows summing to 1.
@@ -201,26 +201,26 @@ class BehaviourModel:
         An action never followed by another in the data gets the start probabilities of the
         other actions (or a uniform row).
         """
-        return self._m.transition_matrix()
+        return self._native.transition_matrix()
 
     def start_probabilities(self) -> np.ndarray:
         """(A,) probability of each action starting a sequence."""
-        return self._m.start_probabilities()
+        return self._native.start_probabilities()
 
     def durations(self) -> np.ndarray:
         """(A, D) duration probabilities: column ``d - 1`` is P(a segment lasts d frames)."""
-        return self._m.durations()
+        return self._native.durations()
 
     def mean_durations(self) -> dict[str, float]:
         """Mean segment length of each action, in seconds."""
         return {
             a: float(f) / self.fps
-            for a, f in zip(self.labels, self._m.mean_durations(), strict=True)
+            for a, f in zip(self.labels, self._native.mean_durations(), strict=True)
         }
 
     def emission_matrix(self) -> np.ndarray:
         """(A, M) emission probabilities; columns follow ``observed``."""
-        return self._m.emission_matrix()
+        return self._native.emission_matrix()
 
     def sample(
         self, start: str | None = None, seconds: float = 30.0, seed: int = 0
@@ -231,7 +231,7 @@ class BehaviourModel:
         length comes from its action's duration distribution and the next action from the
         transition matrix; the last segment is cut to fit. Same seed, same result.
         """
-        return self._m.sample(start, float(seconds), int(seed))
+        return self._native.sample(start, float(seconds), int(seed))
 
     def sample_labels(
         self, start: str | None = None, seconds: float = 30.0, seed: int = 0
@@ -245,29 +245,20 @@ class BehaviourModel:
         Never fails on known labels: what the model holds impossible counts as probability
         1e-12, so it is used only when nothing else explains the labels.
         """
-        return self._m.decode(_sequences([labels], "labels")[0])
+        return self._native.decode(_sequences([labels], "labels")[0])
 
     def log_likelihood(self, label_sequences: LabelSequences) -> float:
         """Total log-likelihood of label sequences (``-inf`` if one is impossible)."""
-        return self._m.log_likelihood(_sequences(label_sequences))
+        return self._native.log_likelihood(_sequences(label_sequences))
 
     def to_json(self) -> str:
         """The model as versioned JSON text (``{"format": "augmg.behaviour", "version": 1}``)."""
-        return self._m.to_json()
+        return self._native.to_json()
 
     @classmethod
     def from_json(cls, text: str) -> BehaviourModel:
         """A model from :meth:`to_json` text."""
         return cls(_native.BehaviourModel.from_json(text))
-
-    def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the model as versioned JSON."""
-        self._m.save(os.fspath(path))
-
-    @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> BehaviourModel:
-        """Read a model written by :meth:`save`."""
-        return cls(_native.BehaviourModel.load(os.fspath(path)))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, BehaviourModel) and self.to_json() == other.to_json()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -11,6 +10,7 @@ import numpy as np
 
 from augmg import _native
 from augmg._native import AugmentCandidate, Motion, Progress
+from augmg._saved import SavedNative
 
 # A clip's labels: one name for the whole clip, one name per frame, or segments given as
 # {"start": f, "end": f, "label": name} dicts or (start, end, label) tuples (end exclusive).
@@ -72,12 +72,12 @@ class Walk:
     cost: float
 
 
-class MotionGraph:
+class MotionGraph(SavedNative):
     """A motion graph over labelled clips, pruned to its largest strongly connected
     component so that no walk dead-ends and every label stays reachable."""
 
-    def __init__(self, native: _native.MotionGraph) -> None:
-        self._g = native
+    _native_class = _native.MotionGraph
+    _native: _native.MotionGraph
 
     @classmethod
     def build(
@@ -122,13 +122,13 @@ class MotionGraph:
     def transitions(self) -> list[tuple[int, int, int, int, float]]:
         """(clip_a, frame_a, clip_b, frame_b, cost) per kept transition; frames index the
         graph's resampled clips (``clip(i)``) as ``distance_matrix`` does."""
-        return self._g.transitions()
+        return self._native.transitions()
 
     def transition_quality(self) -> list[dict[str, float]]:
         """Per transition (order of ``transitions()``): distance, foot_skate (horizontal
         speed of feet in contact on the blended frames, units/s), contact_frames and
         root_velocity_jump (largest root velocity change at the blend's ends, units/s)."""
-        return self._g.transition_quality()
+        return self._native.transition_quality()
 
     def walk_detailed(
         self,
@@ -153,18 +153,18 @@ class MotionGraph:
         if len(labels) != len(durations_s):
             raise ValueError(f"{len(labels)} labels but {len(durations_s)} durations")
         segments = list(zip(labels, map(float, durations_s), strict=True))
-        d = self._g.walk(segments, seed, augmented=augmented, foot_lock=foot_lock, **costs)
+        d = self._native.walk(segments, seed, augmented=augmented, foot_lock=foot_lock, **costs)
         return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
 
     def transition_clip(self, index: int, lead: int = 10) -> tuple[Motion, int]:
         """Plain transition ``index`` (order of ``transitions()``) with ``lead`` frames of
         its source before and of its target after: (motion, frame where the blend starts)."""
-        return self._g.transition_clip(index, lead)
+        return self._native.transition_clip(index, lead)
 
     def cheapest_transition(self, from_label: str, to_label: str) -> int | None:
         """Index of the cheapest kept plain transition from ``from_label`` to ``to_label``
         (labels at its distance entry), or None."""
-        return self._g.cheapest_transition(from_label, to_label)
+        return self._native.cheapest_transition(from_label, to_label)
 
     # --- AugMG: two-part transitions A -> w -> B (thesis §5.2.4-5.2.5) ---------------------
 
@@ -212,7 +212,7 @@ class MotionGraph:
         k = _as_keypoints(kp)
         enter, leave = self._offsets(max_offset_s)
         cam = None if camera is None else np.ascontiguousarray(np.asarray(camera, dtype=np.float64))
-        return self._g.augment_candidates(
+        return self._native.augment_candidates(
             k.names,
             k.xy,
             k.scores,
@@ -249,7 +249,7 @@ class MotionGraph:
         (e.g. from ``augmg.match_pose`` on ``[graph.clip(i) ...]``)."""
         enter, leave = self._offsets(max_offset_s)
         refs = [(int(c), int(f), float(m)) for c, f, m in references]
-        return self._g.enhanced_candidates(
+        return self._native.enhanced_candidates(
             refs,
             from_label,
             to_label,
@@ -264,29 +264,29 @@ class MotionGraph:
     def add_augmented(self, candidate: AugmentCandidate) -> int:
         """Adds a candidate to this graph (in place) as an augmented transition: an edge
         from A's departure to B's arrival that walks can take. Returns its id."""
-        return self._g.add_augmented(candidate)
+        return self._native.add_augmented(candidate)
 
     def augmented(self) -> list[AugmentCandidate]:
         """The augmented transitions (with ``id`` set), in the order added."""
-        return self._g.augmented()
+        return self._native.augmented()
 
     def discard_augmented(self, id: int) -> None:
         """Removes augmented transition ``id``; the plain graph is as before it was added."""
-        self._g.discard_augmented(id)
+        self._native.discard_augmented(id)
 
     def augmented_clip(self, id: int, lead: int = 10) -> tuple[Motion, int]:
         """Augmented transition ``id`` with ``lead`` frames of A before and of B after:
         (motion, frame where its first blend starts)."""
-        return self._g.augmented_clip(id, lead)
+        return self._native.augmented_clip(id, lead)
 
     def candidate_clip(self, candidate: AugmentCandidate, lead: int = 10) -> tuple[Motion, int]:
         """``augmented_clip`` for a candidate that need not be added (preview)."""
-        return self._g.candidate_clip(candidate, lead)
+        return self._native.candidate_clip(candidate, lead)
 
     def candidate_quality(self, candidate: AugmentCandidate) -> dict[str, float]:
         """``transition_quality`` keys for a candidate: distance (its enhanced total),
         foot_skate and contact_frames over all its frames, root_velocity_jump at its ends."""
-        return self._g.candidate_quality(candidate)
+        return self._native.candidate_quality(candidate)
 
     def walk(
         self,
@@ -300,58 +300,49 @@ class MotionGraph:
 
     def random_walk(self, seconds: float, seed: int = 0, foot_lock: bool = True) -> Walk:
         """A seeded random walk through the graph (``foot_lock`` as in ``walk_detailed``)."""
-        d = self._g.random_walk(seconds, seed, foot_lock)
+        d = self._native.random_walk(seconds, seed, foot_lock)
         return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
 
     def summary(self) -> dict[str, Any]:
         """Counts before and after pruning (``nodes_before`` ...), the threshold and dropped
         labels; ``nodes``, ``edges`` and ``components`` count the graph walks use, with the
         ``augmented`` transitions accepted so far."""
-        return self._g.summary()
+        return self._native.summary()
 
     def histogram(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(bin edges, counts of all distances, counts of local minima), log-spaced bins."""
-        edges, all_counts, minima = self._g.histogram()
+        edges, all_counts, minima = self._native.histogram()
         return np.asarray(edges), np.asarray(all_counts), np.asarray(minima)
 
     @property
     def labels(self) -> list[str]:
-        return self._g.labels
+        return self._native.labels
 
     @property
     def clip_names(self) -> list[str]:
-        return self._g.clip_names
+        return self._native.clip_names
 
     @property
     def fps(self) -> float:
-        return self._g.fps
+        return self._native.fps
 
     @property
     def window(self) -> int:
-        return self._g.window
+        return self._native.window
 
     @property
     def weights(self) -> list[float]:
         """Per-joint weights of the distance."""
-        return self._g.weights
+        return self._native.weights
 
     def clip(self, index: int) -> Motion:
         """Clip ``index`` as resampled into the graph."""
-        return self._g.clip(index)
+        return self._native.clip(index)
 
     def clip_labels(self, index: int) -> list[str]:
         """Per-frame labels of clip ``index`` in the graph."""
-        return self._g.clip_labels(index)
+        return self._native.clip_labels(index)
 
     def to_dot(self) -> str:
         """Graphviz DOT text of the pruned graph."""
-        return self._g.to_dot()
-
-    def save(self, path: str | os.PathLike[str]) -> None:
-        """Save (clips included) in a versioned binary format."""
-        self._g.save(os.fspath(path))
-
-    @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> MotionGraph:
-        """Load a graph written by ``save``."""
-        return cls(_native.MotionGraph.load(os.fspath(path)))
+        return self._native.to_dot()

@@ -49,6 +49,7 @@ import numpy.typing as npt
 
 from augmg import _native
 from augmg._native import WORKING_FPS, WORKING_SIZE
+from augmg._saved import SavedNative
 from augmg.labels import spans, spans_to_frames
 from augmg.video import Video, load_video
 
@@ -202,11 +203,11 @@ class Evaluation:
         }
 
 
-class ActionRecognizer:
+class ActionRecognizer(SavedNative):
     """A trained recogniser; build one with :meth:`train` or :meth:`load`."""
 
-    def __init__(self, native: _native.ActionRecognizer) -> None:
-        self._native = native
+    _native_class = _native.ActionRecognizer
+    _native: _native.ActionRecognizer
 
     # -- inputs ------------------------------------------------------------------------------
     def _frames(self, video: VideoInput) -> npt.NDArray[np.uint8]:
@@ -290,14 +291,6 @@ class ActionRecognizer:
         return self._native.features(self._frames(video))
 
     # -- files -------------------------------------------------------------------------------
-    def save(self, path: str | os.PathLike[str]) -> None:
-        """Writes the model (versioned binary)."""
-        self._native.save(os.fspath(path))
-
-    @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> ActionRecognizer:
-        """Reads a model written by :meth:`save`."""
-        return cls(_native.ActionRecognizer.load(os.fspath(path)))
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, ActionRecognizer) and self._native == other._native
