@@ -6,6 +6,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::set_fields;
+
 /// A two-part transition A -> w -> B: a search candidate (`id` None) or one added to a
 /// graph. Frames index the graph's resampled clips.
 #[pyclass(name = "AugmentCandidate", module = "augmg._native", frozen)]
@@ -72,11 +74,7 @@ impl PyAugmentCandidate {
     fn costs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let c = self.route.cost;
         let d = PyDict::new(py);
-        d.set_item("enter", c.enter)?;
-        d.set_item("leave", c.leave)?;
-        d.set_item("responsiveness", c.responsiveness)?;
-        d.set_item("match_cost", c.match_cost)?;
-        d.set_item("total", c.total)?;
+        set_fields!(d, c; enter, leave, responsiveness, match_cost, total);
         Ok(d)
     }
 
@@ -129,9 +127,6 @@ pub fn parse_route_use(name: &str) -> PyResult<RouteUse> {
 /// A quality record as a dict (the keys of `transition_quality`).
 pub fn quality_dict<'py>(py: Python<'py>, q: &TransitionQuality) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("distance", q.distance)?;
-    d.set_item("foot_skate", q.foot_skate)?;
-    d.set_item("contact_frames", q.contact_frames)?;
-    d.set_item("root_velocity_jump", q.root_velocity_jump)?;
+    set_fields!(d, q; distance, foot_skate, contact_frames, root_velocity_jump);
     Ok(d)
 }

@@ -16,6 +16,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{matrix, vector};
 use crate::errors::guarded;
+use crate::methods::class_methods;
 
 fn symbols(seq: &[i64], k: usize) -> PyResult<Vec<usize>> {
     seq.iter()
@@ -201,8 +202,25 @@ pub struct PyBehaviourModel {
     inner: BehaviourModel,
 }
 
-#[pymethods]
-impl PyBehaviourModel {
+class_methods! {
+    impl PyBehaviourModel;
+    getters(inner) {
+        /// Action names in matrix order.
+        labels: Vec<String> = inner.labels().to_vec();
+        /// Observation labels: the actions, then any extra confusion columns.
+        observed: Vec<String> = inner.observed().to_vec();
+        /// Frames per second.
+        fps: f64 = inner.fps();
+        /// Whether the model was fitted without a confusion matrix.
+        plain: bool = inner.is_plain();
+        /// EM iterations run.
+        iterations: usize = inner.summary().iterations;
+        /// Whether EM met its tolerance.
+        converged: bool = inner.summary().converged;
+        /// Log-likelihood before each M-step.
+        history: Vec<f64> = inner.summary().history.clone();
+    }
+
     /// Learns from sequences of per-frame action names (see `augmg.BehaviourModel.fit`).
     #[staticmethod]
     #[pyo3(signature = (sequences, confusion=None, fps=augmg_core::WORKING_FPS, max_seconds=10.0, max_iter=300, tol=1e-6, labels=None, min_seconds=0.5, readings=None))]
@@ -238,48 +256,6 @@ impl PyBehaviourModel {
             None => BehaviourModel::fit(&sequences, confusion.as_ref(), &options),
         })?;
         Ok(PyBehaviourModel { inner })
-    }
-
-    /// Action names in matrix order.
-    #[getter]
-    fn labels(&self) -> Vec<String> {
-        self.inner.labels().to_vec()
-    }
-
-    /// Observation labels: the actions, then any extra confusion columns.
-    #[getter]
-    fn observed(&self) -> Vec<String> {
-        self.inner.observed().to_vec()
-    }
-
-    /// Frames per second.
-    #[getter]
-    fn fps(&self) -> f64 {
-        self.inner.fps()
-    }
-
-    /// Whether the model was fitted without a confusion matrix.
-    #[getter]
-    fn plain(&self) -> bool {
-        self.inner.is_plain()
-    }
-
-    /// EM iterations run.
-    #[getter]
-    fn iterations(&self) -> usize {
-        self.inner.summary().iterations
-    }
-
-    /// Whether EM met its tolerance.
-    #[getter]
-    fn converged(&self) -> bool {
-        self.inner.summary().converged
-    }
-
-    /// Log-likelihood before each M-step.
-    #[getter]
-    fn history(&self) -> Vec<f64> {
-        self.inner.summary().history.clone()
     }
 
     /// (A, A) action-to-action transition probabilities, zero diagonal, rows summing to 1.

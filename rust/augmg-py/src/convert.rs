@@ -67,3 +67,13 @@ pub fn joint_array<const W: usize>(
 ) -> Bound<'_, PyArray3<f64>> {
     cube(py, (frames, joints, W), values.flatten().collect())
 }
+
+/// `dict[name] = source.name` for each field name, in order: dicts whose keys are the core
+/// struct's field names (`?` on each `set_item`).
+macro_rules! set_fields {
+    ($dict:expr, $source:expr; $($field:ident),+ $(,)?) => {
+        $($dict.set_item(stringify!($field), $source.$field)?;)+
+    };
+}
+
+pub(crate) use set_fields;

@@ -4,32 +4,31 @@
 //! Work runs without the GIL; core errors become `ValueError` (`OSError` for files) and a panic a
 //! `RuntimeError`.
 
-use std::path::PathBuf;
-
 use augmg_core::features::{
     self, sift3d::Sift3d, ExtractParams, FlowParams, GrayVideo, GroupingParams, SalientParams,
     SalientPoint, Sift3dParams, SilhouetteParams, Vocabulary, VocabularyParams, Volume,
     WordGrouping,
 };
-use augmg_core::learn::{persist, LearnError};
+use augmg_core::learn::LearnError;
 use numpy::{
     PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3,
     PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
 
 use crate::convert::{cube, matrix, values, vector};
 use crate::errors::guarded;
+use crate::persist::persisted_pymethods;
 
-fn check_same_shape(a: &[usize], b: &[usize]) -> PyResult<()> {
+/// The (height, width) of two frames of one shape (`ValueError` when the shapes differ).
+fn frame_size(a: &[usize], b: &[usize]) -> PyResult<(usize, usize)> {
     if a != b {
         return Err(PyValueError::new_err(format!(
             "frame shapes differ: {a:?} vs {b:?}"
         )));
     }
-    Ok(())
+    Ok((a[0], a[1]))
 }
 
 /// Binary silhouette (1 = moving) of two uint8 frames (H, W) by thresholded differencing and a
@@ -44,16 +43,14 @@ pub fn silhouette<'py>(
     open_radius: usize,
     close_radius: usize,
 ) -> PyResult<Bound<'py, PyArray2<u8>>> {
-    check_same_shape(a.shape(), b.shape())?;
-    let (h, w) = (a.shape()[0], a.shape()[1]);
-    let (va, vb) = (values(&a), values(&b));
+    let (h, w) = frame_size(a.shape(), b.shape())?;
+    let (ra, rb) = (&*values(&a), &*values(&b));
     let params = SilhouetteParams {
         threshold,
         open_radius,
         close_radius,
         ..Default::default()
     };
-    let (ra, rb) = (&*va, &*vb);
     let m = guarded(py, || {
         Ok::<_, LearnError>(features::silhouette(ra, rb, w, h, &params))
     })?;
@@ -75,8 +72,7 @@ pub fn optical_flow<'py>(
     regularization: f32,
     presmooth: bool,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
-    check_same_shape(a.shape(), b.shape())?;
-    let (h, w) = (a.shape()[0], a.shape()[1]);
+    let (h, w) = frame_size(a.shape(), b.shape())?;
     if w < 2 || h < 2 {
         return Err(PyValueError::new_err("frames must be at least 2x2"));
     }
@@ -87,8 +83,7 @@ pub fn optical_flow<'py>(
         min_eigen: regularization,
         presmooth,
     };
-    let (va, vb) = (values(&a), values(&b));
-    let (ra, rb) = (&*va, &*vb);
+    let (ra, rb) = (&*values(&a), &*values(&b));
     let f = guarded(py, || {
         Ok::<_, LearnError>(features::optical_flow_f32(ra, rb, w, h, &params))
     })?;
@@ -131,15 +126,13 @@ pub fn salient_points<'py>(
     min_distance: f32,
     min_magnitude: f32,
 ) -> PyResult<PointsAndMagnitudes<'py>> {
-    check_same_shape(magnitude.shape(), mask.shape())?;
-    let w = magnitude.shape()[1];
+    let (_, w) = frame_size(magnitude.shape(), mask.shape())?;
     let params = SalientParams {
         count,
         min_distance,
         min_magnitude,
     };
-    let (vm, vk) = (values(&magnitude), values(&mask));
-    let (rm, rk) = (&*vm, &*vk);
+    let (rm, rk) = (&*values(&magnitude), &*values(&mask));
     let pts = guarded(py, || {
         Ok::<_, LearnError>(features::salient_points(rm, rk, w, t, &params))
     })?;
@@ -217,8 +210,7 @@ pub fn sift3d<'py>(
     let (frames, h, w) = (s[0], s[1], s[2]);
     let pts = to_points(&points, (frames, h, w))?;
     let params = sift_params(radius, sigma, theta_bins, phi_bins, grid, reorient, clip);
-    let data = values(&volume);
-    let d = &*data;
+    let d = &*values(&volume);
     let dim = params.dim();
     let out = guarded(py, || {
         let sift = Sift3d::new(params)?;
@@ -287,8 +279,7 @@ pub fn extract_features<'py>(
         },
         sift: sift_params(radius, sigma, theta_bins, phi_bins, grid, reorient, clip),
     };
-    let data = values(&frames);
-    let d = &*data;
+    let d = &*values(&frames);
     let k = guarded(py, || {
         let v = GrayVideo::new(d, w, h)?;
         features::extract(&v, &params)
@@ -309,8 +300,7 @@ pub fn word_histograms<'py>(
     vocab_size: usize,
     window: usize,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let (vf, vw) = (values(&frames), values(&words));
-    let (rf, rw) = (&*vf, &*vw);
+    let (rf, rw) = (&*values(&frames), &*values(&words));
     let h = guarded(py, || {
         features::frame_histograms(rf, rw, n_frames, vocab_size, window)
     })?;
@@ -327,8 +317,9 @@ pub struct PyVocabulary {
     inner: Vocabulary,
 }
 
-#[pymethods]
-impl PyVocabulary {
+persisted_pymethods! {
+    PyVocabulary as "vocabulary" with files;
+
     /// Trains on descriptors (N, D) float32: `branching` children per node, `depth` levels.
     #[staticmethod]
     #[pyo3(signature = (data, branching=10, depth=3, seed=0, max_iter=100, tol=1e-4, n_init=1))]
@@ -344,8 +335,7 @@ impl PyVocabulary {
         n_init: usize,
     ) -> PyResult<Self> {
         let (_, dim) = rows_of(data.shape());
-        let v = values(&data);
-        let d = &*v;
+        let d = &*values(&data);
         let params = VocabularyParams {
             branching,
             depth,
@@ -364,16 +354,14 @@ impl PyVocabulary {
         py: Python<'py>,
         data: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray1<u32>>> {
-        let v = values(&data);
-        let d = &*v;
+        let d = &*values(&data);
         let w = guarded(py, || self.inner.words(d))?;
         Ok(vector(py, w))
     }
 
     /// Sum of squared distances of descriptors to their words' centres.
     fn inertia(&self, py: Python<'_>, data: PyReadonlyArray2<'_, f32>) -> PyResult<f64> {
-        let v = values(&data);
-        let d = &*v;
+        let d = &*values(&data);
         guarded(py, || self.inner.inertia(d))
     }
 
@@ -397,37 +385,6 @@ impl PyVocabulary {
     fn __len__(&self) -> usize {
         self.inner.len()
     }
-
-    /// The vocabulary as versioned bytes.
-    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &self.inner.to_bytes())
-    }
-
-    /// A vocabulary from `to_bytes` output.
-    #[staticmethod]
-    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = guarded(py, || Vocabulary::from_bytes(data))?;
-        Ok(Self { inner })
-    }
-
-    /// Writes the vocabulary to a file.
-    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        guarded(py, || persist::save(&path, &self.inner.to_bytes()))
-    }
-
-    /// Reads a vocabulary file.
-    #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = guarded(py, || {
-            let b = persist::load(&path)?;
-            Vocabulary::from_bytes(&b)
-        })?;
-        Ok(Self { inner })
-    }
-
-    fn __eq__(&self, other: &Self) -> bool {
-        self.inner == other.inner
-    }
 }
 
 /// Related words from word co-occurrence; makes grouping histograms (thesis §4.2).
@@ -436,8 +393,9 @@ pub struct PyWordGrouping {
     inner: WordGrouping,
 }
 
-#[pymethods]
-impl PyWordGrouping {
+persisted_pymethods! {
+    PyWordGrouping as "grouping";
+
     /// Learns related words from window histograms (N, K) float32.
     #[staticmethod]
     #[pyo3(signature = (histograms, threshold=0.9))]
@@ -447,8 +405,7 @@ impl PyWordGrouping {
         threshold: f32,
     ) -> PyResult<Self> {
         let k = histograms.shape()[1];
-        let v = values(&histograms);
-        let d = &*v;
+        let d = &*values(&histograms);
         let inner = guarded(py, || {
             WordGrouping::fit(d, k, &GroupingParams { threshold })
         })?;
@@ -462,8 +419,7 @@ impl PyWordGrouping {
         histograms: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let (n, k) = rows_of(histograms.shape());
-        let v = values(&histograms);
-        let d = &*v;
+        let d = &*values(&histograms);
         let out = guarded(py, || self.inner.transform(d))?;
         Ok(matrix(py, n, k, out))
     }
@@ -479,28 +435,12 @@ impl PyWordGrouping {
     fn threshold(&self) -> f32 {
         self.inner.threshold
     }
-
-    /// The grouping as versioned bytes.
-    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &self.inner.to_bytes())
-    }
-
-    /// A grouping from `to_bytes` output.
-    #[staticmethod]
-    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = guarded(py, || WordGrouping::from_bytes(data))?;
-        Ok(Self { inner })
-    }
 }
 
 /// Registers the feature functions and classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(silhouette, m)?)?;
-    m.add_function(wrap_pyfunction!(optical_flow, m)?)?;
-    m.add_function(wrap_pyfunction!(salient_points, m)?)?;
-    m.add_function(wrap_pyfunction!(sift3d, m)?)?;
-    m.add_function(wrap_pyfunction!(extract_features, m)?)?;
-    m.add_function(wrap_pyfunction!(word_histograms, m)?)?;
+    crate::add_functions!(m; silhouette, optical_flow, salient_points, sift3d, extract_features,
+        word_histograms);
     m.add_class::<PyVocabulary>()?;
     m.add_class::<PyWordGrouping>()?;
     Ok(())

@@ -28,7 +28,6 @@ pub fn write_png(py: Python<'_>, path: PathBuf, pixels: PyReadonlyArray3<'_, u8>
 
 /// Registers the PNG functions on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(read_png, m)?)?;
-    m.add_function(wrap_pyfunction!(write_png, m)?)?;
+    crate::add_functions!(m; read_png, write_png);
     Ok(())
 }

@@ -1,17 +1,13 @@
 //! Learning stages as thin numpy functions and classes: k-means, PCA, RBF SVMs, label smoothing.
 
-use std::path::PathBuf;
-
-use augmg_core::learn::{
-    self, persist, Components, Gamma, KMeansParams, Pca, Strategy, Svm, SvmParams,
-};
+use augmg_core::learn::{self, Components, Gamma, KMeansParams, Pca, Strategy, Svm, SvmParams};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
 
 use crate::convert::{matrix, values, vector};
 use crate::errors::guarded;
+use crate::persist::persisted_pymethods;
 
 /// Flat k-means (greedy k-means++ and Lloyd, scikit-learn's rules) of data (N, D) float32:
 /// returns (centers (k, D), labels (N,), inertia, iterations).
@@ -33,8 +29,7 @@ pub fn kmeans<'py>(
     usize,
 )> {
     let dim = data.shape()[1];
-    let v = values(&data);
-    let d = &*v;
+    let d = &*values(&data);
     let params = KMeansParams {
         k,
         max_iter,
@@ -70,8 +65,9 @@ pub struct PyPca {
     inner: Pca,
 }
 
-#[pymethods]
-impl PyPca {
+persisted_pymethods! {
+    PyPca as "model";
+
     /// Fits: keep `n_components` axes, or else the fewest explaining more than `variance`.
     #[staticmethod]
     #[pyo3(signature = (data, n_components=None, variance=0.95))]
@@ -82,8 +78,7 @@ impl PyPca {
         variance: f64,
     ) -> PyResult<Self> {
         let dim = data.shape()[1];
-        let v = values(&data);
-        let d = &*v;
+        let d = &*values(&data);
         let keep = match n_components {
             Some(c) => Components::Count(c),
             None => Components::Variance(variance),
@@ -99,8 +94,7 @@ impl PyPca {
         data: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = data.shape()[0];
-        let v = values(&data);
-        let d = &*v;
+        let d = &*values(&data);
         let out = guarded(py, || self.inner.transform(d))?;
         Ok(matrix(py, n, self.inner.n_components(), out))
     }
@@ -133,18 +127,6 @@ impl PyPca {
     fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, self.inner.mean.clone())
     }
-
-    /// The model as versioned bytes.
-    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &self.inner.to_bytes())
-    }
-
-    /// A model from `to_bytes` output.
-    #[staticmethod]
-    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = guarded(py, || Pca::from_bytes(data))?;
-        Ok(Self { inner })
-    }
 }
 
 /// An RBF width from Python: a float, "scale" or "auto".
@@ -166,8 +148,19 @@ pub struct PySvm {
     inner: Svm,
 }
 
-#[pymethods]
-impl PySvm {
+persisted_pymethods! {
+    PySvm as "model" with files;
+    getters(inner) {
+        /// Class labels, ascending (score columns follow this order).
+        classes: Vec<u32> = inner.classes.clone();
+        /// The RBF width used.
+        gamma: f64 = inner.gamma;
+        /// The multi-class strategy.
+        strategy: &'static str = inner.strategy.name();
+        /// Number of distinct support vectors over all machines.
+        support_vector_count: usize = inner.support_vector_count();
+    }
+
     /// Trains on features (N, D) float32 and labels (N,) uint32. `gamma` is a float, "scale" or
     /// "auto"; `strategy` is "ova_ovo" (thesis), "ovo" (as scikit-learn SVC) or "ova".
     #[staticmethod]
@@ -195,8 +188,7 @@ impl PySvm {
             strategy: parse_strategy(strategy)?,
         };
         let dim = x.shape()[1];
-        let (vx, vy) = (values(&x), values(&y));
-        let (rx, ry) = (&*vx, &*vy);
+        let (rx, ry) = (&*values(&x), &*values(&y));
         let inner = guarded(py, || Svm::train(rx, dim, ry, &params))?;
         Ok(Self { inner })
     }
@@ -207,8 +199,7 @@ impl PySvm {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray1<u32>>> {
-        let v = values(&x);
-        let d = &*v;
+        let d = &*values(&x);
         let labels = guarded(py, || self.inner.predict(d))?;
         Ok(vector(py, labels))
     }
@@ -221,73 +212,16 @@ impl PySvm {
         x: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray2<f64>>)> {
         let n = x.shape()[0];
-        let v = values(&x);
-        let d = &*v;
+        let d = &*values(&x);
         let p = guarded(py, || self.inner.predict_scores(d))?;
         let k = self.inner.classes.len();
         Ok((vector(py, p.labels), matrix(py, n, k, p.scores)))
-    }
-
-    /// Class labels, ascending (score columns follow this order).
-    #[getter]
-    fn classes(&self) -> Vec<u32> {
-        self.inner.classes.clone()
-    }
-
-    /// The RBF width used.
-    #[getter]
-    fn gamma(&self) -> f64 {
-        self.inner.gamma
-    }
-
-    /// The multi-class strategy.
-    #[getter]
-    fn strategy(&self) -> &'static str {
-        self.inner.strategy.name()
-    }
-
-    /// Number of distinct support vectors over all machines.
-    #[getter]
-    fn support_vector_count(&self) -> usize {
-        self.inner.support_vector_count()
-    }
-
-    /// The model as versioned bytes.
-    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &self.inner.to_bytes())
-    }
-
-    /// A model from `to_bytes` output.
-    #[staticmethod]
-    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = guarded(py, || Svm::from_bytes(data))?;
-        Ok(Self { inner })
-    }
-
-    /// Writes the model to a file.
-    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        guarded(py, || persist::save(&path, &self.inner.to_bytes()))
-    }
-
-    /// Reads a model file.
-    #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = guarded(py, || {
-            let b = persist::load(&path)?;
-            Svm::from_bytes(&b)
-        })?;
-        Ok(Self { inner })
-    }
-
-    fn __eq__(&self, other: &Self) -> bool {
-        self.inner == other.inner
     }
 }
 
 /// Registers the learning functions and classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(kmeans, m)?)?;
-    m.add_function(wrap_pyfunction!(smooth_labels, m)?)?;
+    crate::add_functions!(m; kmeans, smooth_labels);
     m.add_class::<PyPca>()?;
     m.add_class::<PySvm>()?;
     Ok(())

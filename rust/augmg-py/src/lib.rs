@@ -9,7 +9,9 @@ mod features;
 mod graph;
 mod images;
 mod learn;
+mod methods;
 mod motion;
+mod persist;
 mod pose;
 mod progress;
 mod recognition;
@@ -37,3 +39,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     recognition::register(m)?;
     Ok(())
 }
+
+/// Adds each `#[pyfunction]` to the module `m`, in order.
+macro_rules! add_functions {
+    ($m:expr; $($function:ident),+ $(,)?) => {
+        $($m.add_function(::pyo3::wrap_pyfunction!($function, $m)?)?;)+
+    };
+}
+
+pub(crate) use add_functions;

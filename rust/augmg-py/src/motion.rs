@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{joint_array, matrix};
 use crate::errors::guarded;
+use crate::methods::class_methods;
 
 /// An end site as (joint index, offset).
 type EndSite = (usize, (f64, f64, f64));
@@ -58,24 +59,19 @@ impl PyMotion {
     }
 }
 
-#[pymethods]
-impl PyMotion {
-    /// Display name (the source file's stem for BVH files).
-    #[getter]
-    fn name(&self) -> &str {
-        &self.inner.name
-    }
-
-    /// Frames per second.
-    #[getter]
-    fn fps(&self) -> f64 {
-        self.inner.fps()
-    }
-
-    /// Number of frames.
-    #[getter]
-    fn frame_count(&self) -> usize {
-        self.inner.frame_count()
+class_methods! {
+    impl PyMotion;
+    getters(inner) {
+        /// Display name (the source file's stem for BVH files).
+        name: &str = &inner.name;
+        /// Frames per second.
+        fps: f64 = inner.fps();
+        /// Number of frames.
+        frame_count: usize = inner.frame_count();
+        /// Parent index per joint, -1 for roots; parents precede children.
+        parents: Vec<i64> = inner.skeleton().parent_indices();
+        /// Non-fatal problems found while reading.
+        warnings: Vec<String> = inner.warnings.clone();
     }
 
     /// Joint names in hierarchy order.
@@ -87,18 +83,6 @@ impl PyMotion {
             .iter()
             .map(|j| j.name.clone())
             .collect()
-    }
-
-    /// Parent index per joint, -1 for roots; parents precede children.
-    #[getter]
-    fn parents(&self) -> Vec<i64> {
-        self.inner.skeleton().parent_indices()
-    }
-
-    /// Non-fatal problems found while reading.
-    #[getter]
-    fn warnings(&self) -> Vec<String> {
-        self.inner.warnings.clone()
     }
 
     fn __len__(&self) -> usize {

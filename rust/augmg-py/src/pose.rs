@@ -21,7 +21,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::convert::{joint_array, matrix, values, vector};
+use crate::convert::{joint_array, matrix, set_fields, values, vector};
 use crate::errors::guarded;
 use crate::motion::PyMotion;
 
@@ -259,10 +259,7 @@ pub fn estimate_viewpoint<'py>(
     let e = guarded(py, || pose::estimate_viewpoint(&kp))?;
     let d = PyDict::new(py);
     d.set_item("viewpoint", e.viewpoint.name())?;
-    d.set_item("yaw", e.yaw)?;
-    d.set_item("cos", e.cos)?;
-    d.set_item("sin", e.sin)?;
-    d.set_item("has_side_cue", e.has_side_cue)?;
+    set_fields!(d, e; yaw, cos, sin, has_side_cue);
     Ok(d)
 }
 
@@ -407,17 +404,9 @@ pub fn match_pose<'py>(
 
 /// Adds the pose functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(pose_model_load, m)?)?;
-    m.add_function(wrap_pyfunction!(pose_landmarks, m)?)?;
-    m.add_function(wrap_pyfunction!(estimate_pose, m)?)?;
-    m.add_function(wrap_pyfunction!(motion_box, m)?)?;
-    m.add_function(wrap_pyfunction!(read_keypoints, m)?)?;
-    m.add_function(wrap_pyfunction!(body_keypoints, m)?)?;
-    m.add_function(wrap_pyfunction!(estimate_viewpoint, m)?)?;
-    m.add_function(wrap_pyfunction!(body_positions, m)?)?;
-    m.add_function(wrap_pyfunction!(match_pose, m)?)?;
-    m.add_function(wrap_pyfunction!(look_at, m)?)?;
-    m.add_function(wrap_pyfunction!(project, m)?)?;
+    crate::add_functions!(m; pose_model_load, pose_landmarks, estimate_pose, motion_box,
+        read_keypoints, body_keypoints, estimate_viewpoint, body_positions, match_pose, look_at,
+        project);
     let py = m.py();
     m.add("BODY_JOINTS", PyTuple::new(py, pose::BODY_JOINTS)?)?;
     m.add("BODY_EXTRAS", PyTuple::new(py, pose::BODY_EXTRAS)?)?;

@@ -1,7 +1,6 @@
 //! `ActionRecognizer` bindings: training, prediction and evaluation on gray video arrays.
 
 use std::collections::HashMap;
-use std::path::PathBuf;
 
 use augmg_core::features::GrayVideo;
 use augmg_core::recognition::{
@@ -11,10 +10,11 @@ use augmg_core::recognition::{
 use numpy::{PyArray1, PyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyFloat};
+use pyo3::types::PyFloat;
 
 use crate::convert::{matrix, values, vector};
 use crate::errors::guarded;
+use crate::persist::persisted_pymethods;
 use crate::progress::PyProgress;
 
 /// A Python keyword value as a core setting value (`TypeError` for other kinds).
@@ -80,8 +80,26 @@ pub struct PyActionRecognizer {
     inner: ActionRecognizer,
 }
 
-#[pymethods]
-impl PyActionRecognizer {
+persisted_pymethods! {
+    PyActionRecognizer ["Versioned bytes.", "From `to_bytes` output."]
+        ["Writes the model to `path`.", "Reads a model written by `save`."];
+    getters(inner) {
+        /// Action names in class order.
+        labels: Vec<String> = inner.labels.clone();
+        /// Frame rate of the training videos.
+        fps: f64 = inner.fps;
+        /// Frame size (width, height) of the training videos.
+        size: (usize, usize) = inner.size;
+        /// Vocabulary words.
+        vocabulary_size: usize = inner.vocabulary_size();
+        /// Principal components the SVMs see.
+        feature_dim: usize = inner.feature_dim();
+        /// Support vectors over all machines.
+        support_vector_count: usize = inner.support_vector_count();
+        /// Related word pairs of the grouping histogram.
+        grouping_pairs: usize = inner.grouping_pairs();
+    }
+
     /// Trains on gray videos (F, H, W) uint8 with per-frame action names (None: unused).
     #[staticmethod]
     #[pyo3(signature = (videos, labels, params=None, progress=None))]
@@ -157,76 +175,6 @@ impl PyActionRecognizer {
         let frames = Frames::new(&one);
         let x = guarded(py, || self.inner.features(&frames.videos()?[0]))?;
         Ok(matrix(py, n, self.inner.feature_dim(), x))
-    }
-
-    /// Action names in class order.
-    #[getter]
-    fn labels(&self) -> Vec<String> {
-        self.inner.labels.clone()
-    }
-
-    /// Frame rate of the training videos.
-    #[getter]
-    fn fps(&self) -> f64 {
-        self.inner.fps
-    }
-
-    /// Frame size (width, height) of the training videos.
-    #[getter]
-    fn size(&self) -> (usize, usize) {
-        self.inner.size
-    }
-
-    /// Vocabulary words.
-    #[getter]
-    fn vocabulary_size(&self) -> usize {
-        self.inner.vocabulary_size()
-    }
-
-    /// Principal components the SVMs see.
-    #[getter]
-    fn feature_dim(&self) -> usize {
-        self.inner.feature_dim()
-    }
-
-    /// Support vectors over all machines.
-    #[getter]
-    fn support_vector_count(&self) -> usize {
-        self.inner.support_vector_count()
-    }
-
-    /// Related word pairs of the grouping histogram.
-    #[getter]
-    fn grouping_pairs(&self) -> usize {
-        self.inner.grouping_pairs()
-    }
-
-    /// Versioned bytes.
-    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &self.inner.to_bytes())
-    }
-
-    /// From `to_bytes` output.
-    #[staticmethod]
-    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = guarded(py, || ActionRecognizer::from_bytes(data))?;
-        Ok(Self { inner })
-    }
-
-    /// Writes the model to `path`.
-    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        guarded(py, || self.inner.save(&path))
-    }
-
-    /// Reads a model written by `save`.
-    #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = guarded(py, || ActionRecognizer::load(&path))?;
-        Ok(Self { inner })
-    }
-
-    fn __eq__(&self, other: &Self) -> bool {
-        self.inner == other.inner
     }
 }
 

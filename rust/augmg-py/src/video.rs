@@ -10,7 +10,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{array4, cube, vector};
+use crate::convert::{array4, cube, set_fields, vector};
 use crate::errors::{guarded, VideoError};
 
 fn parse_backend(name: &str) -> PyResult<Backend> {
@@ -66,16 +66,11 @@ pub fn load_video<'py>(
     info.set_item("source_times", vector(py, v.source_times))?;
     let p = v.placement;
     let place = PyDict::new(py);
-    place.set_item("scale_x", p.scale_x)?;
-    place.set_item("scale_y", p.scale_y)?;
-    place.set_item("offset_x", p.offset_x)?;
-    place.set_item("offset_y", p.offset_y)?;
-    place.set_item("content_width", p.content_width)?;
-    place.set_item("content_height", p.content_height)?;
+    set_fields!(place, p; scale_x, scale_y, offset_x, offset_y, content_width, content_height);
     info.set_item("placement", place)?;
     let s = v.source;
     let src = PyDict::new(py);
-    src.set_item("path", s.path)?;
+    set_fields!(src, s; path);
     src.set_item(
         "kind",
         match s.kind {
@@ -83,13 +78,7 @@ pub fn load_video<'py>(
             SourceKind::ImageSequence => "image_sequence",
         },
     )?;
-    src.set_item("codec", s.codec)?;
-    src.set_item("width", s.width)?;
-    src.set_item("height", s.height)?;
-    src.set_item("fps", s.fps)?;
-    src.set_item("frame_count", s.frame_count)?;
-    src.set_item("duration", s.duration)?;
-    src.set_item("backend", s.backend)?;
+    set_fields!(src, s; codec, width, height, fps, frame_count, duration, backend);
     info.set_item("source", src)?;
     Ok((frames, info))
 }
@@ -150,8 +139,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("WORKING_FPS", augmg_core::WORKING_FPS)?;
     m.add("WORKING_SIZE", augmg_core::WORKING_SIZE)?;
     m.add("VideoError", m.py().get_type::<VideoError>())?;
-    m.add_function(wrap_pyfunction!(load_video, m)?)?;
-    m.add_function(wrap_pyfunction!(video_frames_rgb, m)?)?;
-    m.add_function(wrap_pyfunction!(video_backends, m)?)?;
+    crate::add_functions!(m; load_video, video_frames_rgb, video_backends);
     Ok(())
 }
