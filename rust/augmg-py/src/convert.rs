@@ -6,6 +6,8 @@ use numpy::ndarray::{Array1, Array2, Array3, Array4, Dimension};
 use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray};
 use pyo3::prelude::*;
 
+use crate::errors::{guarded, ToPyErr};
+
 /// The array's values in C order: borrowed when contiguous, else copied.
 pub fn values<'a, T, D>(a: &'a PyReadonlyArray<'_, T, D>) -> Cow<'a, [T]>
 where
@@ -77,3 +79,22 @@ macro_rules! set_fields {
 }
 
 pub(crate) use set_fields;
+
+/// `work` on the C-order values of `a`, run as `guarded` runs it (without the GIL; its error
+/// or a panic as the matching exception).
+pub fn on_values<T, D, R, E, F>(
+    py: Python<'_>,
+    a: &PyReadonlyArray<'_, T, D>,
+    work: F,
+) -> PyResult<R>
+where
+    T: Element + Copy + Sync,
+    D: Dimension,
+    R: Send,
+    E: ToPyErr + Send,
+    F: FnOnce(&[T]) -> Result<R, E> + Send,
+{
+    let v = values(a);
+    let v = &*v;
+    guarded(py, || work(v))
+}

@@ -17,7 +17,7 @@ use numpy::{
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::convert::{cube, matrix, values, vector};
+use crate::convert::{cube, matrix, on_values, values, vector};
 use crate::errors::guarded;
 use crate::persist::persisted_pymethods;
 
@@ -335,7 +335,6 @@ persisted_pymethods! {
         n_init: usize,
     ) -> PyResult<Self> {
         let (_, dim) = rows_of(data.shape());
-        let d = &*values(&data);
         let params = VocabularyParams {
             branching,
             depth,
@@ -344,8 +343,7 @@ persisted_pymethods! {
             n_init,
             seed,
         };
-        let inner = guarded(py, || Vocabulary::train(d, dim, &params))?;
-        Ok(Self { inner })
+        on_values(py, &data, |d| Vocabulary::train(d, dim, &params)).map(|inner| Self { inner })
     }
 
     /// Word of each descriptor row (N,) uint32, by descending the tree.
@@ -354,15 +352,13 @@ persisted_pymethods! {
         py: Python<'py>,
         data: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray1<u32>>> {
-        let d = &*values(&data);
-        let w = guarded(py, || self.inner.words(d))?;
+        let w = on_values(py, &data, |d| self.inner.words(d))?;
         Ok(vector(py, w))
     }
 
     /// Sum of squared distances of descriptors to their words' centres.
     fn inertia(&self, py: Python<'_>, data: PyReadonlyArray2<'_, f32>) -> PyResult<f64> {
-        let d = &*values(&data);
-        guarded(py, || self.inner.inertia(d))
+        on_values(py, &data, |d| self.inner.inertia(d))
     }
 
     /// Word centres (K, D).
@@ -404,12 +400,9 @@ persisted_pymethods! {
         histograms: PyReadonlyArray2<'_, f32>,
         threshold: f32,
     ) -> PyResult<Self> {
+        let params = GroupingParams { threshold };
         let k = histograms.shape()[1];
-        let d = &*values(&histograms);
-        let inner = guarded(py, || {
-            WordGrouping::fit(d, k, &GroupingParams { threshold })
-        })?;
-        Ok(Self { inner })
+        on_values(py, &histograms, |d| WordGrouping::fit(d, k, &params)).map(|inner| Self { inner })
     }
 
     /// Grouping histograms of histograms (N, K): each word plus its related words' counts.
@@ -419,8 +412,7 @@ persisted_pymethods! {
         histograms: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let (n, k) = rows_of(histograms.shape());
-        let d = &*values(&histograms);
-        let out = guarded(py, || self.inner.transform(d))?;
+        let out = on_values(py, &histograms, |d| self.inner.transform(d))?;
         Ok(matrix(py, n, k, out))
     }
 

@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArr
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::convert::{matrix, values, vector};
+use crate::convert::{matrix, on_values, values, vector};
 use crate::errors::guarded;
 use crate::persist::persisted_pymethods;
 
@@ -29,7 +29,6 @@ pub fn kmeans<'py>(
     usize,
 )> {
     let dim = data.shape()[1];
-    let d = &*values(&data);
     let params = KMeansParams {
         k,
         max_iter,
@@ -37,7 +36,7 @@ pub fn kmeans<'py>(
         n_init,
         seed,
     };
-    let fit = guarded(py, || learn::kmeans(d, dim, &params))?;
+    let fit = on_values(py, &data, |d| learn::kmeans(d, dim, &params))?;
     let k = fit.k();
     Ok((
         matrix(py, k, dim, fit.centers),
@@ -78,13 +77,11 @@ persisted_pymethods! {
         variance: f64,
     ) -> PyResult<Self> {
         let dim = data.shape()[1];
-        let d = &*values(&data);
         let keep = match n_components {
             Some(c) => Components::Count(c),
             None => Components::Variance(variance),
         };
-        let inner = guarded(py, || Pca::fit(d, dim, keep))?;
-        Ok(Self { inner })
+        on_values(py, &data, |d| Pca::fit(d, dim, keep)).map(|inner| Self { inner })
     }
 
     /// Projects rows (N, D) onto the components: (N, m) float32.
@@ -93,10 +90,8 @@ persisted_pymethods! {
         py: Python<'py>,
         data: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let n = data.shape()[0];
-        let d = &*values(&data);
-        let out = guarded(py, || self.inner.transform(d))?;
-        Ok(matrix(py, n, self.inner.n_components(), out))
+        let out = on_values(py, &data, |d| self.inner.transform(d))?;
+        Ok(matrix(py, data.shape()[0], self.inner.n_components(), out))
     }
 
     /// Principal axes (m, D), by decreasing variance.
@@ -189,8 +184,7 @@ persisted_pymethods! {
         };
         let dim = x.shape()[1];
         let (rx, ry) = (&*values(&x), &*values(&y));
-        let inner = guarded(py, || Svm::train(rx, dim, ry, &params))?;
-        Ok(Self { inner })
+        guarded(py, || Svm::train(rx, dim, ry, &params)).map(|inner| Self { inner })
     }
 
     /// Predicted labels (N,) of features (N, D).
@@ -199,8 +193,7 @@ persisted_pymethods! {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray1<u32>>> {
-        let d = &*values(&x);
-        let labels = guarded(py, || self.inner.predict(d))?;
+        let labels = on_values(py, &x, |d| self.inner.predict(d))?;
         Ok(vector(py, labels))
     }
 
@@ -211,10 +204,8 @@ persisted_pymethods! {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray2<f64>>)> {
-        let n = x.shape()[0];
-        let d = &*values(&x);
-        let p = guarded(py, || self.inner.predict_scores(d))?;
-        let k = self.inner.classes.len();
+        let p = on_values(py, &x, |d| self.inner.predict_scores(d))?;
+        let (n, k) = (x.shape()[0], self.inner.classes.len());
         Ok((vector(py, p.labels), matrix(py, n, k, p.scores)))
     }
 }
