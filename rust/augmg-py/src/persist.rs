@@ -49,7 +49,12 @@ macro_rules! persisted_by_bytes {
     )*};
 }
 
-persisted_by_bytes!(Vocabulary: FeatureError, WordGrouping: FeatureError, Pca: LearnError, Svm: LearnError);
+persisted_by_bytes!(
+    Vocabulary: FeatureError,
+    WordGrouping: FeatureError,
+    Pca: LearnError,
+    Svm: LearnError,
+);
 
 impl Persisted for ActionRecognizer {
     type Error = RecognitionError;
@@ -72,9 +77,10 @@ impl Persisted for ActionRecognizer {
 }
 
 /// The one `#[pymethods]` block of a class `$class { inner: M }` with `M: Persisted`: the
-/// methods (and getter table) written after the header as `class_methods!` takes them, then `to_bytes` and `from_bytes` and, with files, `save`,
-/// `load` and `__eq__`. The header is `Class as "noun"` (docs "The noun as versioned bytes.",
-/// "A noun from `to_bytes` output.", "Writes the noun to a file.", "Reads a noun file.") or
+/// methods (and getter table) written after the header, as `class_methods!` takes them, then
+/// `to_bytes` and `from_bytes` and, with files, `save`, `load` and `__eq__`. The header is
+/// `Class as "noun"` (docs "The noun as versioned bytes.", "A noun from `to_bytes` output.",
+/// "Writes the noun to a file.", "Reads a noun file.") or
 /// `Class ["to_bytes doc", "from_bytes doc"] ["save doc", "load doc"]`; `with files` or the
 /// second pair of docs adds the file methods.
 macro_rules! persisted_pymethods {
@@ -96,7 +102,10 @@ macro_rules! persisted_pymethods {
             $($methods)*
         }
     };
-    ($class:ident [$to_doc:expr, $from_doc:expr] $([$save_doc:expr, $load_doc:expr])?; $($methods:tt)*) => {
+    (
+        $class:ident [$to_doc:expr, $from_doc:expr] $([$save_doc:expr, $load_doc:expr])?;
+        $($methods:tt)*
+    ) => {
         $crate::methods::class_methods! {
             impl $class {
                 #[doc = $to_doc]
@@ -104,7 +113,8 @@ macro_rules! persisted_pymethods {
                     &self,
                     py: ::pyo3::Python<'py>,
                 ) -> ::pyo3::Bound<'py, ::pyo3::types::PyBytes> {
-                    ::pyo3::types::PyBytes::new(py, &$crate::persist::Persisted::to_bytes(&self.inner))
+                    let bytes = $crate::persist::Persisted::to_bytes(&self.inner);
+                    ::pyo3::types::PyBytes::new(py, &bytes)
                 }
 
                 #[doc = $from_doc]
@@ -121,12 +131,18 @@ macro_rules! persisted_pymethods {
                         py: ::pyo3::Python<'_>,
                         path: ::std::path::PathBuf,
                     ) -> ::pyo3::PyResult<()> {
-                        $crate::errors::guarded(py, || $crate::persist::Persisted::save(&self.inner, &path))
+                        let model = &self.inner;
+                        $crate::errors::guarded(py, || {
+                            $crate::persist::Persisted::save(model, &path)
+                        })
                     }
 
                     #[doc = $load_doc]
                     #[staticmethod]
-                    fn load(py: ::pyo3::Python<'_>, path: ::std::path::PathBuf) -> ::pyo3::PyResult<Self> {
+                    fn load(
+                        py: ::pyo3::Python<'_>,
+                        path: ::std::path::PathBuf,
+                    ) -> ::pyo3::PyResult<Self> {
                         $crate::errors::guarded(py, || $crate::persist::Persisted::load(&path))
                             .map(|inner| Self { inner })
                     }
