@@ -1,17 +1,13 @@
 //! Learning stages as thin numpy functions and classes: k-means, PCA, RBF SVMs, label smoothing.
 
-use std::path::PathBuf;
-
-use augmg_core::learn::{
-    self, persist, Components, Gamma, KMeansParams, Pca, Strategy, Svm, SvmParams,
-};
+use augmg_core::learn::{self, Components, Gamma, KMeansParams, Pca, Strategy, Svm, SvmParams};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyBytes;
 
-use crate::convert::{matrix, values, vector};
+use crate::convert::{matrix, on_values, values, vector};
 use crate::errors::guarded;
+use crate::persist::persisted_pymethods;
 
 /// Flat k-means (greedy k-means++ and Lloyd, scikit-learn's rules) of data (N, D) float32:
 /// returns (centers (k, D), labels (N,), inertia, iterations).
@@ -33,8 +29,6 @@ pub fn kmeans<'py>(
     usize,
 )> {
     let dim = data.shape()[1];
-    let v = values(&data);
-    let d = &*v;
     let params = KMeansParams {
         k,
         max_iter,
@@ -42,7 +36,7 @@ pub fn kmeans<'py>(
         n_init,
         seed,
     };
-    let fit = guarded(py, || learn::kmeans(d, dim, &params))?;
+    let fit = on_values(py, &data, |d| learn::kmeans(d, dim, &params))?;
     let k = fit.k();
     Ok((
         matrix(py, k, dim, fit.centers),
@@ -70,8 +64,9 @@ pub struct PyPca {
     inner: Pca,
 }
 
-#[pymethods]
-impl PyPca {
+persisted_pymethods! {
+    PyPca as "model";
+
     /// Fits: keep `n_components` axes, or else the fewest explaining more than `variance`.
     #[staticmethod]
     #[pyo3(signature = (data, n_components=None, variance=0.95))]
@@ -82,14 +77,11 @@ impl PyPca {
         variance: f64,
     ) -> PyResult<Self> {
         let dim = data.shape()[1];
-        let v = values(&data);
-        let d = &*v;
         let keep = match n_components {
             Some(c) => Components::Count(c),
             None => Components::Variance(variance),
         };
-        let inner = guarded(py, || Pca::fit(d, dim, keep))?;
-        Ok(Self { inner })
+        on_values(py, &data, |d| Pca::fit(d, dim, keep)).map(|inner| Self { inner })
     }
 
     /// Projects rows (N, D) onto the components: (N, m) float32.
@@ -98,11 +90,8 @@ impl PyPca {
         py: Python<'py>,
         data: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let n = data.shape()[0];
-        let v = values(&data);
-        let d = &*v;
-        let out = guarded(py, || self.inner.transform(d))?;
-        Ok(matrix(py, n, self.inner.n_components(), out))
+        let out = on_values(py, &data, |d| self.inner.transform(d))?;
+        Ok(matrix(py, data.shape()[0], self.inner.n_components(), out))
     }
 
     /// Principal axes (m, D), by decreasing variance.
@@ -133,18 +122,6 @@ impl PyPca {
     fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector(py, self.inner.mean.clone())
     }
-
-    /// The model as versioned bytes.
-    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &self.inner.to_bytes())
-    }
-
-    /// A model from `to_bytes` output.
-    #[staticmethod]
-    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = guarded(py, || Pca::from_bytes(data))?;
-        Ok(Self { inner })
-    }
 }
 
 /// An RBF width from Python: a float, "scale" or "auto".
@@ -166,8 +143,19 @@ pub struct PySvm {
     inner: Svm,
 }
 
-#[pymethods]
-impl PySvm {
+persisted_pymethods! {
+    PySvm as "model" with files;
+    getters(inner) {
+        /// Class labels, ascending (score columns follow this order).
+        classes: Vec<u32> = inner.classes.clone();
+        /// The RBF width used.
+        gamma: f64 = inner.gamma;
+        /// The multi-class strategy.
+        strategy: &'static str = inner.strategy.name();
+        /// Number of distinct support vectors over all machines.
+        support_vector_count: usize = inner.support_vector_count();
+    }
+
     /// Trains on features (N, D) float32 and labels (N,) uint32. `gamma` is a float, "scale" or
     /// "auto"; `strategy` is "ova_ovo" (thesis), "ovo" (as scikit-learn SVC) or "ova".
     #[staticmethod]
@@ -195,10 +183,8 @@ impl PySvm {
             strategy: parse_strategy(strategy)?,
         };
         let dim = x.shape()[1];
-        let (vx, vy) = (values(&x), values(&y));
-        let (rx, ry) = (&*vx, &*vy);
-        let inner = guarded(py, || Svm::train(rx, dim, ry, &params))?;
-        Ok(Self { inner })
+        let (rx, ry) = (&*values(&x), &*values(&y));
+        guarded(py, || Svm::train(rx, dim, ry, &params)).map(|inner| Self { inner })
     }
 
     /// Predicted labels (N,) of features (N, D).
@@ -207,9 +193,7 @@ impl PySvm {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<Bound<'py, PyArray1<u32>>> {
-        let v = values(&x);
-        let d = &*v;
-        let labels = guarded(py, || self.inner.predict(d))?;
+        let labels = on_values(py, &x, |d| self.inner.predict(d))?;
         Ok(vector(py, labels))
     }
 
@@ -220,74 +204,15 @@ impl PySvm {
         py: Python<'py>,
         x: PyReadonlyArray2<'py, f32>,
     ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray2<f64>>)> {
-        let n = x.shape()[0];
-        let v = values(&x);
-        let d = &*v;
-        let p = guarded(py, || self.inner.predict_scores(d))?;
-        let k = self.inner.classes.len();
+        let p = on_values(py, &x, |d| self.inner.predict_scores(d))?;
+        let (n, k) = (x.shape()[0], self.inner.classes.len());
         Ok((vector(py, p.labels), matrix(py, n, k, p.scores)))
-    }
-
-    /// Class labels, ascending (score columns follow this order).
-    #[getter]
-    fn classes(&self) -> Vec<u32> {
-        self.inner.classes.clone()
-    }
-
-    /// The RBF width used.
-    #[getter]
-    fn gamma(&self) -> f64 {
-        self.inner.gamma
-    }
-
-    /// The multi-class strategy.
-    #[getter]
-    fn strategy(&self) -> &'static str {
-        self.inner.strategy.name()
-    }
-
-    /// Number of distinct support vectors over all machines.
-    #[getter]
-    fn support_vector_count(&self) -> usize {
-        self.inner.support_vector_count()
-    }
-
-    /// The model as versioned bytes.
-    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, PyBytes> {
-        PyBytes::new(py, &self.inner.to_bytes())
-    }
-
-    /// A model from `to_bytes` output.
-    #[staticmethod]
-    fn from_bytes(py: Python<'_>, data: &[u8]) -> PyResult<Self> {
-        let inner = guarded(py, || Svm::from_bytes(data))?;
-        Ok(Self { inner })
-    }
-
-    /// Writes the model to a file.
-    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        guarded(py, || persist::save(&path, &self.inner.to_bytes()))
-    }
-
-    /// Reads a model file.
-    #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let inner = guarded(py, || {
-            let b = persist::load(&path)?;
-            Svm::from_bytes(&b)
-        })?;
-        Ok(Self { inner })
-    }
-
-    fn __eq__(&self, other: &Self) -> bool {
-        self.inner == other.inner
     }
 }
 
 /// Registers the learning functions and classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_function(wrap_pyfunction!(kmeans, m)?)?;
-    m.add_function(wrap_pyfunction!(smooth_labels, m)?)?;
+    crate::add_functions!(m; kmeans, smooth_labels);
     m.add_class::<PyPca>()?;
     m.add_class::<PySvm>()?;
     Ok(())
