@@ -216,6 +216,26 @@ impl Sift3d {
         (it, ip)
     }
 
+    /// The gradient at each sampled offset around (x, y, t), with the offset, its Gaussian
+    /// weight and the gradient's magnitude; offsets where the gradient vanishes are skipped.
+    fn gradients<'a, T: Sample>(
+        &'a self,
+        vol: &'a Volume<T>,
+        x: usize,
+        y: usize,
+        t: usize,
+    ) -> impl Iterator<Item = ([i16; 3], f32, [f32; 3], f32)> + 'a {
+        self.offsets.iter().filter_map(move |&(d, w)| {
+            let g = vol.gradient(
+                x as isize + d[0] as isize,
+                y as isize + d[1] as isize,
+                t as isize + d[2] as isize,
+            );
+            let m = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+            (m != 0.0).then_some((d, w, g, m))
+        })
+    }
+
     /// The dominant gradient direction around a point (a unit vector), or `None` when flat.
     pub fn dominant_orientation<T: Sample>(
         &self,
@@ -227,20 +247,10 @@ impl Sift3d {
         let (nt, np) = (self.params.theta_bins, self.params.phi_bins);
         let mut hist = vec![0f32; nt * np];
         let mut grads = Vec::with_capacity(self.offsets.len());
-        for (d, w) in &self.offsets {
-            let g = vol.gradient(
-                x as isize + d[0] as isize,
-                y as isize + d[1] as isize,
-                t as isize + d[2] as isize,
-            );
-            let m = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-            if m == 0.0 {
-                grads.push(None);
-                continue;
-            }
+        for (_, w, g, m) in self.gradients(vol, x, y, t) {
             let (it, ip) = self.hard_bin(g);
             hist[ip * nt + it] += m * w * self.inv_omega[ip];
-            grads.push(Some((g, *w, ip * nt + it)));
+            grads.push((g, w, ip * nt + it));
         }
         let mut peak = 0;
         for b in 1..hist.len() {
@@ -252,7 +262,7 @@ impl Sift3d {
             return None;
         }
         let mut s = [0f64; 3];
-        for (g, w, b) in grads.into_iter().flatten() {
+        for (g, w, b) in grads {
             if b == peak {
                 for k in 0..3 {
                     s[k] += (g[k] * w) as f64;
@@ -304,16 +314,7 @@ impl Sift3d {
         let dphi = PI / np as f32;
         let cell_scale = ng as f32 / (2.0 * r);
         let orient_len = nt * np;
-        for (d, w) in &self.offsets {
-            let g = vol.gradient(
-                x as isize + d[0] as isize,
-                y as isize + d[1] as isize,
-                t as isize + d[2] as isize,
-            );
-            let m = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-            if m == 0.0 {
-                continue;
-            }
+        for (d, w, g, m) in self.gradients(vol, x, y, t) {
             let df = [d[0] as f32, d[1] as f32, d[2] as f32];
             let (pos, g) = match &rot {
                 Some(mt) => (apply(mt, df), apply(mt, g)),
