@@ -284,6 +284,16 @@ def silhouette(
 ) -> _U8:
     """Binary silhouette (1 = moving) of two (H, W) frames by thresholded differencing."""
 
+def person_view(
+    frames: _U8,
+    size: int = 112,
+    margin: float = 1.25,
+    appearance: str = "silhouette",
+    threshold: int = 20,
+) -> tuple[_U8, _F32]:
+    """The performer found and followed in gray frames (F, H, W): the (F, size, size)
+    person-centred view and the box per frame (F, 4: centre x, centre y, width, height)."""
+
 def optical_flow(
     a: _F32,
     b: _F32,

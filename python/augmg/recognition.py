@@ -10,6 +10,14 @@ Settings ``train`` takes (thesis values as defaults where it gives one):
 ========================  ======================================================  ==========
 ``fps``                   working frame rate videos are decoded at                WORKING_FPS
 ``size``                  working (width, height)                                 WORKING_SIZE
+``person``                features on the performer, found, followed and scaled   None
+                          into a square view: ``"silhouette"`` (the figure
+                          only) or ``"masked"`` (its gray picture); None: on the
+                          whole frame (thesis)
+``person_size``           side of that view, pixels                               112
+``person_margin``         the view's side over the performer's box height         1.25
+``person_threshold``      difference (0-255) from the background median that      20
+                          counts as the performer
 ``points``                salient points per frame                                10
 ``min_distance``          pixels between two points of a frame                    6
 ``min_magnitude``         slowest flow (pixels/frame) a point may have            0.25
@@ -53,7 +61,7 @@ from augmg._saved import SavedNative
 from augmg.labels import spans, spans_to_frames
 from augmg.video import Video, load_video
 
-__all__ = ["ActionRecognizer", "Evaluation", "Recognition", "read_labels"]
+__all__ = ["ActionRecognizer", "Evaluation", "PersonTrack", "Recognition", "person_view", "read_labels"]
 
 VideoInput = Union[str, "os.PathLike[str]", Video, npt.NDArray[np.uint8]]
 LabelInput = Union[str, "os.PathLike[str]", Sequence[Any], Mapping[str, Any]]
@@ -304,6 +312,38 @@ class ActionRecognizer(SavedNative):
             f"ActionRecognizer({', '.join(s['labels'])}; {s['vocabulary_size']} words, "
             f"{s['feature_dim']} PCA dims, {s['support_vectors']} support vectors)"
         )
+
+
+@dataclass(frozen=True)
+class PersonTrack:
+    """The performer found and followed in a video (``person_view``)."""
+
+    #: (frames, size, size) uint8: the person-centred view the recogniser's features see.
+    view: npt.NDArray[np.uint8]
+    #: (frames, 4) float32 per frame: box centre x, centre y, width, height, in input pixels.
+    boxes: npt.NDArray[np.float32]
+
+    def corners(self) -> npt.NDArray[np.float32]:
+        """(frames, 4) boxes as x0, y0, x1, y1."""
+        c, s = self.boxes[:, :2], self.boxes[:, 2:] / 2
+        return np.concatenate([c - s, c + s], axis=1)
+
+
+def person_view(
+    video: VideoInput,
+    *,
+    size: int = 112,
+    margin: float = 1.25,
+    appearance: str = "silhouette",
+    threshold: int = 20,
+    working_size: tuple[int, int] = WORKING_SIZE,
+    fps: float = WORKING_FPS,
+) -> PersonTrack:
+    """Finds and follows the performer of ``video`` (a still camera: see the ``person``
+    setting) and cuts the person-centred view of ``size`` pixels from each frame."""
+    frames = _gray_frames(video, working_size, fps)
+    view, boxes = _native.person_view(frames, size, margin, appearance, threshold)
+    return PersonTrack(view, boxes)
 
 
 def _gray_frames(video: VideoInput, size: tuple[int, int], fps: float) -> npt.NDArray[np.uint8]:

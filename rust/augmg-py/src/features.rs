@@ -5,9 +5,9 @@
 //! `RuntimeError`.
 
 use augmg_core::features::{
-    self, sift3d::Sift3d, ExtractParams, FlowParams, GrayVideo, GroupingParams, SalientParams,
-    SalientPoint, Sift3dParams, SilhouetteParams, Vocabulary, VocabularyParams, Volume,
-    WordGrouping,
+    self, sift3d::Sift3d, Appearance, ExtractParams, FlowParams, GrayVideo, GroupingParams,
+    PersonParams, SalientParams, SalientPoint, Sift3dParams, SilhouetteParams, Vocabulary,
+    VocabularyParams, Volume, WordGrouping,
 };
 use augmg_core::learn::LearnError;
 use numpy::{
@@ -429,10 +429,42 @@ persisted_pymethods! {
     }
 }
 
+/// The person-centred view of gray frames (F, H, W): the (F, size, size) view and the
+/// performer's box per frame (F, 4: centre x, centre y, width, height in input pixels).
+#[pyfunction]
+#[pyo3(signature = (frames, size=112, margin=1.25, appearance="silhouette", threshold=20))]
+pub fn person_view<'py>(
+    py: Python<'py>,
+    frames: PyReadonlyArray3<'py, u8>,
+    size: usize,
+    margin: f32,
+    appearance: &str,
+    threshold: u8,
+) -> PyResult<(Bound<'py, PyArray3<u8>>, Bound<'py, PyArray2<f32>>)> {
+    let s = frames.shape();
+    let (n, h, w) = (s[0], s[1], s[2]);
+    let params = PersonParams {
+        size,
+        margin,
+        appearance: Appearance::parse(appearance).map_err(PyValueError::new_err)?,
+        threshold,
+        ..PersonParams::default()
+    };
+    let data = values(&frames);
+    let (view, boxes) = guarded(py, || {
+        features::person_view(&GrayVideo::new(&data, w, h)?, &params)
+    })?;
+    let boxes = boxes
+        .iter()
+        .flat_map(|b| [b.cx, b.cy, b.width, b.height])
+        .collect();
+    Ok((cube(py, (n, size, size), view), matrix(py, n, 4, boxes)))
+}
+
 /// Registers the feature functions and classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     crate::add_functions!(m; silhouette, optical_flow, salient_points, sift3d, extract_features,
-        word_histograms);
+        word_histograms, person_view);
     m.add_class::<PyVocabulary>()?;
     m.add_class::<PyWordGrouping>()?;
     Ok(())

@@ -35,12 +35,14 @@ fn setting_value(v: &Bound<'_, PyAny>) -> PyResult<SettingValue> {
 /// The recogniser settings from `train`'s keywords, set by name in the core.
 fn parse_params(given: HashMap<String, Bound<'_, PyAny>>) -> PyResult<RecognizerParams> {
     let mut p = RecognizerParams::default();
-    for (key, v) in given {
-        p.set(&key, setting_value(&v)?).map_err(|e| match e {
-            SettingError::WrongType { .. } => PyTypeError::new_err(e.to_string()),
-            _ => PyValueError::new_err(e.to_string()),
-        })?;
-    }
+    let settings = given
+        .into_iter()
+        .map(|(key, v)| Ok((key, setting_value(&v)?)))
+        .collect::<PyResult<Vec<_>>>()?;
+    p.set_all(settings).map_err(|e| match e {
+        SettingError::WrongType { .. } => PyTypeError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    })?;
     Ok(p)
 }
 

@@ -1,6 +1,7 @@
 //! Video features for action recognition (thesis ch. 4, §6.1; Scovanner et al. 2007): silhouettes
 //! by frame differencing, dense optical flow, salient points, 3D SIFT descriptors, the
-//! hierarchical k-means vocabulary and word / grouping histograms.
+//! hierarchical k-means vocabulary and word / grouping histograms; beyond the thesis, the
+//! person-centred view ([`person`]) the pipeline can run on.
 //!
 //! Input is a gray video as contiguous `u8` frames of `width x height` (the decoder's output,
 //! 160x120 at 20 fps by default).
@@ -8,6 +9,7 @@
 pub mod extract;
 pub mod flow;
 pub mod histogram;
+pub mod person;
 pub mod salient;
 pub mod sift3d;
 pub mod silhouette;
@@ -20,6 +22,7 @@ pub use error::FeatureError;
 pub use extract::{extract, ExtractParams, PointFeatures};
 pub use flow::{optical_flow, optical_flow_f32, Flow, FlowParams};
 pub use histogram::{frame_histograms, GroupingParams, WordGrouping, DEFAULT_HISTOGRAM_WINDOW};
+pub use person::{person_view, track_person, Appearance, PersonBox, PersonParams};
 pub use salient::{salient_points, SalientParams, SalientPoint};
 pub use sift3d::{Sift3d, Sift3dParams, Volume};
 pub use silhouette::{silhouette, Difference, SilhouetteParams};

@@ -25,25 +25,44 @@ pub fn decode<T: DeserializeOwned>(
     version: u32,
     bytes: &[u8],
 ) -> Result<T, LearnError> {
+    Ok(decode_prefix(kind, version, bytes)?.0)
+}
+
+/// As [`decode`], and the bytes of the body after the model (where a later format version
+/// appends more).
+pub fn decode_prefix<'a, T: DeserializeOwned>(
+    kind: &str,
+    version: u32,
+    bytes: &'a [u8],
+) -> Result<(T, &'a [u8]), LearnError> {
+    decode_rest(kind, body(kind, version, bytes)?)
+}
+
+/// A value at the start of `rest` (bytes [`decode_prefix`] left) and what follows it.
+pub fn decode_rest<'a, T: DeserializeOwned>(
+    kind: &str,
+    rest: &'a [u8],
+) -> Result<(T, &'a [u8]), LearnError> {
+    postcard::take_from_bytes(rest).map_err(|e| LearnError::Format(format!("{kind}: {e}")))
+}
+
+/// The checked body of a model file of `kind` in any layout.
+fn body<'a>(kind: &str, version: u32, bytes: &'a [u8]) -> Result<&'a [u8], LearnError> {
     let bad = |m: String| LearnError::Format(m);
-    let body = if container::is_container(bytes) {
-        container::open(kind, version, bytes)
-            .map_err(|r| match r {
-                Refusal::NotContainer => bad("not an AugMG model (bad magic)".into()),
-                Refusal::Truncated => bad("truncated header".into()),
-                Refusal::Damaged => bad(format!("{kind}: the file is damaged (checksum mismatch)")),
-                Refusal::WrongKind { found } => {
-                    bad(format!("expected a {kind} model, found {found}"))
-                }
-                Refusal::TooNew { version: v } => bad(format!(
-                    "{kind} format version {v} is newer than this build reads ({version})"
-                )),
-            })?
-            .payload
-    } else {
-        decode_legacy(kind, version, bytes)?
-    };
-    postcard::from_bytes(body).map_err(|e| bad(format!("{kind}: {e}")))
+    if !container::is_container(bytes) {
+        return decode_legacy(kind, version, bytes);
+    }
+    container::open(kind, version, bytes)
+        .map_err(|r| match r {
+            Refusal::NotContainer => bad("not an AugMG model (bad magic)".into()),
+            Refusal::Truncated => bad("truncated header".into()),
+            Refusal::Damaged => bad(format!("{kind}: the file is damaged (checksum mismatch)")),
+            Refusal::WrongKind { found } => bad(format!("expected a {kind} model, found {found}")),
+            Refusal::TooNew { version: v } => bad(format!(
+                "{kind} format version {v} is newer than this build reads ({version})"
+            )),
+        })
+        .map(|opened| opened.payload)
 }
 
 /// The body of a file in one of the two earlier layouts: magic, kind length, kind, version

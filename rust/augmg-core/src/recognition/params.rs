@@ -1,7 +1,8 @@
 //! Every setting of the recogniser; defaults are the thesis's values where it gives one.
 
 use crate::features::{
-    Difference, ExtractParams, GroupingParams, VocabularyParams, DEFAULT_HISTOGRAM_WINDOW,
+    Appearance, Difference, ExtractParams, GroupingParams, PersonParams, VocabularyParams,
+    DEFAULT_HISTOGRAM_WINDOW,
 };
 use crate::learn::{Components, Gamma, Strategy, SvmParams, DEFAULT_SMOOTHING_WINDOW};
 
@@ -10,6 +11,8 @@ use crate::learn::{Components, Gamma, Strategy, SvmParams, DEFAULT_SMOOTHING_WIN
 pub struct RecognizerParams {
     /// Frame rate the videos were decoded at (thesis: 20); kept so predictions decode alike.
     pub fps: f64,
+    /// Features on the person-centred view of each video; `None`: on the whole frame (thesis).
+    pub person: Option<PersonParams>,
     /// Silhouettes, flow, salient points (10 per frame) and 3D SIFT descriptors.
     pub extract: ExtractParams,
     /// The hierarchical k-means vocabulary (10 x 10 x 10 = 1000 words).
@@ -34,6 +37,7 @@ impl Default for RecognizerParams {
     fn default() -> Self {
         Self {
             fps: crate::WORKING_FPS,
+            person: None,
             extract: ExtractParams::default(),
             vocabulary: VocabularyParams::default(),
             vocabulary_sample: 60_000,
@@ -82,6 +86,10 @@ impl RecognizerParams {
     /// for their meaning).
     pub const SETTINGS: &'static [&'static str] = &[
         "fps",
+        "person",
+        "person_size",
+        "person_margin",
+        "person_threshold",
         "points",
         "min_distance",
         "min_magnitude",
@@ -106,11 +114,35 @@ impl RecognizerParams {
         "smoothing_window",
     ];
 
+    /// Sets several settings by name, in the order of [`RecognizerParams::SETTINGS`] whatever
+    /// order they come in (`person` before the `person_*` settings that refine it).
+    pub fn set_all(
+        &mut self,
+        settings: impl IntoIterator<Item = (String, SettingValue)>,
+    ) -> Result<(), SettingError> {
+        let rank = |name: &str| Self::SETTINGS.iter().position(|s| *s == name);
+        let mut all: Vec<(String, SettingValue)> = settings.into_iter().collect();
+        all.sort_by_key(|(name, _)| rank(name).unwrap_or(usize::MAX));
+        all.into_iter().try_for_each(|(name, value)| self.set(&name, value))
+    }
+
     /// Sets one setting by its name in [`RecognizerParams::SETTINGS`].
     pub fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
         let v = Setting { name, value };
         match name {
             "fps" => self.fps = v.float()?,
+            "person" => {
+                self.person = match v.value {
+                    SettingValue::Absent => None,
+                    _ => Some(PersonParams {
+                        appearance: Appearance::parse(v.text()?).map_err(SettingError::Invalid)?,
+                        ..self.person.take().unwrap_or_default()
+                    }),
+                }
+            }
+            "person_size" => self.person_mut(name)?.size = v.count()?,
+            "person_margin" => self.person_mut(name)?.margin = v.float()? as f32,
+            "person_threshold" => self.person_mut(name)?.threshold = v.int_in::<u8>()?,
             "points" => self.extract.salient.count = v.count()?,
             "min_distance" => self.extract.salient.min_distance = v.float()? as f32,
             "min_magnitude" => self.extract.salient.min_magnitude = v.float()? as f32,
@@ -169,6 +201,15 @@ impl RecognizerParams {
             }
         }
         Ok(())
+    }
+
+    /// The person-view settings, for a setting that refines them (set `person` first).
+    fn person_mut(&mut self, name: &str) -> Result<&mut PersonParams, SettingError> {
+        self.person.as_mut().ok_or_else(|| {
+            SettingError::Invalid(format!(
+                "{name} refines the person-centred view: set person='silhouette' or 'masked' first"
+            ))
+        })
     }
 }
 

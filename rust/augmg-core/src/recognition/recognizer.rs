@@ -2,7 +2,8 @@
 
 use super::{ConfusionCounts, RecognitionError, RecognizerParams};
 use crate::features::{
-    extract, frame_histograms, ExtractParams, GrayVideo, Vocabulary, WordGrouping,
+    extract, frame_histograms, person_view, ExtractParams, GrayVideo, PersonParams, Vocabulary,
+    WordGrouping,
 };
 use crate::learn::{persist, smooth_labels, Pca, Svm};
 use crate::progress::Progress;
@@ -10,8 +11,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::path::Path;
 
-/// Format version of saved recognisers.
-pub const RECOGNIZER_VERSION: u32 = 1;
+/// Format version of saved recognisers (2: the person-view settings follow the model; files of
+/// version 1 have none and load with the thesis's whole-frame features).
+pub const RECOGNIZER_VERSION: u32 = 2;
 
 /// The labels a recogniser gives one video.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,6 +42,29 @@ pub struct ActionRecognizer {
     grouping: WordGrouping,
     pca: Pca,
     svm: Svm,
+    /// Saved after the rest (see [`RECOGNIZER_VERSION`]).
+    #[serde(skip)]
+    person: Option<PersonParams>,
+}
+
+/// The frames the features are computed on: the videos themselves, or (with `person`) their
+/// person-centred views, which `store` keeps.
+fn seen_videos<'a>(
+    videos: &[GrayVideo<'a>],
+    person: Option<&PersonParams>,
+    store: &'a mut Vec<Vec<u8>>,
+) -> Result<Vec<GrayVideo<'a>>, RecognitionError> {
+    let Some(p) = person else {
+        return Ok(videos.to_vec());
+    };
+    *store = videos
+        .iter()
+        .map(|v| Ok(person_view(v, p)?.0))
+        .collect::<Result<_, RecognitionError>>()?;
+    Ok(store
+        .iter()
+        .map(|d| GrayVideo::new(d, p.size, p.size))
+        .collect::<Result<_, _>>()?)
 }
 
 /// Evenly spaced indices: `k` of `0..n` (all of them when `k >= n`).
@@ -113,6 +138,8 @@ impl ActionRecognizer {
         }
         progress.add_total(2 * videos.len() as u64 + 3);
 
+        let mut views = Vec::new();
+        let videos = &seen_videos(videos, params.person.as_ref(), &mut views)?;
         let mut keypoints = Vec::with_capacity(videos.len());
         for v in videos {
             check_cancel(progress)?;
@@ -197,7 +224,13 @@ impl ActionRecognizer {
             grouping,
             pca,
             svm,
+            person: params.person.clone(),
         })
+    }
+
+    /// The person-centred view settings (`None`: features on the whole frame).
+    pub fn person(&self) -> Option<&PersonParams> {
+        self.person.as_ref()
     }
 
     /// Number of vocabulary words.
@@ -231,6 +264,8 @@ impl ActionRecognizer {
                 self.size.1
             )));
         }
+        let mut views = Vec::new();
+        let video = &seen_videos(&[*video], self.person.as_ref(), &mut views)?[0];
         let kp = extract(video, &self.extract)?;
         let words = self.vocabulary.words(&kp.descriptors)?;
         let h = frame_histograms(
@@ -325,16 +360,17 @@ impl ActionRecognizer {
 
     /// The recogniser as versioned bytes.
     pub fn to_bytes(&self) -> Vec<u8> {
-        persist::encode("action-recognizer", RECOGNIZER_VERSION, self)
+        persist::encode("action-recognizer", RECOGNIZER_VERSION, &(self, &self.person))
     }
 
     /// A recogniser from [`ActionRecognizer::to_bytes`] output.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, RecognitionError> {
-        Ok(persist::decode(
-            "action-recognizer",
-            RECOGNIZER_VERSION,
-            bytes,
-        )?)
+        let (mut model, rest): (Self, &[u8]) =
+            persist::decode_prefix("action-recognizer", RECOGNIZER_VERSION, bytes)?;
+        if !rest.is_empty() {
+            model.person = persist::decode_rest("action-recognizer", rest)?.0;
+        }
+        Ok(model)
     }
 
     /// Writes the recogniser to `path`.
