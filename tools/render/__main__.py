@@ -56,28 +56,42 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--elevation", default=0.0, type=float, help="camera elevation, degrees")
     p.add_argument("--jitter", default=0.0, type=float, help="random azimuth offset, degrees")
     p.add_argument("--check-frames", default=3, type=int)
+    p.add_argument(
+        "--look-seed",
+        type=int,
+        help="draw look, stage, cameras and effects from this seed (replaces --camera)",
+    )
     args = p.parse_args(argv)
     clips: list = [parse_clip(c) for c in args.clip]
     if args.clips:
         clips += json.loads(args.clips.read_text())
     if not clips:
         p.error("give at least one --clip or --clips")
+    views = [v for v in args.views.split(",") if v.strip()]
     from .render import render_reference
 
+    variation: dict = {}
+    if args.look_seed is not None:
+        from .looks import draw_variation
+
+        var = draw_variation(args.look_seed, len(views))
+        variation = {
+            "camera": var.cameras, "look": var.look, "stage": var.stage, "effects": var.effects,
+        }  # fmt: skip
     manifest = render_reference(
         clips,
         args.out,
-        views=[v for v in args.views.split(",") if v.strip()],
+        views=views,
         size=args.size,
         fps=args.fps,
         seed=args.seed,
         video_format=args.format,
-        camera=args.camera,
         crossfade=args.crossfade,
         antialiasing=args.aa,
         elevation_deg=args.elevation,
         azimuth_jitter_deg=args.jitter,
         check_frames=args.check_frames,
+        **({"camera": args.camera} | variation),
     )
     json.dump(manifest, sys.stdout, indent=1)
     print()

@@ -130,21 +130,37 @@ def render_performance(
     variant: int | None = 0,
     views: Sequence[str | float] = ("front", "left", "right"),
     quiet: bool = False,
+    look_seed: int | None = None,
     **render_options: Any,
 ) -> dict[str, Any]:
     """Renders ``count`` actions sampled from ``chain`` (default: uniform) as one labelled
     performance from ``views``, with a camera that follows the performer, 4 blended frames
     between clips and a random +-10 degree azimuth offset per view (``seed``); returns the
     renderer's manifest with the action sequence under ``"actions"``. ``quiet`` silences
-    Blender's per-frame log lines (its C code writes them to the process's stdout)."""
+    Blender's per-frame log lines (its C code writes them to the process's stdout).
+    ``look_seed``: draw a look, stage, per-view cameras and effects from it
+    (``looks.draw_variation``; they replace the following camera and the azimuth offsets;
+    None renders the plain mannequin as always)."""
+    from .looks import draw_variation
     from .render import render_reference
 
     chain = chain or uniform_chain(list(library))
     actions = chain_actions(chain, start or sorted(chain)[seed % len(chain)], count, seed)
     options: dict[str, Any] = {"camera": "track", "crossfade": 4, "azimuth_jitter_deg": 10.0}
+    if look_seed is not None:
+        var = draw_variation(look_seed, len(views))
+        options.update(
+            camera=var.cameras,
+            azimuth_jitter_deg=0.0,
+            look=var.look,
+            stage=var.stage,
+            effects=var.effects,
+        )
     options.update(render_options)
     clips = performance_clips(actions, library, variant)
     with _quiet_stdout(quiet):
         manifest = render_reference(clips, out_dir, views=views, seed=seed, **options)
     manifest["actions"] = actions
+    if look_seed is not None:
+        manifest["look_seed"] = int(look_seed)
     return manifest

@@ -113,6 +113,9 @@ class Performance:
     label_segments: list[dict[str, Any]]  # {"start", "end" (exclusive), "label", "clip"}
     clips: list[dict[str, Any]] = field(default_factory=list)
     height: float = 1.7
+    parents: list[int] = field(default_factory=list)  # per point, -1 for the root
+    left: list[int] = field(default_factory=list)  # points next to the centre line, left
+    right: list[int] = field(default_factory=list)
 
     @property
     def frame_count(self) -> int:
@@ -387,4 +390,7 @@ def build_performance(
         label_segments=label_segments,
         clips=clip_info,
         height=rig.height,
+        parents=rig.parents + [j for j, _ in rig.end_sites],
+        left=rig.left,
+        right=rig.right,
     )
