@@ -200,7 +200,7 @@ def _unit(v: np.ndarray) -> tuple[float, float, float]:
 def draw_stage(rng: np.random.Generator) -> Stage:
     """A random :class:`Stage`."""
     floor = ["plain", "checker", "tiles", "noise"][int(rng.integers(4))]
-    base = _grey(rng, 0.25, 0.75, 0.12)
+    base = _grey(rng, 0.35, 0.8, 0.12)
     second = _jitter(rng, tuple(float(c) * rng.uniform(0.55, 0.85) for c in base), 0.04)
     background = ["plain", "gradient", "cluttered"][int(rng.integers(3))]
     clutter = []

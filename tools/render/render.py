@@ -191,9 +191,9 @@ def render_reference(
             objects, matrices = build_mannequin(perf, collection)
         else:
             objects, matrices = build_dressed_mannequin(perf, look, collection)
-        clutter: list[Any] = []
+        blockers: list[Any] = []
         if stage is not None:
-            clutter, movers = build_stage(stage, perf, collection)
+            blockers, movers = build_stage(stage, perf, collection)
             for obs, mm in movers:
                 objects += obs
                 matrices = np.concatenate([matrices, mm], axis=1)
@@ -251,8 +251,8 @@ def render_reference(
             cam_data.clip_start = 0.05
             cam_data.clip_end = max(100.0, 4 * path.distance) if stage is None else 400.0
             state["camera"] = [Matrix(m.tolist()) for m in path.matrices]
-            if clutter:
-                hide_in_front(clutter, perf.positions[:, 0].mean(0), path.matrices[0, :3, 3], 40)
+            if blockers:
+                hide_in_front(blockers, perf.positions[:, 0].mean(0), path.matrices[0, :3, 3])
             boxes = project_boxes(perf.positions, radii, path, size)
             clipped = np.clip(boxes, 0, [size[0], size[1], size[0], size[1]])
             clipped_frames = int((np.abs(clipped - boxes) > 0.5).any(axis=1).sum())

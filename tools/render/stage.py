@@ -23,6 +23,8 @@ __all__ = ["build_dressed_mannequin", "build_stage", "configure_shading", "hide_
 
 #: Radius of the backdrop cylinder and half-size of the floor around the performance, metres.
 BACKDROP_M = 90.0
+#: Smallest half-size of the textured middle of the floor, metres.
+TEXTURED_FLOOR_M = 12.0
 BACKDROP_HEIGHT_M = 70.0
 
 
@@ -202,28 +204,43 @@ def _matrix(location: np.ndarray) -> np.ndarray:
     return m
 
 
+#: Something that may stand between a camera and the performer: its objects, where it stands
+#: on the floor (x, y) and how far off the line of sight (degrees) it is still hidden.
+Blocker = tuple[list[bpy.types.Object], np.ndarray, float]
+
+
 def build_stage(
     stage: Stage, perf: Performance, collection: bpy.types.Collection, prefix: str = "AugMG"
-) -> tuple[list[bpy.types.Object], list[tuple[list[bpy.types.Object], np.ndarray]]]:
+) -> tuple[list[Blocker], list[tuple[list[bpy.types.Object], np.ndarray]]]:
     """The stage's objects around ``perf``: floor, backdrop, clutter and the extra mover.
-    Returns the clutter objects (see :func:`hide_in_front`) and the movers as
-    (objects, matrices (F, N, 4, 4)) pairs."""
+    Returns the blockers (clutter and the mover; see :func:`hide_in_front`) and the movers
+    as (objects, matrices (F, N, 4, 4)) pairs."""
     pts = perf.positions.reshape(-1, 3)
     lo, hi = pts.min(0), pts.max(0)
     centre = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0])
     area = float(np.hypot(hi[0] - lo[0], hi[1] - lo[1]) / 2) + 0.5
     floor_z = float(perf.positions[..., 2].min()) - min(s.radius for s in perf.segments)
 
-    size = BACKDROP_M
-    floor = bpy.data.meshes.new(f"{prefix}_floor")
-    floor.from_pydata([(-size, -size, 0), (size, -size, 0), (size, size, 0), (-size, size, 0)],
-                      [], [(0, 1, 2, 3)])  # fmt: skip
+    # The texture covers the middle; a ring of its mean colour goes on to the backdrop (a
+    # tiled floor to the horizon only aliases at this size).
     pixels = floor_pixels(stage)
+    inner, outer = max(TEXTURED_FLOOR_M, area + 8.0), BACKDROP_M
+    floor = bpy.data.meshes.new(f"{prefix}_floor")
+    floor.from_pydata([(-inner, -inner, 0), (inner, -inner, 0), (inner, inner, 0),
+                       (-inner, inner, 0)], [], [(0, 1, 2, 3)])  # fmt: skip
     tile = 4 * stage.floor_tile_m if stage.floor == "noise" else 2 * stage.floor_tile_m
     _set_uv(floor, _Planar(tile))
     floor.materials.append(_material(f"{prefix}_floor", stage.floor_colours[0], pixels))
-    ob = _link(collection, f"{prefix}_floor", floor)
-    ob.location = (centre[0], centre[1], floor_z)
+    ring = bpy.data.meshes.new(f"{prefix}_floor_ring")
+    corners = [(-1, -1), (1, -1), (1, 1), (-1, 1)]
+    verts = [(x * inner, y * inner, 0.0) for x, y in corners]
+    verts += [(x * outer, y * outer, 0.0) for x, y in corners]
+    ring.from_pydata(verts, [], [(k, (k + 1) % 4, 4 + (k + 1) % 4, 4 + k) for k in range(4)])
+    mean = stage.floor_colours[0] if pixels is None else tuple(pixels.mean(axis=(0, 1)))
+    ring.materials.append(_material(f"{prefix}_floor_ring", mean))
+    for mesh in (floor, ring):
+        ob = _link(collection, mesh.name, mesh)
+        ob.location = (centre[0], centre[1], floor_z)
 
     if stage.background == "gradient":
         wall = _cylinder_mesh(f"{prefix}_wall", BACKDROP_M * 0.95, BACKDROP_HEIGHT_M, 48)
@@ -235,7 +252,7 @@ def build_stage(
         ob = _link(collection, f"{prefix}_wall", wall)
         ob.location = (centre[0], centre[1], floor_z)
 
-    clutter = []
+    blockers: list[Blocker] = []
     for k, item in enumerate(stage.clutter):
         sx, sy, sz = item["size_m"]
         name = f"{prefix}_clutter_{k}"
@@ -249,7 +266,7 @@ def build_stage(
         d = area + item["distance_m"]
         ob.location = (centre[0] + d * math.cos(a), centre[1] + d * math.sin(a), floor_z)
         ob.rotation_euler = (0.0, 0.0, a)
-        clutter.append(ob)
+        blockers.append(([ob], np.array(ob.location[:2]), 40.0))
 
     movers: list[tuple[list[bpy.types.Object], np.ndarray]] = []
     extra = stage.extra
@@ -269,6 +286,7 @@ def build_stage(
             travel = (t - t.mean())[:, None] * extra["speed_mps"] * direction
             loc = centre + side + travel + [0.0, 0.0, floor_z + r]  # the ball glides
             movers.append(([ob], _matrix(loc)[:, None]))
+            blockers.append(([ob], loc[:, :2].mean(0), 90.0))
         else:
             shift = centre + side - np.array([*perf.positions[0, 0, :2], 0.0])
             idx = np.clip(np.arange(frames) - int(round(extra["delay_s"] * perf.fps)), 0, None)
@@ -280,7 +298,8 @@ def build_stage(
                 mesh.materials.append(mat)
                 objs.append(_link(collection, f"{prefix}_other_{i}", mesh))
             movers.append((objs, matrices))
-    return clutter, movers
+            blockers.append((objs, other.positions[:, 0, :2].mean(0), 90.0))
+    return blockers, movers
 
 
 class _Planar:
@@ -307,16 +326,15 @@ class _WallUV:
         return np.stack([np.full(len(co), 0.5), co[:, 2] / self.height], 1)
 
 
-def hide_in_front(
-    clutter: list[bpy.types.Object], centre: np.ndarray, camera: np.ndarray, spread_deg: float
-) -> None:
-    """Hides the clutter standing between ``camera`` and ``centre`` (seen from above, within
-    ``spread_deg`` of the line of sight) for the next render; shows the rest."""
+def hide_in_front(blockers: list[Blocker], centre: np.ndarray, camera: np.ndarray) -> None:
+    """Hides, for the next render, the blockers on the camera's side of ``centre`` (seen
+    from above, within their angle of the line of sight); shows the rest."""
     view = camera[:2] - centre[:2]
-    for ob in clutter:
-        d = np.array(ob.location[:2]) - centre[:2]
+    for objects, where, spread_deg in blockers:
+        d = where - centre[:2]
         cos = float(view @ d) / max(float(np.linalg.norm(view) * np.linalg.norm(d)), 1e-9)
-        ob.hide_render = cos > math.cos(math.radians(spread_deg))
+        for ob in objects:
+            ob.hide_render = cos > math.cos(math.radians(spread_deg))
 
 
 def configure_shading(scene: bpy.types.Scene, stage: Stage | None) -> None:
