@@ -141,10 +141,10 @@ def quiet() -> Iterator[None]:
 
 
 def look_options() -> set[str]:
-    """The renderer's look / stage keywords (empty when it has none)."""
-    from tools.render.render import render_reference
+    """The renderer's performer-variation keyword (``look_seed``; empty when it has none)."""
+    from tools.render.dataset import render_performance
 
-    return {"look", "stage"} & set(inspect.signature(render_reference).parameters)
+    return {"look_seed"} & set(inspect.signature(render_performance).parameters)
 
 
 def render_take(take: Take, folder: Path, data_root: Path, looks: set[str]) -> dict[str, Any]:

@@ -6,6 +6,7 @@
 //! Input is a gray video as contiguous `u8` frames of `width x height` (the decoder's output,
 //! 160x120 at 20 fps by default).
 
+pub mod camera_motion;
 pub mod extract;
 pub mod flow;
 pub mod histogram;

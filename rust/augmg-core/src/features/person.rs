@@ -1,13 +1,15 @@
 //! Finding and following the performer, and the person-centred view the features are computed
 //! on (beyond the thesis, whose videos frame the actor alike in every take).
 //!
-//! The camera is taken as still: the background is the per-pixel median of frames sampled over
-//! the whole video, the performer is what differs from it by more than the noise, the box of
-//! the largest foreground region (with the regions next to it) is followed over time with a
+//! The background is the per-pixel median of frames sampled over the whole video, placed on
+//! one canvas by the picture's global motion ([`super::camera_motion`]) when the camera turns;
+//! the performer is what differs from it by more than the noise, the box of the largest
+//! foreground region (with the regions next to it) is followed over time with a
 //! running median of its size and a moving average of its centre, and every frame is resampled
 //! into a square view of the performer at one scale. Recognition then sees a performer of the
 //! same height wherever they stand, however far the camera is and whatever it films around them.
 
+use super::camera_motion::frame_offsets;
 use super::silhouette::{dilate, erode};
 use super::{FeatureError, GrayVideo};
 
@@ -78,26 +80,75 @@ pub struct PersonBox {
 /// Frames sampled for the background median.
 const BACKGROUND_SAMPLES: usize = 63;
 
-/// Per-pixel median of up to [`BACKGROUND_SAMPLES`] evenly spaced frames.
-pub fn background(video: &GrayVideo<'_>) -> Vec<u8> {
-    let n = video.len();
-    let picks: Vec<usize> = if n <= BACKGROUND_SAMPLES {
-        (0..n).collect()
-    } else {
-        (0..BACKGROUND_SAMPLES)
-            .map(|i| i * n / BACKGROUND_SAMPLES)
-            .collect()
-    };
-    let pixels = video.width() * video.height();
-    let mut column = Vec::with_capacity(picks.len());
-    (0..pixels)
-        .map(|p| {
+/// The still scene behind the performer: the per-pixel median of up to [`BACKGROUND_SAMPLES`]
+/// evenly spaced frames, each placed on one canvas at its [`frame_offsets`] (rounded), so a
+/// panning or hand-held camera gets a background too.
+pub struct Background {
+    canvas: Vec<u8>,
+    canvas_width: usize,
+    /// Per frame, the canvas pixel its top-left pixel shows.
+    corners: Vec<(usize, usize)>,
+    width: usize,
+    height: usize,
+}
+
+impl Background {
+    /// The background of `video` (see the type's doc).
+    pub fn of(video: &GrayVideo<'_>) -> Self {
+        let (w, h, n) = (video.width(), video.height(), video.len());
+        let rounded: Vec<(i64, i64)> = frame_offsets(video)
+            .iter()
+            .map(|&(x, y)| (x.round() as i64, y.round() as i64))
+            .collect();
+        let min_x = rounded.iter().map(|o| o.0).min().unwrap_or(0);
+        let min_y = rounded.iter().map(|o| o.1).min().unwrap_or(0);
+        let corners: Vec<(usize, usize)> = rounded
+            .iter()
+            .map(|&(x, y)| ((x - min_x) as usize, (y - min_y) as usize))
+            .collect();
+        let cw = w + corners.iter().map(|c| c.0).max().unwrap_or(0);
+        let ch = h + corners.iter().map(|c| c.1).max().unwrap_or(0);
+        let picks: Vec<usize> = if n <= BACKGROUND_SAMPLES {
+            (0..n).collect()
+        } else {
+            (0..BACKGROUND_SAMPLES)
+                .map(|i| i * n / BACKGROUND_SAMPLES)
+                .collect()
+        };
+        let mut column = Vec::with_capacity(picks.len());
+        let mut canvas = vec![0u8; cw * ch];
+        for (p, value) in canvas.iter_mut().enumerate() {
+            let (x, y) = (p % cw, p / cw);
             column.clear();
-            column.extend(picks.iter().map(|&t| video.frame(t)[p]));
-            let mid = column.len() / 2;
-            *column.select_nth_unstable(mid).1
-        })
-        .collect()
+            column.extend(picks.iter().filter_map(|&t| {
+                let (cx, cy) = corners[t];
+                let inside = (cx..cx + w).contains(&x) && (cy..cy + h).contains(&y);
+                inside.then(|| video.frame(t)[(y - cy) * w + x - cx])
+            }));
+            if !column.is_empty() {
+                let mid = column.len() / 2;
+                *value = *column.select_nth_unstable(mid).1;
+            }
+        }
+        Self {
+            canvas,
+            canvas_width: cw,
+            corners,
+            width: w,
+            height: h,
+        }
+    }
+
+    /// The background as frame `t` sees it (`width x height`).
+    pub fn seen_from(&self, t: usize) -> Vec<u8> {
+        let (cx, cy) = self.corners[t];
+        let mut out = Vec::with_capacity(self.width * self.height);
+        for y in 0..self.height {
+            let start = (cy + y) * self.canvas_width + cx;
+            out.extend_from_slice(&self.canvas[start..start + self.width]);
+        }
+        out
+    }
 }
 
 /// The foreground mask (1 = performer) of `frame` against `background`.
@@ -182,13 +233,20 @@ fn median(values: &mut [f32]) -> f32 {
 /// nothing differs from the background take the nearest frame's box; a video where nothing
 /// ever does gets the whole frame.
 pub fn track_person(video: &GrayVideo<'_>, params: &PersonParams) -> Vec<PersonBox> {
+    track_with(video, &Background::of(video), params)
+}
+
+/// [`track_person`] against a given background.
+fn track_with(video: &GrayVideo<'_>, bg: &Background, params: &PersonParams) -> Vec<PersonBox> {
     let (w, h, n) = (video.width(), video.height(), video.len());
     if n == 0 {
         return Vec::new();
     }
-    let bg = background(video);
     let raw: Vec<Option<Rect>> = (0..n)
-        .map(|t| performer_rect(&foreground(video.frame(t), &bg, w, h, params.threshold), w, h))
+        .map(|t| {
+            let mask = foreground(video.frame(t), &bg.seen_from(t), w, h, params.threshold);
+            performer_rect(&mask, w, h)
+        })
         .collect();
     let seen: Vec<usize> = (0..n).filter(|&t| raw[t].is_some()).collect();
     if seen.is_empty() {
@@ -262,17 +320,13 @@ pub fn person_view(
         )));
     }
     let (w, h) = (video.width(), video.height());
-    let boxes = track_person(video, params);
-    let bg = if video.is_empty() {
-        Vec::new()
-    } else {
-        background(video)
-    };
+    let bg = Background::of(video);
+    let boxes = track_with(video, &bg, params);
     let s = params.size;
     let mut out = Vec::with_capacity(s * s * video.len());
     for (t, b) in boxes.iter().enumerate() {
         let frame = video.frame(t);
-        let mask = foreground(frame, &bg, w, h, params.threshold);
+        let mask = foreground(frame, &bg.seen_from(t), w, h, params.threshold);
         let picture: Vec<f32> = match params.appearance {
             Appearance::Silhouette => mask.iter().map(|&m| f32::from(m) * 255.0).collect(),
             Appearance::Masked => frame
@@ -348,6 +402,33 @@ mod tests {
             assert_eq!(rows.first().copied(), Some(13), "frame {t}");
             assert_eq!(rows.last().copied(), Some(36), "frame {t}");
             assert!(frame[..50].iter().all(|&v| v == 0), "background shows in frame {t}");
+        }
+    }
+
+    #[test]
+    fn follows_a_figure_under_a_panning_camera() {
+        // A textured scene the camera pans across at 1 px per frame (the picture moves left),
+        // the figure walking 2 px per frame through the scene: 1 px right in the picture.
+        let (w, h, n) = (96, 72, 60);
+        let scene = |x: usize, y: usize| {
+            let (x, y) = (x as f32, y as f32);
+            (120.0 + 50.0 * (x * 0.23).sin() * (y * 0.19).cos() + 30.0 * (x * 0.07).cos()) as u8
+        };
+        let mut data = Vec::with_capacity(w * h * n);
+        for t in 0..n {
+            for y in 0..h {
+                for x in 0..w {
+                    let figure = (20 + t..26 + t).contains(&x) && (30..54).contains(&y);
+                    data.push(if figure { 250 } else { scene(x + t, y) });
+                }
+            }
+        }
+        let video = GrayVideo::new(&data, w, h).unwrap();
+        let boxes = track_person(&video, &PersonParams::default());
+        for (t, b) in boxes.iter().enumerate().skip(3).take(n - 6) {
+            assert!((b.cx - (23 + t) as f32).abs() < 1.01, "frame {t}: {b:?}");
+            assert!((b.cy - 42.0).abs() < 1.01, "frame {t}: {b:?}");
+            assert!((b.height - 24.0).abs() < 2.01, "frame {t}: {b:?}");
         }
     }
 
