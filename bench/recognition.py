@@ -277,7 +277,7 @@ class MotionEnergy:
             sy1, sx1 = min(top + side, frames.shape[1]), min(left + side, frames.shape[2])
             padded[:, sy0 - top : sy1 - top, sx0 - left : sx1 - left] = stack[:, sy0:sy1, sx0:sx1]
             m = box_matrix(side, s)
-            out[t, :-1] = np.einsum("ij,cjk,lk->cil", m, padded, m).ravel()
+            out[t, :-1] = (m @ padded @ m.T).ravel()
             out[t, -1] = np.log((y1 - y0 + 1) / (x1 - x0 + 1))
         return out
 
@@ -351,6 +351,21 @@ def score(method: Any, videos: Videos) -> Any:
     known = videos.known(method.labels)
     recognised = [method.predict(f) for f in known.frames]
     return Evaluation.of(method.labels, known.labels, recognised)
+
+
+REAL_CLIPS = (*(f"pose2sim_single/cam0{i}.mp4" for i in range(1, 5)), "sports2d/demo.mp4")
+
+
+def read_real_clips(recogniser: Any, data_root: Path) -> dict[str, list[dict[str, Any]]]:
+    """What the recogniser reads in the shared real clips (no labels: printed, not scored)."""
+    out = {}
+    for clip in REAL_CLIPS:
+        log(f"read {clip}")
+        segments = recogniser.predict(data_root / "video" / clip).segments()
+        out[clip] = segments
+        reading = ", ".join(f"{s['label']} {s['start']}-{s['end']}" for s in segments)
+        print(f"\n== real clip {clip}: {reading}")
+    return out
 
 
 def main() -> int:
@@ -444,6 +459,7 @@ def main() -> int:
             )
             print(ev.table(smoothed=True))
         results["splits"][key] = entry
+    results["real_clips"] = read_real_clips(recogniser, data_root)
     (out / "results.json").write_text(json.dumps(results, indent=1))
     blind = results["splits"]["cross_performer/blind"]["recogniser"]
     print(f"smoothed_accuracy: {blind['smoothed_accuracy']:.4f}")

@@ -61,7 +61,14 @@ from augmg._saved import SavedNative
 from augmg.labels import spans, spans_to_frames
 from augmg.video import Video, load_video
 
-__all__ = ["ActionRecognizer", "Evaluation", "PersonTrack", "Recognition", "person_view", "read_labels"]
+__all__ = [
+    "ActionRecognizer",
+    "Evaluation",
+    "PersonTrack",
+    "Recognition",
+    "person_view",
+    "read_labels",
+]
 
 VideoInput = Union[str, "os.PathLike[str]", Video, npt.NDArray[np.uint8]]
 LabelInput = Union[str, "os.PathLike[str]", Sequence[Any], Mapping[str, Any]]

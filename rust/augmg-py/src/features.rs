@@ -429,6 +429,9 @@ persisted_pymethods! {
     }
 }
 
+/// A person-centred view (F, size, size) and its boxes (F, 4).
+type PersonArrays<'py> = (Bound<'py, PyArray3<u8>>, Bound<'py, PyArray2<f32>>);
+
 /// The person-centred view of gray frames (F, H, W): the (F, size, size) view and the
 /// performer's box per frame (F, 4: centre x, centre y, width, height in input pixels).
 #[pyfunction]
@@ -440,7 +443,7 @@ pub fn person_view<'py>(
     margin: f32,
     appearance: &str,
     threshold: u8,
-) -> PyResult<(Bound<'py, PyArray3<u8>>, Bound<'py, PyArray2<f32>>)> {
+) -> PyResult<PersonArrays<'py>> {
     let s = frames.shape();
     let (n, h, w) = (s[0], s[1], s[2]);
     let params = PersonParams {

@@ -53,7 +53,8 @@ pub fn frame_offsets(video: &GrayVideo<'_>) -> Vec<(f32, f32)> {
                 1,
             );
             let sub = subpixel(video.frame(key), video.frame(t), w, h, fine);
-            let far = fine.0.unsigned_abs() as usize > w / 4 || fine.1.unsigned_abs() as usize > h / 4;
+            let far =
+                fine.0.unsigned_abs() as usize > w / 4 || fine.1.unsigned_abs() as usize > h / 4;
             if key + 1 == t || !(far || t - key > REKEY) {
                 break (fine, sub);
             }
@@ -140,8 +141,14 @@ fn subpixel(a: &[u8], b: &[u8], w: usize, h: usize, d: (i32, i32)) -> (f32, f32)
             0.0
         }
     };
-    let x = vertex(cost(a, b, w, h, (d.0 - 1, d.1)), cost(a, b, w, h, (d.0 + 1, d.1)));
-    let y = vertex(cost(a, b, w, h, (d.0, d.1 - 1)), cost(a, b, w, h, (d.0, d.1 + 1)));
+    let x = vertex(
+        cost(a, b, w, h, (d.0 - 1, d.1)),
+        cost(a, b, w, h, (d.0 + 1, d.1)),
+    );
+    let y = vertex(
+        cost(a, b, w, h, (d.0, d.1 - 1)),
+        cost(a, b, w, h, (d.0, d.1 + 1)),
+    );
     (d.0 as f32 + x, d.1 as f32 + y)
 }
 
@@ -151,7 +158,8 @@ mod tests {
 
     /// A smooth textured scene sampled at integer pixel (x, y) of the canvas.
     fn scene(x: f32, y: f32) -> u8 {
-        let v = 128.0 + 60.0 * (x * 0.21).sin() * (y * 0.17).cos() + 40.0 * (x * 0.05 + y * 0.09).sin();
+        let v =
+            128.0 + 60.0 * (x * 0.21).sin() * (y * 0.17).cos() + 40.0 * (x * 0.05 + y * 0.09).sin();
         v.clamp(0.0, 255.0) as u8
     }
 
@@ -197,11 +205,17 @@ mod tests {
             for y in 0..h {
                 for x in 0..w {
                     let figure = (10 + 2 * t..16 + 2 * t).contains(&x) && (10..30).contains(&y);
-                    data.push(if figure { 240 } else { scene(x as f32, y as f32) });
+                    data.push(if figure {
+                        240
+                    } else {
+                        scene(x as f32, y as f32)
+                    });
                 }
             }
         }
         let video = GrayVideo::new(&data, w, h).unwrap();
-        assert!(frame_offsets(&video).iter().all(|&(x, y)| x.abs() < 0.25 && y.abs() < 0.25));
+        assert!(frame_offsets(&video)
+            .iter()
+            .all(|&(x, y)| x.abs() < 0.25 && y.abs() < 0.25));
     }
 }

@@ -3,9 +3,11 @@
 //!
 //! The background is the per-pixel median of frames sampled over the whole video, placed on
 //! one canvas by the picture's global motion ([`super::camera_motion`]) when the camera turns;
-//! the performer is what differs from it by more than the noise, the box of the largest
-//! foreground region (with the regions next to it) is followed over time with a
-//! running median of its size and a moving average of its centre, and every frame is resampled
+//! the performer is what differs from it by more than the noise. Each frame's largest foreground
+//! regions (each with the regions next to it) are candidates; one path through them, the
+//! biggest regions that move least (Viterbi), is the performer, so a passer-by does not take
+//! the track. Its box is smoothed with a running median of its size and a moving average of
+//! its centre, and every frame is resampled
 //! into a square view of the performer at one scale. Recognition then sees a performer of the
 //! same height wherever they stand, however far the camera is and whatever it films around them.
 
@@ -151,19 +153,44 @@ impl Background {
     }
 }
 
-/// The foreground mask (1 = performer) of `frame` against `background`.
+/// `values` (`w x h`) averaged over each pixel's 3x3 neighbourhood (clamped at the borders).
+fn mean3(values: &[f32], w: usize, h: usize) -> Vec<f32> {
+    let pass = |src: &[f32], step: usize, len: usize, along: fn(usize, usize) -> usize| {
+        let mut out = vec![0.0f32; src.len()];
+        for (p, o) in out.iter_mut().enumerate() {
+            let i = along(p, w);
+            let lo = if i > 0 { p - step } else { p };
+            let hi = if i + 1 < len { p + step } else { p };
+            *o = (src[lo] + src[p] + src[hi]) / 3.0;
+        }
+        out
+    };
+    let rows = pass(values, 1, w, |p, w| p % w);
+    pass(&rows, w, h, |p, w| p / w)
+}
+
+/// The foreground mask (1 = performer) of `frame` against `background`: the absolute
+/// difference averaged over 3x3 pixels (sensor noise and compression blocks average out, a
+/// body does not) above a cut, `threshold` / 2 or the median plus four robust deviations of
+/// that average if more (most pixels are background: they measure the noise), where the
+/// pixel's own difference is above half the cut (the average spills over a body's outline).
 fn foreground(frame: &[u8], background: &[u8], w: usize, h: usize, threshold: u8) -> Vec<u8> {
-    let diff: Vec<u8> = frame
+    let diff: Vec<f32> = frame
         .iter()
         .zip(background)
-        .map(|(&a, &b)| a.abs_diff(b))
+        .map(|(&a, &b)| f32::from(a.abs_diff(b)))
         .collect();
-    // Most pixels are background: the median difference measures the noise.
-    let mut sorted = diff.clone();
-    let mid = sorted.len() / 2;
-    let noise = 1.4826 * f32::from(*sorted.select_nth_unstable(mid).1);
-    let cut = f32::from(threshold).max(4.0 * noise);
-    let mask: Vec<u8> = diff.iter().map(|&d| u8::from(f32::from(d) > cut)).collect();
+    let smooth = mean3(&diff, w, h);
+    let mut sorted = smooth.clone();
+    let mid = median(&mut sorted);
+    let mut spread: Vec<f32> = smooth.iter().map(|d| (d - mid).abs()).collect();
+    let deviation = 1.4826 * median(&mut spread);
+    let cut = (f32::from(threshold) / 2.0).max(mid + 4.0 * deviation);
+    let mask: Vec<u8> = smooth
+        .iter()
+        .zip(&diff)
+        .map(|(&m, &d)| u8::from(m > cut && d > cut / 2.0))
+        .collect();
     dilate(&erode(&mask, w, h, 1), w, h, 1)
 }
 
@@ -210,17 +237,107 @@ fn regions(mask: &[u8], w: usize, h: usize) -> Vec<(usize, Rect)> {
     out
 }
 
-/// Box of the largest region and of the regions within a quarter of its height of it.
-fn performer_rect(mask: &[u8], w: usize, h: usize) -> Option<Rect> {
-    let found = regions(mask, w, h);
-    let &(_, main) = found.iter().max_by_key(|(count, _)| *count)?;
-    let reach = (main.3 - main.1).div_ceil(4);
-    let near = |r: &Rect| {
-        r.0 < main.2 + reach && main.0 < r.2 + reach && r.1 < main.3 + reach && main.1 < r.3 + reach
+/// Candidate performers in one frame: for each of the [`CANDIDATES`] largest regions, its box
+/// joined with the regions within a quarter of its height, and the pixels they hold.
+fn candidates(mask: &[u8], w: usize, h: usize) -> Vec<(usize, Rect)> {
+    let mut found = regions(mask, w, h);
+    found.sort_by_key(|&(count, _)| std::cmp::Reverse(count));
+    let mut out: Vec<(usize, Rect)> = Vec::new();
+    for &(_, main) in found.iter().take(CANDIDATES) {
+        let reach = (main.3 - main.1).div_ceil(4);
+        let near = |r: &Rect| {
+            r.0 < main.2 + reach
+                && main.0 < r.2 + reach
+                && r.1 < main.3 + reach
+                && main.1 < r.3 + reach
+        };
+        let (count, rect) =
+            found
+                .iter()
+                .filter(|(_, r)| near(r))
+                .fold((0, main), |(n, a), (c, r)| {
+                    (
+                        n + c,
+                        (a.0.min(r.0), a.1.min(r.1), a.2.max(r.2), a.3.max(r.3)),
+                    )
+                });
+        if !out.iter().any(|&(_, r)| r == rect) {
+            out.push((count, rect));
+        }
+    }
+    out
+}
+
+/// Regions per frame that may be the performer.
+const CANDIDATES: usize = 6;
+
+/// Cost of a move between frames of one (larger) box height: a jump to another region of the
+/// picture costs more than many frames of a smaller one.
+const MOVE_COST: f32 = 4.0;
+
+/// The candidate taken in each frame (`None` where a frame has none): the path through the
+/// frames' candidates that minimises the sum of `-ln(pixels / frame's most pixels)` and
+/// [`MOVE_COST`] x (centre step / box height)^2 + |ln height ratio| between consecutive frames
+/// that have candidates (Viterbi), so the track stays on one person when others appear.
+fn follow(frames: &[Vec<(usize, Rect)>]) -> Vec<Option<Rect>> {
+    let centre = |r: &Rect| ((r.0 + r.2) as f32 / 2.0, (r.1 + r.3) as f32 / 2.0);
+    let step = |a: &Rect, b: &Rect| {
+        let (ha, hb) = ((a.3 - a.1).max(1) as f32, (b.3 - b.1).max(1) as f32);
+        let ((ax, ay), (bx, by)) = (centre(a), centre(b));
+        let d = (ax - bx).hypot(ay - by) / ha.max(hb);
+        MOVE_COST * d * d + (ha / hb).ln().abs()
     };
-    Some(found.iter().filter(|(_, r)| near(r)).fold(main, |a, (_, r)| {
-        (a.0.min(r.0), a.1.min(r.1), a.2.max(r.2), a.3.max(r.3))
-    }))
+    let unary = |c: &[(usize, Rect)]| -> Vec<f32> {
+        let most = c.iter().map(|x| x.0).max().unwrap_or(1).max(1) as f32;
+        c.iter().map(|x| -(x.0.max(1) as f32 / most).ln()).collect()
+    };
+    // Forward pass over the frames that have candidates: cost so far and the back pointer.
+    let mut back: Vec<Vec<usize>> = vec![Vec::new(); frames.len()];
+    let mut prev: Option<(usize, Vec<f32>)> = None;
+    for (t, c) in frames.iter().enumerate() {
+        if c.is_empty() {
+            continue;
+        }
+        let own = unary(c);
+        let cost: Vec<f32> = match &prev {
+            None => own,
+            Some((p, pc)) => c
+                .iter()
+                .zip(&own)
+                .enumerate()
+                .map(|(j, ((_, r), u))| {
+                    let (i, best) = frames[*p]
+                        .iter()
+                        .zip(pc)
+                        .map(|((_, q), cq)| cq + step(q, r))
+                        .enumerate()
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                        .unwrap();
+                    back[t].push(i);
+                    debug_assert_eq!(back[t].len(), j + 1);
+                    best + u
+                })
+                .collect(),
+        };
+        prev = Some((t, cost));
+    }
+    let mut out = vec![None; frames.len()];
+    let Some((last, cost)) = prev else {
+        return out;
+    };
+    let mut pick = (0..cost.len())
+        .min_by(|&a, &b| cost[a].total_cmp(&cost[b]))
+        .unwrap();
+    for t in (0..=last).rev() {
+        if frames[t].is_empty() {
+            continue;
+        }
+        out[t] = Some(frames[t][pick].1);
+        if !back[t].is_empty() {
+            pick = back[t][pick];
+        }
+    }
+    out
 }
 
 /// Median of `values` (not empty).
@@ -242,12 +359,13 @@ fn track_with(video: &GrayVideo<'_>, bg: &Background, params: &PersonParams) -> 
     if n == 0 {
         return Vec::new();
     }
-    let raw: Vec<Option<Rect>> = (0..n)
+    let found: Vec<Vec<(usize, Rect)>> = (0..n)
         .map(|t| {
             let mask = foreground(video.frame(t), &bg.seen_from(t), w, h, params.threshold);
-            performer_rect(&mask, w, h)
+            candidates(&mask, w, h)
         })
         .collect();
+    let raw = follow(&found);
     let seen: Vec<usize> = (0..n).filter(|&t| raw[t].is_some()).collect();
     if seen.is_empty() {
         let whole = PersonBox {
@@ -313,7 +431,7 @@ pub fn person_view(
     video: &GrayVideo<'_>,
     params: &PersonParams,
 ) -> Result<(Vec<u8>, Vec<PersonBox>), FeatureError> {
-    if params.size < 8 || !(params.margin > 0.0) {
+    if params.size < 8 || params.margin.is_nan() || params.margin <= 0.0 {
         return Err(FeatureError::Invalid(format!(
             "person view: size {} must be >= 8 and margin {} > 0",
             params.size, params.margin
@@ -376,7 +494,10 @@ mod tests {
         let boxes = track_person(&video, &PersonParams::default());
         assert_eq!(boxes.len(), n);
         for (t, b) in boxes.iter().enumerate().skip(3).take(n - 6) {
-            assert!((b.cx - (5 + t) as f32 - 3.0).abs() < 0.01, "frame {t}: {b:?}");
+            assert!(
+                (b.cx - (5 + t) as f32 - 3.0).abs() < 0.01,
+                "frame {t}: {b:?}"
+            );
             assert!((b.cy - 40.0).abs() < 0.01, "frame {t}: {b:?}");
             assert_eq!((b.width, b.height), (6.0, 20.0), "frame {t}");
         }
@@ -401,7 +522,10 @@ mod tests {
             let rows: Vec<usize> = (0..50).filter(|&y| frame[y * 50 + 25] > 128).collect();
             assert_eq!(rows.first().copied(), Some(13), "frame {t}");
             assert_eq!(rows.last().copied(), Some(36), "frame {t}");
-            assert!(frame[..50].iter().all(|&v| v == 0), "background shows in frame {t}");
+            assert!(
+                frame[..50].iter().all(|&v| v == 0),
+                "background shows in frame {t}"
+            );
         }
     }
 
@@ -429,6 +553,30 @@ mod tests {
             assert!((b.cx - (23 + t) as f32).abs() < 1.01, "frame {t}: {b:?}");
             assert!((b.cy - 42.0).abs() < 1.01, "frame {t}: {b:?}");
             assert!((b.height - 24.0).abs() < 2.01, "frame {t}: {b:?}");
+        }
+    }
+
+    #[test]
+    fn a_passer_by_does_not_take_the_track() {
+        // The performer walks right 1 px per frame; a bigger, brighter figure stands at the far
+        // right in frames 15..25 only.
+        let (w, h, n) = (100, 60, 40);
+        let mut data = walker(w, h, n, |t| 5 + t);
+        for t in 15..25 {
+            for y in 20..48 {
+                for x in 84..94 {
+                    data[(t * h + y) * w + x] = 250;
+                }
+            }
+        }
+        let video = GrayVideo::new(&data, w, h).unwrap();
+        let boxes = track_person(&video, &PersonParams::default());
+        for (t, b) in boxes.iter().enumerate().skip(3).take(n - 6) {
+            assert!(
+                (b.cx - (5 + t) as f32 - 3.0).abs() < 0.01,
+                "frame {t}: {b:?}"
+            );
+            assert_eq!((b.width, b.height), (6.0, 20.0), "frame {t}");
         }
     }
 

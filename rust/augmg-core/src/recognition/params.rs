@@ -123,7 +123,8 @@ impl RecognizerParams {
         let rank = |name: &str| Self::SETTINGS.iter().position(|s| *s == name);
         let mut all: Vec<(String, SettingValue)> = settings.into_iter().collect();
         all.sort_by_key(|(name, _)| rank(name).unwrap_or(usize::MAX));
-        all.into_iter().try_for_each(|(name, value)| self.set(&name, value))
+        all.into_iter()
+            .try_for_each(|(name, value)| self.set(&name, value))
     }
 
     /// Sets one setting by its name in [`RecognizerParams::SETTINGS`].

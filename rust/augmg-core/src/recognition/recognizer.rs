@@ -360,7 +360,11 @@ impl ActionRecognizer {
 
     /// The recogniser as versioned bytes.
     pub fn to_bytes(&self) -> Vec<u8> {
-        persist::encode("action-recognizer", RECOGNIZER_VERSION, &(self, &self.person))
+        persist::encode(
+            "action-recognizer",
+            RECOGNIZER_VERSION,
+            &(self, &self.person),
+        )
     }
 
     /// A recogniser from [`ActionRecognizer::to_bytes`] output.
@@ -386,7 +390,66 @@ impl ActionRecognizer {
 
 #[cfg(test)]
 mod tests {
-    use super::even_subsample;
+    use super::*;
+    use crate::features::VocabularyParams;
+
+    /// `n` frames of 64x48: a bright 6x16 figure on a gradient that slides right ("slide") or
+    /// bobs up and down ("bob").
+    fn figure(action: &str, n: usize) -> Vec<u8> {
+        let (w, h) = (64, 48);
+        let mut data = Vec::with_capacity(w * h * n);
+        for t in 0..n {
+            let (x0, y0) = match action {
+                "slide" => (8 + t % 40, 16),
+                _ => (28, 10 + (t % 8).abs_diff(4) * 3),
+            };
+            for y in 0..h {
+                for x in 0..w {
+                    let inside = (x0..x0 + 6).contains(&x) && (y0..y0 + 16).contains(&y);
+                    data.push(if inside { 235 } else { (30 + x + y) as u8 });
+                }
+            }
+        }
+        data
+    }
+
+    #[test]
+    fn person_settings_are_saved_and_version_1_files_load_without_them() {
+        let clips = [figure("slide", 40), figure("bob", 40)];
+        let videos: Vec<GrayVideo<'_>> = clips
+            .iter()
+            .map(|d| GrayVideo::new(d, 64, 48).unwrap())
+            .collect();
+        let labels: Vec<Vec<Option<String>>> = ["slide", "bob"]
+            .iter()
+            .map(|a| vec![Some(a.to_string()); 40])
+            .collect();
+        let params = RecognizerParams {
+            person: Some(PersonParams {
+                size: 32,
+                ..PersonParams::default()
+            }),
+            vocabulary: VocabularyParams {
+                branching: 3,
+                depth: 1,
+                ..VocabularyParams::default()
+            },
+            ..RecognizerParams::default()
+        };
+        let model = ActionRecognizer::train(&videos, &labels, &params, &Progress::new()).unwrap();
+        assert_eq!(model.person(), params.person.as_ref());
+        let back = ActionRecognizer::from_bytes(&model.to_bytes()).unwrap();
+        assert_eq!(back, model);
+        assert_eq!(
+            back.predict(&videos[1]).unwrap(),
+            model.predict(&videos[1]).unwrap()
+        );
+        // A version-1 file holds the model alone: it loads with the whole-frame features.
+        let old = persist::encode("action-recognizer", 1, &model);
+        let loaded = ActionRecognizer::from_bytes(&old).unwrap();
+        assert_eq!(loaded.person(), None);
+        assert_eq!(loaded.labels, model.labels);
+    }
 
     #[test]
     fn subsample_is_even_and_complete_when_small() {
