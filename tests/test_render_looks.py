@@ -105,8 +105,8 @@ def test_varied_renders(tmp_path: Path) -> None:
     assert np.abs(videos[1] - videos[2]).mean() > 5.0
 
     # A controlled take: plain floor and wall, no shadows, vivid clothes, a panning camera
-    # at half the picture height, no effects: every pixel unlike the two background colours
-    # is the performer, and it lies in the frame's box.
+    # at half the picture height, no effects: every coloured pixel is the performer, and it
+    # lies in the frame's box.
     look = dataclasses.replace(
         Look.sample(3), top=(0.9, 0.1, 0.1), trousers=(0.1, 0.1, 0.8), skin=(0.9, 0.7, 0.5),
         shoes=(0.9, 0.9, 0.1), hair=(0.1, 0.6, 0.1), pattern=None, shape="slim",
@@ -128,10 +128,10 @@ def test_varied_renders(tmp_path: Path) -> None:
     heights = []
     for f in range(0, perf.frame_count, 5):
         img = frames[f]
-        floor = img[-1, 0]
-        sky = img[0, 0]
-        far = np.minimum(np.abs(img - floor).sum(-1), np.abs(img - sky).sum(-1)) > 60
-        ys, xs = np.nonzero(far)
+        # The stage is gray (floor, wall, sky and the blends at their edges); the clothes,
+        # skin and hair are not.
+        chroma = img.max(axis=-1) - img.min(axis=-1)
+        ys, xs = np.nonzero(chroma > 40)
         x0, y0, x1, y1 = info["boxes"][f]
         assert xs.min() >= x0 - 1 and xs.max() <= x1 + 1, (f, xs.min(), xs.max(), x0, x1)
         assert ys.min() >= y0 - 1 and ys.max() <= y1 + 1, (f, ys.min(), ys.max(), y0, y1)
