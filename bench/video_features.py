@@ -13,6 +13,8 @@ Steps, all on the same videos:
   over every frame of every view, best of the repeats; plus a per-stage split on a sample of
   frames that replays the pipeline one stage call at a time (one thread, so the stage shares
   are comparable) and checks it reproduces ``extract_features`` exactly;
+- the person-centred view (``_native.person_view``: background, tracking, 112x112 view) of
+  every view and the features on it, as the recogniser's ``person`` setting computes them;
 - full ``ActionRecognizer.train`` with its defaults (1000-word vocabulary tree);
 - the vocabulary: scikit-learn ``KMeans(1000, n_init=1, max_iter=100, tol=1e-4)`` against
   AugMG's flat ``_native.kmeans`` with the same settings (like for like) and the 10x3
@@ -230,6 +232,16 @@ def main() -> int:
         f"extract_features on {split['same']}/{split['frames']} sampled frames"
     )
 
+    # -- the person-centred view (recogniser setting person="silhouette") ---------------------
+    t0 = time.perf_counter()
+    views = [_native.person_view(v)[0] for v in videos]
+    track_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for v in views:
+        _native.extract_features(v)
+    person_extract_s = time.perf_counter() - t0
+    person_fps = frames / (track_s + person_extract_s)
+
     # -- full training -------------------------------------------------------------------------
     t0 = time.perf_counter()
     model = augmg.ActionRecognizer.train(decoded, label_paths)
@@ -319,6 +331,12 @@ def main() -> int:
         goal=f">= 100 on 2 cores{two_cores}: {verdict(fps >= 100)}",
     )
     row("extraction descriptors/s", f"{descriptors / extract_s:.0f}")
+    row(
+        "person view + extraction frames/s",
+        f"{person_fps:.1f}",
+        goal=f">= 100 on 2 cores{two_cores}: {verdict(person_fps >= 100)}",
+    )
+    row("  person tracking + view (s)", f"{track_s:.2f}")
     row(f"extraction total (s, {frames} fr)", f"{extract_s:.2f}")
     for stage, s in split["times"].items():
         share = 100 * s / stage_total if stage_total else 0.0
