@@ -346,8 +346,9 @@ def person_view(
     working_size: tuple[int, int] = WORKING_SIZE,
     fps: float = WORKING_FPS,
 ) -> PersonTrack:
-    """Finds and follows the performer of ``video`` (a still camera: see the ``person``
-    setting) and cuts the person-centred view of ``size`` pixels from each frame."""
+    """Finds and follows the performer of ``video`` (still, panning or hand-held camera: see
+    the ``person`` setting) and cuts the person-centred view of ``size`` pixels from each
+    frame."""
     frames = _gray_frames(video, working_size, fps)
     view, boxes = _native.person_view(frames, size, margin, appearance, threshold)
     return PersonTrack(view, boxes)
