@@ -9,6 +9,8 @@ left and right swapped). No rendering. Features per frame: the 14 body joints wi
 centred on the pelvis and divided by the median neck-pelvis length over +-10 frames, at frames
 t-4, t-2, t, t+2, t+4, plus the pelvis steps between them; standardised -> RBF SVM
 (scikit-learn ``SVC``, C 10) -> the recogniser's window smoothing (``_native.smooth_labels``, 6).
+``--noise`` adds Gaussian jitter (a share of the torso length) to the training joints, so
+the classifier expects a detector's errors.
 
 Scored (frame accuracy, raw and smoothed, per clip then pooled):
 
@@ -17,7 +19,12 @@ Scored (frame accuracy, raw and smoothed, per clip then pooled):
   (azimuth 15 + 30 k, elevation 15);
 - ``foreign_dev`` true joints (``joints3d.json`` through each view's ``P``): another renderer's
   camera, but the DeepMimic clips the training uses (not held out in motion; a check of the
-  projection path, reported apart).
+  projection path, reported apart);
+- with ``--blazepose``, ``foreign_dev`` from its video: the performer tracked
+  (``augmg.recognition.person_view``), BlazePose (``estimate_pose``, the shared full model) in
+  the tracked box of every frame, missing joints interpolated, a 3-frame median over time;
+  the keypoints' error against the true joints is printed too. foreign_dev is a development
+  check: ``--noise`` was chosen on it.
 """
 
 from __future__ import annotations
@@ -125,6 +132,42 @@ def foreign_clips(root: Path) -> list[tuple[np.ndarray, list[str]]]:
     return out
 
 
+def blazepose_foreign(root: Path) -> list[tuple[np.ndarray, list[str]]]:
+    """foreign_dev keypoints found in its videos (see the module doc), with their labels."""
+    import augmg
+    from augmg.pose import estimate_pose
+    from augmg.recognition import person_view
+    from scipy.ndimage import median_filter
+
+    model = root / "models" / "pose_landmark_full.onnx"
+    out = []
+    for (truth, labels), view in zip(foreign_clips(root), ("front", "left", "right"), strict=True):
+        path = root / "foreign_dev" / f"actorE_perf5_{view}.mp4"
+        boxes = person_view(augmg.load_video(path).frames).corners()
+        rgb = augmg.load_video(path, gray=False).frames
+        kp = np.full((len(boxes), len(JOINTS), 2), np.nan)
+        for t, box in enumerate(boxes):
+            body = estimate_pose(rgb[t], tuple(box), model=model).body()
+            for j, name in enumerate(JOINTS):
+                if body.get(name) is not None:
+                    kp[t, j] = body[name]
+        for j in range(len(JOINTS)):
+            for d in range(2):
+                v, bad = kp[:, j, d], np.isnan(kp[:, j, d])
+                if bad.any() and not bad.all():
+                    v[bad] = np.interp(np.nonzero(bad)[0], np.nonzero(~bad)[0], v[~bad])
+        kp = median_filter(kp, size=(3, 1, 1), mode="nearest")
+        n = min(len(kp), len(truth))
+        torso = np.linalg.norm(truth[:n, 0] - truth[:n, 1], axis=1)
+        err = np.linalg.norm(kp[:n] - truth[:n], axis=2) / torso[:, None]
+        print(
+            f"foreign_dev/{view} BlazePose: median joint error {np.nanmedian(err):.2f} torso "
+            f"lengths ({np.median(torso):.1f} px), {np.nanmean(err < 0.5):.2f} within 0.5"
+        )
+        out.append((kp[:n], labels[:n]))
+    return out
+
+
 def main() -> int:
     from augmg import _native
     from sklearn.preprocessing import StandardScaler
@@ -134,6 +177,8 @@ def main() -> int:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path)
+    parser.add_argument("--noise", type=float, default=0.2, help="training jitter, torso share")
+    parser.add_argument("--blazepose", action="store_true", help="also foreign_dev from video")
     args = parser.parse_args()
     root = (args.data or sources.data_root()).resolve()
 
@@ -145,8 +190,10 @@ def main() -> int:
             for az in range(0, 360, 30):
                 for el in (0.0, 10.0, 20.0):
                     kp = orthographic(pos, az, el)
+                    rng = np.random.default_rng(az * 100 + int(el))
                     for k in (kp, mirrored(kp)):
-                        x.append(features(k))
+                        torso = np.median(np.linalg.norm(k[:, 0] - k[:, 1], axis=1))
+                        x.append(features(k + rng.normal(0.0, args.noise * torso, k.shape)))
                         y += [labels.index(label)] * len(k)
     xs = np.concatenate(x)
     scaler = StandardScaler().fit(xs)
@@ -187,6 +234,8 @@ def main() -> int:
         held += pairs
     report("cross_source/all", held)
     report("foreign_dev true joints (DeepMimic clips: not held out in motion)", foreign_clips(root))
+    if args.blazepose:
+        report("foreign_dev BlazePose keypoints (development check)", blazepose_foreign(root))
     return 0
 
 
