@@ -108,6 +108,7 @@ RESULT_PROPS = (
     "model_key",
     "status",
     "model_labels",
+    "model_method",
     "model_frames",
     "recognised_clip",
     "recognised_segments",
@@ -416,6 +417,31 @@ def test_train_and_recognise_the_reference_video(blank, addon, reference, tmp_pa
     log = draw(bpy, bpy.types.AUGMG_PT_reference_video_recogniser, bpy.context)
     assert f"Actions: {s.model_labels}" in labels_in(log)
     assert f"Agreement with the markers: {100 * s.accuracy:.1f}% of {n} frames" in labels_in(log)
+
+
+def test_the_pose_method_trains_and_recognises(blank, addon, reference, tmp_path):
+    """Method Body Pose: BlazePose joints of the followed performer; the model file it saves
+    loads as a pose recogniser, and Recognise reads the clip through it."""
+    import augmg
+
+    bpy = blank
+    scene = bpy.context.scene
+    s = scene.augmg_video
+    clip = load_clip(bpy, reference.path)
+    mark_segments(bpy, clip, reference.info["segments"])
+    s.method = "POSE"
+    s.model_path = str(tmp_path / "pose.augmgrec")
+    assert bpy.ops.augmg.video_train() == {"FINISHED"}
+    model = addon.common.store.recognisers.in_memory(scene)
+    assert model.method == "pose" and s.model_method == "pose"
+    assert augmg.ActionRecognizer.load(s.model_path) == model
+    log = draw(bpy, bpy.types.AUGMG_PT_reference_video_recogniser, bpy.context)
+    assert "Method: pose" in labels_in(log)
+    assert bpy.ops.augmg.video_recognise() == {"FINISHED"}
+    got = labels_from_markers(scene, clip, "TIME", len(reference.labels), True)
+    acc = agreement(got, reference.labels)
+    print(f"\npose method, trained and read on the same clip: {100 * acc:.1f}%")
+    assert acc > 0.6 and s.accuracy == pytest.approx(acc, abs=0.01)
 
 
 def test_clip_frames_mapping_on_a_moved_clip(blank, addon, reference, model_path):

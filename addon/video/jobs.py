@@ -45,6 +45,13 @@ def _decode(clip, size, fps):
     )
 
 
+def _joints(clip, fps, progress):
+    """The clip's joint track for the pose method (the frames ``_decode`` gives at ``fps``)."""
+    return native.augmg().recognition.joint_track(
+        clip.path, fps=float(fps), sequence_fps=clip.sequence_fps, progress=progress
+    )
+
+
 class _Job(jobs.Job):
     """A reference video job. Decoding and prediction cannot stop part way, so a cancel gives
     the scene back at once and the thread's result is dropped when it ends."""
@@ -62,9 +69,10 @@ class TrainJob(_Job):
 
     what = title = "Training"
 
-    def __init__(self, clips, params=None):
+    def __init__(self, clips, method="sift3d", params=None):
         super().__init__()
         self.clips = list(clips)
+        self.method = method
         self.params = dict(params or {})
         self.model = None
         self.counts = {}  # action -> decoded frames labelled with it
@@ -80,7 +88,12 @@ class TrainJob(_Job):
             per_frame = markers.frame_labels(clip.marks, clip.timing, video.source_indices)
             if not any(x is not None for x in per_frame):
                 raise ValueError(f"clip {clip.name!r}: none of its frames is marked")
-            videos.append(video)
+            if self.method == "pose":
+                track = _joints(clip, fps, self.progress)
+                per_frame = per_frame[: len(track)] + [None] * (len(track) - len(per_frame))
+                videos.append(track)
+            else:
+                videos.append(video)
             labels.append(per_frame)
             self._stage = 0.1 * (k + 1) / len(self.clips)
         counts = {}
@@ -96,7 +109,7 @@ class TrainJob(_Job):
         self.check()
         params = {k: v for k, v in self.params.items() if k != "size"}
         self.model = augmg.ActionRecognizer.train(
-            videos, labels, size=size, progress=self.progress, **params
+            videos, labels, method=self.method, size=size, progress=self.progress, **params
         )
         self.counts = counts
 
@@ -141,7 +154,10 @@ class RecogniseJob(_Job):
         video = _decode(self.clip, self.model.size, self.model.fps)
         self._stage = 0.3
         self.check()
-        rec = self.model.predict(video)
+        if self.model.method == "pose":
+            rec = self.model.predict(_joints(self.clip, self.model.fps, self.progress))
+        else:
+            rec = self.model.predict(video)
         self.check()
         indices = video.source_indices
         self.named_frames = markers.segment_markers(rec.segments(), self.clip.timing, indices)
@@ -151,7 +167,9 @@ class RecogniseJob(_Job):
 
     @property
     def fraction(self):
-        return 1.0 if self.recognition is not None else self._stage
+        if self.recognition is not None:
+            return 1.0
+        return min(1.0, self._stage + 0.7 * float(self.progress.fraction))
 
     def finish(self, op, scene):
         """Put the recognised segments' markers on ``scene``, replacing the ``augmg:``
@@ -212,7 +230,7 @@ def prepare_train(scene):
     save_path = recognisers.file(scene)
     if save_path and not os.path.isdir(os.path.dirname(save_path)):
         raise ValueError(f"model file {save_path}: its folder does not exist")
-    return TrainJob(clips)
+    return TrainJob(clips, method=s.method.lower())
 
 
 def prepare_recognise(scene):
@@ -236,6 +254,7 @@ def show_model(scene, model):
     s = scene.augmg_video
     s.model_key = recognisers.put(model)
     s.model_labels = ", ".join(model.labels)
+    s.model_method = model.method
 
 
 def in_clip(marker, timing):

@@ -111,6 +111,7 @@ def draw_recogniser(layout, context):
     scene = context.scene
     s = scene.augmg_video
     split_properties(layout)
+    layout.prop(s, "method")
     layout.prop(s, "model_path")
     job = job_for(scene)
     if job is not None:
@@ -123,6 +124,7 @@ def draw_recogniser(layout, context):
     draw_status(col, s)
     if s.model_key or recognisers.in_memory(scene) is not None:
         col.label(text=f"Actions: {s.model_labels or '(none)'}")
+        col.label(text=f"Method: {s.model_method or 'sift3d'}")
         if recognisers.in_memory(scene) is None:
             col.label(
                 text="Not in memory: loaded from the model file when needed"

@@ -31,6 +31,23 @@ FRAME_MAPPINGS = (
     ),
 )
 
+METHODS = (
+    (
+        "SIFT3D",
+        "Motion Words",
+        "The thesis's recogniser: salient moving points, 3D SIFT words, SVMs (fast; learns the "
+        "look of the training clips)",
+        0,
+    ),
+    (
+        "POSE",
+        "Body Pose",
+        "Joints found by the BlazePose network in the followed performer, then SVMs on the "
+        "body's movement (slower: one network pass per frame; needs the pose model)",
+        1,
+    ),
+)
+
 
 class AUGMG_PG_video_clip(bpy.types.PropertyGroup):
     """One reference video: a movie clip, labelled by the timeline markers over its frames."""
@@ -70,8 +87,11 @@ class AUGMG_PG_video_settings(bpy.types.PropertyGroup):
         "How scene frames (markers) line up with the frames of the clips",
     )
 
+    method: choice("Method", METHODS, "What Train builds the recogniser from")
+
     # The model last trained or loaded, and the last recognition (read-only in the UI).
     model_labels: readout(StringProperty, "Actions")
+    model_method: readout(StringProperty, "Recogniser Method")
     model_frames: readout(IntProperty, "Frames Trained On")
     recognised_clip: readout(StringProperty, "Recognised Clip")
     recognised_segments: readout(IntProperty, "Recognised Segments")

@@ -1,6 +1,7 @@
 """``python -m augmg``: command-line entry points.
 
 - ``python -m augmg recognize train --video V --labels L [...] --model OUT [--set KEY=VALUE]``
+  ``[--method sift3d|pose] [--mocap CLIP --mocap-label ACTION_OR_JSON ...]`` (mocap: pose)
 - ``python -m augmg recognize predict --model M VIDEO [--json OUT]``
 - ``python -m augmg recognize evaluate --model M --video V --labels L [...] [--png DIR]``
 """
@@ -26,10 +27,28 @@ def _setting(text: str) -> tuple[str, Any]:
     return key.strip(), parsed
 
 
-def _pairs(p: argparse.ArgumentParser, args: argparse.Namespace) -> tuple[list[str], list[str]]:
-    if not args.video or len(args.video) != len(args.labels or []):
+def _pairs(
+    p: argparse.ArgumentParser, args: argparse.Namespace, optional: bool = False
+) -> tuple[list[str], list[str]]:
+    videos, labels = args.video or [], args.labels or []
+    if (not videos and not optional) or len(videos) != len(labels):
         p.error("give --video and --labels once per video, in the same order")
-    return args.video, args.labels
+    return videos, labels
+
+
+def _mocap(p: argparse.ArgumentParser, args: argparse.Namespace) -> tuple[list[Any], list[Any]]:
+    """The --mocap clips (BVH, or DeepMimic JSON) and their --mocap-label entries (an action
+    name, or a labels JSON file when it ends in .json)."""
+    import augmg
+
+    clips, names = args.mocap or [], args.mocap_label or []
+    if len(clips) != len(names):
+        p.error("give --mocap and --mocap-label once per clip, in the same order")
+    motions = [
+        augmg.load_bvh(c) if c.lower().endswith(".bvh") else augmg.load_deepmimic(c) for c in clips
+    ]
+    labels = [Path(n) if n.lower().endswith(".json") else n for n in names]
+    return motions, labels
 
 
 def _recognize(argv: list[str]) -> int:
@@ -42,6 +61,9 @@ def _recognize(argv: list[str]) -> int:
     t.add_argument("--labels", action="append", help="labels JSON (per-frame or segments)")
     t.add_argument("--model", required=True, type=Path, help="model file to write")
     t.add_argument("--set", action="append", default=[], type=_setting, metavar="KEY=VALUE")
+    t.add_argument("--method", choices=("sift3d", "pose"), default="sift3d")
+    t.add_argument("--mocap", action="append", help="labelled mocap clip (pose method)")
+    t.add_argument("--mocap-label", action="append", help="its action, or a labels JSON")
     r = sub.add_parser("predict", help="recognise the actions of a video")
     r.add_argument("--model", required=True, type=Path)
     r.add_argument("video")
@@ -55,8 +77,16 @@ def _recognize(argv: list[str]) -> int:
     args = p.parse_args(argv)
 
     if args.command == "train":
-        videos, labels = _pairs(p, args)
-        model = ActionRecognizer.train(videos, labels, **dict(args.set))
+        videos, labels = _pairs(p, args, optional=bool(args.mocap))
+        if args.mocap:
+            if args.method != "pose":
+                p.error("--mocap trains the pose method: add --method pose")
+            motions, names = _mocap(p, args)
+            model = ActionRecognizer.train_mocap(
+                motions, names, videos=videos, video_labels=labels, **dict(args.set)
+            )
+        else:
+            model = ActionRecognizer.train(videos, labels, method=args.method, **dict(args.set))
         model.save(args.model)
         print(json.dumps(model.summary(), indent=1))
     elif args.command == "predict":

@@ -677,3 +677,65 @@ class ActionRecognizer:
     def save(self, path: str) -> None: ...
     @staticmethod
     def load(path: str) -> ActionRecognizer: ...
+
+TRACK_JOINTS: list[str]
+
+def estimate_joint_track_rgb(
+    model: str,
+    frames: npt.NDArray[np.uint8],
+    boxes: npt.NDArray[np.float64],
+    refine_passes: int = 2,
+    box_scale: float = 1.25,
+    progress: Progress | None = None,
+) -> npt.NDArray[np.float64]: ...
+
+@final
+class PoseRecognizer:
+    """A trained pose recogniser: actions from 2D joint tracks."""
+
+    @staticmethod
+    def train(
+        tracks: list[npt.NDArray[np.float64]],
+        labels: list[list[str | None]],
+        params: dict[str, Any] | None = None,
+        progress: Progress | None = None,
+    ) -> PoseRecognizer: ...
+    @staticmethod
+    def train_mocap(
+        motions: list[Motion],
+        labels: list[list[str | None]],
+        params: dict[str, Any] | None = None,
+        progress: Progress | None = None,
+    ) -> PoseRecognizer: ...
+    @staticmethod
+    def mocap_tracks(
+        motions: list[Motion],
+        labels: list[list[str | None]],
+        params: dict[str, Any] | None = None,
+    ) -> tuple[list[npt.NDArray[np.float64]], list[list[str | None]]]: ...
+    def predict(
+        self, track: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32], npt.NDArray[np.float64]]: ...
+    def evaluate(
+        self,
+        tracks: list[npt.NDArray[np.float64]],
+        labels: list[list[str | None]],
+        progress: Progress | None = None,
+    ) -> tuple[npt.NDArray[np.uint64], npt.NDArray[np.uint64]]: ...
+    def features(self, track: npt.NDArray[np.float64]) -> npt.NDArray[np.float32]: ...
+    @property
+    def labels(self) -> list[str]: ...
+    @property
+    def fps(self) -> float: ...
+    @property
+    def feature_dim(self) -> int: ...
+    @property
+    def support_vector_count(self) -> int: ...
+    @property
+    def offsets(self) -> list[int]: ...
+    def to_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_bytes(data: bytes) -> PoseRecognizer: ...
+    def save(self, path: str) -> None: ...
+    @staticmethod
+    def load(path: str) -> PoseRecognizer: ...

@@ -1,11 +1,17 @@
-"""Frame-wise action recognition from video (thesis ch. 4, §6.1).
+"""Frame-wise action recognition from video: two methods behind one :class:`ActionRecognizer`.
 
-Silhouettes by frame differencing, optical flow, the top salient points per frame, 3D SIFT
-descriptors, a hierarchical k-means vocabulary, word histograms over frames n-2..n+2, the word
-co-occurrence grouping histogram, PCA, RBF SVMs (one-vs-all, one-vs-one to break ties) and
-window smoothing, trained and applied as one :class:`ActionRecognizer`.
+``method="sift3d"`` (the thesis, ch. 4, §6.1): silhouettes by frame differencing, optical
+flow, the top salient points per frame, 3D SIFT descriptors, a hierarchical k-means
+vocabulary, word histograms over frames n-2..n+2, the word co-occurrence grouping histogram,
+PCA, RBF SVMs (one-vs-all, one-vs-one to break ties) and window smoothing.
 
-Settings ``train`` takes (thesis values as defaults where it gives one):
+``method="pose"`` (beyond the thesis): per-frame 2D joints (the BlazePose network in the
+tracked performer's box, :func:`joint_track`, or any keypoints) -> the 14 body joints
+relative to the pelvis and scaled by the torso over a window of frames -> RBF SVMs -> window
+smoothing. It trains on labelled video and, with no rendering, on labelled mocap seen by
+virtual cameras (:meth:`ActionRecognizer.train_mocap`).
+
+Settings of ``method="sift3d"`` (thesis values as defaults where it gives one):
 
 ========================  ======================================================  ==========
 ``fps``                   working frame rate videos are decoded at                WORKING_FPS
@@ -41,6 +47,25 @@ Settings ``train`` takes (thesis values as defaults where it gives one):
 ``svm_sample``            labelled frames (evenly subsampled) for the SVMs        20000
 ``smoothing_window``      majority-vote window over predicted labels              6
 ========================  ======================================================  ==========
+
+Settings of ``method="pose"``:
+
+====================  ==========================================================  ==========
+``fps``               frame rate tracks are read at (mocap is resampled to it)    WORKING_FPS
+``window``            features read frames t-window..t+window ...                 4
+``window_step``       ... every this many frames                                  2
+``scale_window``      body scale: median torso length over t +- this              10
+``azimuth_step``      mocap training views: a virtual camera every this many      30
+                      degrees around the performer ...
+``elevation_max``     ... at elevations 0, step, ... up to this (degrees)         20
+``elevation_step``    step between those elevations                               10
+``mirror``            train on mirror images too (1) or not (0)                   1
+``noise``             jitter on the mocap views' joints, share of the torso       0.2
+                      length (a keypoint detector's errors)
+``seed``              seed of that jitter                                         0
+``svm_c``             RBF SVM box constraint (``svm_gamma``, ``svm_strategy``,    10
+                      ``svm_sample`` and ``smoothing_window`` as for ``sift3d``)
+====================  ==========================================================  ==========
 """
 
 from __future__ import annotations
@@ -56,7 +81,7 @@ import numpy as np
 import numpy.typing as npt
 
 from augmg import _native
-from augmg._native import WORKING_FPS, WORKING_SIZE
+from augmg._native import TRACK_JOINTS, WORKING_FPS, WORKING_SIZE
 from augmg._saved import SavedNative
 from augmg.labels import spans, spans_to_frames
 from augmg.video import Video, load_video
@@ -66,11 +91,15 @@ __all__ = [
     "Evaluation",
     "PersonTrack",
     "Recognition",
+    "TRACK_JOINTS",
+    "joint_track",
     "person_view",
     "read_labels",
 ]
 
 VideoInput = Union[str, "os.PathLike[str]", Video, npt.NDArray[np.uint8]]
+#: A joint track: (frames, 14, 2) pixels in ``TRACK_JOINTS`` order, NaN where not seen.
+TrackInput = npt.NDArray[np.float64] | Sequence[Any]
 LabelInput = Union[str, "os.PathLike[str]", Sequence[Any], Mapping[str, Any]]
 
 
@@ -219,35 +248,113 @@ class Evaluation:
 
 
 class ActionRecognizer(SavedNative):
-    """A trained recogniser; build one with :meth:`train` or :meth:`load`."""
+    """A trained recogniser of either method; build one with :meth:`train`,
+    :meth:`train_mocap` (pose), :meth:`train_tracks` (pose) or :meth:`load`."""
 
     _native_class = _native.ActionRecognizer
-    _native: _native.ActionRecognizer
+    _native: _native.ActionRecognizer | _native.PoseRecognizer
 
     # -- inputs ------------------------------------------------------------------------------
-    def _frames(self, video: VideoInput) -> npt.NDArray[np.uint8]:
-        return _gray_frames(video, self.size, self.fps)
+    @property
+    def method(self) -> str:
+        """``"sift3d"`` or ``"pose"``."""
+        return "pose" if isinstance(self._native, _native.PoseRecognizer) else "sift3d"
+
+    def _input(self, video: VideoInput | TrackInput) -> npt.NDArray[Any]:
+        """What the native model reads: gray frames (sift3d) or a joint track (pose)."""
+        if isinstance(self._native, _native.PoseRecognizer):
+            return _track(video, self.fps)
+        return _gray_frames(video, self.size, self.fps)  # type: ignore[arg-type]
 
     # -- training ----------------------------------------------------------------------------
     @classmethod
     def train(
         cls,
-        videos: Sequence[VideoInput],
+        videos: Sequence[VideoInput | TrackInput],
         labels: Sequence[LabelInput],
         *,
+        method: str = "sift3d",
         size: tuple[int, int] = WORKING_SIZE,
         progress: _native.Progress | None = None,
         **params: Any,
     ) -> ActionRecognizer:
-        """Trains on ``videos`` (paths, :class:`Video` objects or gray (F, H, W) uint8
-        arrays) with per-video ``labels`` (see :func:`read_labels`); ``params`` are the
-        settings in this module's table. ``progress.cancel()`` stops it with ``Cancelled``."""
+        """Trains on ``videos`` with per-video ``labels`` (see :func:`read_labels`); ``params``
+        are the settings of ``method`` in this module's tables. ``sift3d`` takes paths,
+        :class:`Video` objects or gray (F, H, W) uint8 arrays; ``pose`` takes video paths
+        (their :func:`joint_track`) or joint tracks (F, 14, 2). ``progress.cancel()`` stops
+        it with ``Cancelled``."""
         if isinstance(videos, (str, os.PathLike)) or len(videos) != len(labels):
             raise ValueError("give a list of videos and one labels entry per video")
         fps = float(params.get("fps", WORKING_FPS))
-        frames = [_gray_frames(v, tuple(size), fps) for v in videos]
+        if method == "pose":
+            tracks = [_track(v, fps, progress) for v in videos]
+            return cls.train_tracks(tracks, labels, progress=progress, **params)
+        if method != "sift3d":
+            raise ValueError(f"method {method!r}: 'sift3d' or 'pose'")
+        frames = [_gray_frames(v, tuple(size), fps) for v in videos]  # type: ignore[arg-type]
         per_frame = [read_labels(lab, f.shape[0]) for lab, f in zip(labels, frames, strict=True)]
         return cls(_native.ActionRecognizer.train(frames, per_frame, params, progress))
+
+    @classmethod
+    def train_tracks(
+        cls,
+        tracks: Sequence[TrackInput],
+        labels: Sequence[LabelInput],
+        *,
+        progress: _native.Progress | None = None,
+        **params: Any,
+    ) -> ActionRecognizer:
+        """A pose recogniser trained on joint tracks (F, 14, 2) in ``TRACK_JOINTS`` order
+        (NaN: joint not seen) with per-track ``labels``."""
+        if len(tracks) != len(labels):
+            raise ValueError(f"{len(tracks)} tracks but {len(labels)} labels entries")
+        arrays = [_track_array(t) for t in tracks]
+        per_frame = [read_labels(lab, t.shape[0]) for lab, t in zip(labels, arrays, strict=True)]
+        return cls(_native.PoseRecognizer.train(arrays, per_frame, params, progress))
+
+    @classmethod
+    def train_mocap(
+        cls,
+        motions: Sequence[Any],
+        labels: Sequence[LabelInput],
+        *,
+        videos: Sequence[VideoInput | TrackInput] = (),
+        video_labels: Sequence[LabelInput] = (),
+        progress: _native.Progress | None = None,
+        **params: Any,
+    ) -> ActionRecognizer:
+        """A pose recogniser trained on labelled mocap (:class:`augmg.Motion` clips) seen by
+        virtual cameras all around the performer (no rendering), and on labelled ``videos``
+        (their :func:`joint_track`, or tracks) when given. A clip's label is a ``str`` (the
+        action of the whole clip), per-frame names, segments or a labels JSON ``Path``."""
+        if len(motions) != len(labels) or len(videos) != len(video_labels):
+            raise ValueError("give one labels entry per clip and one per video")
+        per_frame = [
+            [lab] * m.frame_count if isinstance(lab, str) else read_labels(lab, m.frame_count)
+            for lab, m in zip(labels, motions, strict=True)
+        ]
+        if not videos:
+            return cls(
+                _native.PoseRecognizer.train_mocap(list(motions), per_frame, params, progress)
+            )
+        tracks, track_labels = _native.PoseRecognizer.mocap_tracks(list(motions), per_frame, params)
+        fps = float(params.get("fps", WORKING_FPS))
+        tracks += [_track(v, fps, progress) for v in videos]
+        track_labels += [
+            read_labels(lab, t.shape[0])
+            for lab, t in zip(video_labels, tracks[-len(videos) :], strict=True)
+        ]
+        return cls(_native.PoseRecognizer.train(tracks, track_labels, params, progress))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> ActionRecognizer:
+        """Read a recogniser of either method written by :meth:`save`."""
+        try:
+            return cls(_native.ActionRecognizer.load(os.fspath(path)))
+        except ValueError as e:
+            if "found pose-recognizer" not in str(e):
+                raise
+        return cls(_native.PoseRecognizer.load(os.fspath(path)))
 
     # -- use ---------------------------------------------------------------------------------
     @property
@@ -261,24 +368,35 @@ class ActionRecognizer(SavedNative):
 
     @property
     def size(self) -> tuple[int, int]:
+        """Working frame size of ``sift3d`` (``pose`` reads videos at their own size)."""
+        if isinstance(self._native, _native.PoseRecognizer):
+            return WORKING_SIZE
         w, h = self._native.size
         return int(w), int(h)
 
     def summary(self) -> dict[str, Any]:
         n = self._native
-        return {
+        out: dict[str, Any] = {
+            "method": self.method,
             "labels": self.labels,
             "fps": self.fps,
-            "size": self.size,
-            "vocabulary_size": n.vocabulary_size,
-            "grouping_pairs": n.grouping_pairs,
             "feature_dim": n.feature_dim,
             "support_vectors": n.support_vector_count,
         }
+        if isinstance(n, _native.ActionRecognizer):
+            out |= {
+                "size": self.size,
+                "vocabulary_size": n.vocabulary_size,
+                "grouping_pairs": n.grouping_pairs,
+            }
+        else:
+            out["window"] = list(n.offsets)
+        return out
 
-    def predict(self, video: VideoInput) -> Recognition:
-        """Per-frame actions (smoothed and raw) and scores of one video."""
-        raw, smoothed, scores = self._native.predict(self._frames(video))
+    def predict(self, video: VideoInput | TrackInput) -> Recognition:
+        """Per-frame actions (smoothed and raw) and scores of one video (a joint track for
+        ``pose`` too)."""
+        raw, smoothed, scores = self._native.predict(self._input(video))
         names = self.labels
         return Recognition(
             labels=[names[i] for i in smoothed],
@@ -288,7 +406,7 @@ class ActionRecognizer(SavedNative):
 
     def evaluate(
         self,
-        videos: Sequence[VideoInput],
+        videos: Sequence[VideoInput | TrackInput],
         labels: Sequence[LabelInput],
         *,
         progress: _native.Progress | None = None,
@@ -296,29 +414,103 @@ class ActionRecognizer(SavedNative):
         """Raw and smoothed confusion matrices and accuracies over labelled videos."""
         if len(videos) != len(labels):
             raise ValueError(f"{len(videos)} videos but {len(labels)} labels entries")
-        frames = [self._frames(v) for v in videos]
-        per_frame = [read_labels(lab, f.shape[0]) for lab, f in zip(labels, frames, strict=True)]
-        raw, smoothed = self._native.evaluate(frames, per_frame, progress)
+        inputs = [self._input(v) for v in videos]
+        per_frame = [read_labels(lab, f.shape[0]) for lab, f in zip(labels, inputs, strict=True)]
+        raw, smoothed = self._native.evaluate(inputs, per_frame, progress)
         return Evaluation(self.labels, raw.astype(np.int64), smoothed.astype(np.int64))
 
-    def features(self, video: VideoInput) -> npt.NDArray[np.float32]:
-        """The (frames, feature_dim) PCA features the SVMs see."""
-        return self._native.features(self._frames(video))
+    def features(self, video: VideoInput | TrackInput) -> npt.NDArray[np.float32]:
+        """The (frames, feature_dim) features the SVMs see (PCA components for ``sift3d``,
+        standardised joint windows for ``pose``)."""
+        return self._native.features(self._input(video))
 
     # -- files -------------------------------------------------------------------------------
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, ActionRecognizer) and self._native == other._native
+        return (
+            isinstance(other, ActionRecognizer)
+            and type(self._native) is type(other._native)
+            and self._native == other._native
+        )
 
     def __hash__(self) -> int:
         return id(self)
 
     def __repr__(self) -> str:
         s = self.summary()
+        if s["method"] == "pose":
+            return (
+                f"ActionRecognizer(pose: {', '.join(s['labels'])}; {s['feature_dim']} joint "
+                f"features, {s['support_vectors']} support vectors)"
+            )
         return (
             f"ActionRecognizer({', '.join(s['labels'])}; {s['vocabulary_size']} words, "
             f"{s['feature_dim']} PCA dims, {s['support_vectors']} support vectors)"
         )
+
+
+def joint_track(
+    video: str | os.PathLike[str],
+    *,
+    model: str | os.PathLike[str] = "full",
+    fps: float = WORKING_FPS,
+    max_width: int = 640,
+    sequence_fps: float = 25.0,
+    progress: _native.Progress | None = None,
+) -> npt.NDArray[np.float64]:
+    """The performer's 2D joints (frames, 14, 2) in ``TRACK_JOINTS`` order, pixels of the
+    video at most ``max_width`` wide, at ``fps``: the performer followed by
+    :func:`person_view`, then the BlazePose network (``model``, see
+    :func:`augmg.pose.pose_model_path`) in the box of every frame, then a 3-frame median.
+    NaN marks a joint the network did not see. ``sequence_fps`` is the rate of an image
+    sequence (see :func:`augmg.load_video`). Releases the GIL; ``progress`` counts frames."""
+    from augmg.pose import pose_model_path
+
+    gray = load_video(video, size=WORKING_SIZE, fps=fps, gray=True, sequence_fps=sequence_fps)
+    corners = person_view(gray).corners()
+    src = gray.source
+    width = min(int(max_width), src.width)
+    height = max(1, round(width * src.height / src.width))
+    rgb = load_video(
+        video, size=(width, height), fps=fps, gray=False, fit="stretch", sequence_fps=sequence_fps
+    )
+    sx, sy = width / src.width, height / src.height
+    pl = gray.placement
+    boxes = np.empty((len(corners), 4))
+    for i, (x0, y0, x1, y1) in enumerate(corners):
+        a, b = pl.to_source(float(x0), float(y0))
+        c, d = pl.to_source(float(x1), float(y1))
+        boxes[i] = (a * sx, b * sy, c * sx, d * sy)
+    n = min(len(boxes), rgb.frame_count)
+    return _native.estimate_joint_track_rgb(
+        os.fspath(pose_model_path(model)),
+        np.ascontiguousarray(rgb.frames[:n]),
+        np.ascontiguousarray(boxes[:n]),
+        progress=progress,
+    )
+
+
+def _track_array(track: TrackInput) -> npt.NDArray[np.float64]:
+    a = np.ascontiguousarray(np.asarray(track, dtype=np.float64))
+    if a.ndim != 3 or a.shape[1:] != (len(TRACK_JOINTS), 2):
+        raise ValueError(
+            f"a joint track must be (frames, {len(TRACK_JOINTS)}, 2) in TRACK_JOINTS order, "
+            f"got shape {a.shape}"
+        )
+    return a
+
+
+def _track(
+    video: VideoInput | TrackInput, fps: float, progress: _native.Progress | None = None
+) -> npt.NDArray[np.float64]:
+    """A joint track as given, or the :func:`joint_track` of a video file."""
+    if isinstance(video, (str, os.PathLike)):
+        return joint_track(video, fps=fps, progress=progress)
+    if isinstance(video, Video):
+        raise ValueError(
+            f"{video.source.path}: the pose method reads the video file itself (give its path)"
+        )
+    return _track_array(video)
 
 
 @dataclass(frozen=True)

@@ -103,6 +103,7 @@ impl ToPyErr for RecognitionError {
         match self {
             RecognitionError::Cancelled => Cancelled::new_err("cancelled"),
             RecognitionError::Learn(LearnError::Io { .. }) => PyOSError::new_err(self.to_string()),
+            RecognitionError::Pose(e) => e.to_py_err(),
             _ => PyValueError::new_err(self.to_string()),
         }
     }

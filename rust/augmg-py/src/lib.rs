@@ -13,6 +13,7 @@ mod methods;
 mod motion;
 mod persist;
 mod pose;
+mod pose_recognition;
 mod progress;
 mod recognition;
 mod video;

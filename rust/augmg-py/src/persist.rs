@@ -6,7 +6,7 @@ use std::path::Path;
 
 use augmg_core::features::{FeatureError, Vocabulary, WordGrouping};
 use augmg_core::learn::{persist, LearnError, Pca, Svm};
-use augmg_core::recognition::{ActionRecognizer, RecognitionError};
+use augmg_core::recognition::{ActionRecognizer, PoseRecognizer, RecognitionError};
 
 use crate::errors::ToPyErr;
 
@@ -54,6 +54,7 @@ persisted_by_bytes!(
     WordGrouping: FeatureError,
     Pca: LearnError,
     Svm: LearnError,
+    PoseRecognizer: RecognitionError,
 );
 
 impl Persisted for ActionRecognizer {

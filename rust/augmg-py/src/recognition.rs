@@ -32,18 +32,23 @@ fn setting_value(v: &Bound<'_, PyAny>) -> PyResult<SettingValue> {
     }
 }
 
-/// The recogniser settings from `train`'s keywords, set by name in the core.
-fn parse_params(given: HashMap<String, Bound<'_, PyAny>>) -> PyResult<RecognizerParams> {
-    let mut p = RecognizerParams::default();
-    let settings = given
+/// `train`'s keywords as named core setting values.
+pub(crate) fn settings(
+    given: Option<HashMap<String, Bound<'_, PyAny>>>,
+) -> PyResult<Vec<(String, SettingValue)>> {
+    given
+        .unwrap_or_default()
         .into_iter()
         .map(|(key, v)| Ok((key, setting_value(&v)?)))
-        .collect::<PyResult<Vec<_>>>()?;
-    p.set_all(settings).map_err(|e| match e {
+        .collect()
+}
+
+/// A refused setting as `TypeError` (wrong kind of value) or `ValueError`.
+pub(crate) fn setting_error(e: SettingError) -> PyErr {
+    match e {
         SettingError::WrongType { .. } => PyTypeError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
-    })?;
-    Ok(p)
+    }
 }
 
 /// Contiguous copies (or views) of gray videos (F, H, W) and their sizes.
@@ -112,7 +117,9 @@ persisted_pymethods! {
         params: Option<HashMap<String, Bound<'_, PyAny>>>,
         progress: Option<PyRef<'_, PyProgress>>,
     ) -> PyResult<Self> {
-        let params = parse_params(params.unwrap_or_default())?;
+        let mut p = RecognizerParams::default();
+        p.set_all(settings(params)?).map_err(setting_error)?;
+        let params = p;
         let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
         let frames = Frames::new(&videos);
         let inner = guarded(py, || {
@@ -203,5 +210,6 @@ pub fn confusion_counts(
 /// Registers the recogniser class and `confusion_counts` on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(confusion_counts, m)?)?;
-    m.add_class::<PyActionRecognizer>()
+    m.add_class::<PyActionRecognizer>()?;
+    crate::pose_recognition::register(m)
 }

@@ -2,6 +2,8 @@
 
 use crate::features::FeatureError;
 use crate::learn::LearnError;
+use crate::motion::MotionError;
+use crate::pose::PoseError;
 
 /// What can go wrong when training or applying an [`super::ActionRecognizer`].
 #[derive(Debug, thiserror::Error)]
@@ -15,6 +17,12 @@ pub enum RecognitionError {
     /// A learning stage or a model file failed.
     #[error(transparent)]
     Learn(#[from] LearnError),
+    /// A mocap clip could not be resampled.
+    #[error(transparent)]
+    Motion(#[from] MotionError),
+    /// A skeleton could not be mapped onto the body model, or a pose stage failed.
+    #[error(transparent)]
+    Pose(#[from] PoseError),
     /// The caller cancelled through its [`crate::progress::Progress`].
     #[error("cancelled")]
     Cancelled,

@@ -68,8 +68,11 @@ pub enum SettingValue {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SettingError {
     /// No setting has this name.
-    #[error("unknown recogniser setting {name:?}; known: {}", RecognizerParams::SETTINGS.join(", "))]
-    Unknown { name: String },
+    #[error("unknown recogniser setting {name:?}; known: {}", known.join(", "))]
+    Unknown {
+        name: String,
+        known: &'static [&'static str],
+    },
     /// The value has the wrong kind (text for a number, a negative count, ...).
     #[error("setting {name:?}: expected {expected}")]
     WrongType {
@@ -120,10 +123,7 @@ impl RecognizerParams {
         &mut self,
         settings: impl IntoIterator<Item = (String, SettingValue)>,
     ) -> Result<(), SettingError> {
-        let rank = |name: &str| Self::SETTINGS.iter().position(|s| *s == name);
-        let mut all: Vec<(String, SettingValue)> = settings.into_iter().collect();
-        all.sort_by_key(|(name, _)| rank(name).unwrap_or(usize::MAX));
-        all.into_iter()
+        in_table_order(Self::SETTINGS, settings)
             .try_for_each(|(name, value)| self.set(&name, value))
     }
 
@@ -183,21 +183,13 @@ impl RecognizerParams {
                     _ => Components::Variance(v.float()?),
                 }
             }
-            "svm_c" => self.svm.c = v.float()?,
-            "svm_gamma" => {
-                self.svm.gamma = match &v.value {
-                    SettingValue::Text(s) => Gamma::parse(s).map_err(SettingError::Invalid)?,
-                    _ => Gamma::Value(v.float()?),
-                }
-            }
-            "svm_strategy" => {
-                self.svm.strategy = Strategy::parse(v.text()?).map_err(SettingError::Invalid)?
-            }
+            "svm_c" | "svm_gamma" | "svm_strategy" => set_svm(&mut self.svm, &v)?,
             "svm_sample" => self.svm_sample = v.count()?,
             "smoothing_window" => self.smoothing_window = v.count()?,
             _ => {
                 return Err(SettingError::Unknown {
                     name: name.to_string(),
+                    known: Self::SETTINGS,
                 })
             }
         }
@@ -214,21 +206,47 @@ impl RecognizerParams {
     }
 }
 
+/// Sets `svm_c`, `svm_gamma` or `svm_strategy` (the caller matched the name).
+pub(super) fn set_svm(svm: &mut SvmParams, v: &Setting<'_>) -> Result<(), SettingError> {
+    match v.name {
+        "svm_c" => svm.c = v.float()?,
+        "svm_gamma" => {
+            svm.gamma = match &v.value {
+                SettingValue::Text(s) => Gamma::parse(s).map_err(SettingError::Invalid)?,
+                _ => Gamma::Value(v.float()?),
+            }
+        }
+        _ => svm.strategy = Strategy::parse(v.text()?).map_err(SettingError::Invalid)?,
+    }
+    Ok(())
+}
+
+/// `settings` sorted by their place in `table` (unknown names last, for `set` to refuse).
+pub(super) fn in_table_order(
+    table: &[&str],
+    settings: impl IntoIterator<Item = (String, SettingValue)>,
+) -> impl Iterator<Item = (String, SettingValue)> {
+    let rank = |name: &str| table.iter().position(|s| *s == name);
+    let mut all: Vec<(String, SettingValue)> = settings.into_iter().collect();
+    all.sort_by_key(|(name, _)| rank(name).unwrap_or(usize::MAX));
+    all.into_iter()
+}
+
 /// A named value being read as one kind.
-struct Setting<'a> {
-    name: &'a str,
-    value: SettingValue,
+pub(super) struct Setting<'a> {
+    pub(super) name: &'a str,
+    pub(super) value: SettingValue,
 }
 
 impl Setting<'_> {
-    fn wrong(&self, expected: &'static str) -> SettingError {
+    pub(super) fn wrong(&self, expected: &'static str) -> SettingError {
         SettingError::WrongType {
             name: self.name.to_string(),
             expected,
         }
     }
 
-    fn float(&self) -> Result<f64, SettingError> {
+    pub(super) fn float(&self) -> Result<f64, SettingError> {
         match self.value {
             SettingValue::Float(f) => Ok(f),
             SettingValue::Int(i) => Ok(i as f64),
@@ -236,18 +254,18 @@ impl Setting<'_> {
         }
     }
 
-    fn int_in<T: TryFrom<i64>>(&self) -> Result<T, SettingError> {
+    pub(super) fn int_in<T: TryFrom<i64>>(&self) -> Result<T, SettingError> {
         match self.value {
             SettingValue::Int(i) => T::try_from(i).map_err(|_| self.wrong("an integer in range")),
             _ => Err(self.wrong("an integer")),
         }
     }
 
-    fn count(&self) -> Result<usize, SettingError> {
+    pub(super) fn count(&self) -> Result<usize, SettingError> {
         self.int_in::<usize>()
     }
 
-    fn text(&self) -> Result<&str, SettingError> {
+    pub(super) fn text(&self) -> Result<&str, SettingError> {
         match &self.value {
             SettingValue::Text(s) => Ok(s),
             _ => Err(self.wrong("a name")),

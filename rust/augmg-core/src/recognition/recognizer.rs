@@ -67,15 +67,124 @@ fn seen_videos<'a>(
         .collect::<Result<_, _>>()?)
 }
 
+/// The SVMs' labels and scores of feature rows `x` (scores laid out over all `labels`
+/// classes) and their window smoothing.
+pub(super) fn classify(
+    svm: &Svm,
+    x: &[f32],
+    labels: usize,
+    smoothing_window: usize,
+) -> Result<Recognition, RecognitionError> {
+    let p = svm.predict_scores(x)?;
+    // The SVM's classes are the class indices seen in training, ascending.
+    let m = svm.classes.len();
+    let mut scores = vec![f64::NEG_INFINITY; p.labels.len() * labels];
+    for (row, s) in scores
+        .chunks_exact_mut(labels)
+        .zip(p.scores.chunks_exact(m))
+    {
+        for (&c, &v) in svm.classes.iter().zip(s) {
+            row[c as usize] = v;
+        }
+    }
+    let smoothed = smooth_labels(&p.labels, smoothing_window);
+    Ok(Recognition {
+        raw: p.labels,
+        smoothed,
+        scores,
+    })
+}
+
 /// Evenly spaced indices: `k` of `0..n` (all of them when `k >= n`).
-fn even_subsample(n: usize, k: usize) -> Vec<usize> {
+pub(super) fn even_subsample(n: usize, k: usize) -> Vec<usize> {
     if k >= n {
         return (0..n).collect();
     }
     (0..k).map(|i| i * n / k).collect()
 }
 
-fn check_cancel(progress: &Progress) -> Result<(), RecognitionError> {
+/// The sorted action names of per-frame training labels; at least two.
+pub(super) fn action_names(
+    labels: &[Vec<Option<String>>],
+) -> Result<Vec<String>, RecognitionError> {
+    let names: Vec<String> = labels
+        .iter()
+        .flatten()
+        .flatten()
+        .cloned()
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    if names.len() < 2 {
+        return Err(RecognitionError::Invalid(format!(
+            "training needs at least 2 actions, found {names:?}"
+        )));
+    }
+    Ok(names)
+}
+
+/// Class indices (into the sorted `names`) of the labels of video `i`; an action not in
+/// `names` is an error naming it.
+pub(super) fn known_classes(
+    names: &[String],
+    labels: &[Option<String>],
+    i: usize,
+) -> Result<Vec<Option<u32>>, RecognitionError> {
+    labels
+        .iter()
+        .map(|n| {
+            n.as_ref()
+                .map(|n| match names.binary_search(n) {
+                    Ok(c) => Ok(c as u32),
+                    Err(_) => Err(RecognitionError::Invalid(format!(
+                        "video {i}: action {n:?} is not one the recogniser knows ({names:?})"
+                    ))),
+                })
+                .transpose()
+        })
+        .collect()
+}
+
+/// Raw and smoothed confusion counts of `predict(i)` against `labels[i]` for inputs of
+/// `lengths[i]` frames (`None` labels skipped); one unit of `progress` per input.
+pub(super) fn tally_all(
+    names: &[String],
+    lengths: &[usize],
+    labels: &[Vec<Option<String>>],
+    progress: &Progress,
+    predict: impl Fn(usize) -> Result<Recognition, RecognitionError>,
+) -> Result<(ConfusionCounts, ConfusionCounts), RecognitionError> {
+    if lengths.len() != labels.len() {
+        return Err(RecognitionError::Invalid(format!(
+            "{} videos but {} label lists",
+            lengths.len(),
+            labels.len()
+        )));
+    }
+    progress.add_total(lengths.len() as u64);
+    let a = names.len();
+    let (mut raw, mut smoothed) = (
+        ConfusionCounts::tally(a, &[], &[]),
+        ConfusionCounts::tally(a, &[], &[]),
+    );
+    for (i, (&n, l)) in lengths.iter().zip(labels).enumerate() {
+        check_cancel(progress)?;
+        if n != l.len() {
+            return Err(RecognitionError::Invalid(format!(
+                "video {i}: {} labels for {n} frames",
+                l.len()
+            )));
+        }
+        let truth = known_classes(names, l, i)?;
+        let r = predict(i)?;
+        raw.add(&ConfusionCounts::tally(a, &truth, &r.raw));
+        smoothed.add(&ConfusionCounts::tally(a, &truth, &r.smoothed));
+        progress.advance(1);
+    }
+    Ok((raw, smoothed))
+}
+
+pub(super) fn check_cancel(progress: &Progress) -> Result<(), RecognitionError> {
     if progress.is_cancelled() {
         Err(RecognitionError::Cancelled)
     } else {
@@ -123,19 +232,7 @@ impl ActionRecognizer {
                 size.1
             )));
         }
-        let names: Vec<String> = labels
-            .iter()
-            .flatten()
-            .flatten()
-            .cloned()
-            .collect::<BTreeSet<_>>()
-            .into_iter()
-            .collect();
-        if names.len() < 2 {
-            return Err(RecognitionError::Invalid(format!(
-                "training needs at least 2 actions, found {names:?}"
-            )));
-        }
+        let names = action_names(labels)?;
         progress.add_total(2 * videos.len() as u64 + 3);
 
         let mut views = Vec::new();
@@ -288,22 +385,7 @@ impl ActionRecognizer {
             });
         }
         let x = self.features(video)?;
-        let p = self.svm.predict_scores(&x)?;
-        // The SVM's classes are the class indices seen in training, ascending.
-        let a = self.labels.len();
-        let m = self.svm.classes.len();
-        let mut scores = vec![f64::NEG_INFINITY; video.len() * a];
-        for (row, s) in scores.chunks_exact_mut(a).zip(p.scores.chunks_exact(m)) {
-            for (&c, &v) in self.svm.classes.iter().zip(s) {
-                row[c as usize] = v;
-            }
-        }
-        let smoothed = smooth_labels(&p.labels, self.smoothing_window);
-        Ok(Recognition {
-            raw: p.labels,
-            smoothed,
-            scores,
-        })
+        classify(&self.svm, &x, self.labels.len(), self.smoothing_window)
     }
 
     /// Raw and smoothed confusion matrices over labelled videos (`None` frames are skipped);
@@ -314,48 +396,10 @@ impl ActionRecognizer {
         labels: &[Vec<Option<String>>],
         progress: &Progress,
     ) -> Result<(ConfusionCounts, ConfusionCounts), RecognitionError> {
-        if videos.len() != labels.len() {
-            return Err(RecognitionError::Invalid(format!(
-                "{} videos but {} label lists",
-                videos.len(),
-                labels.len()
-            )));
-        }
-        progress.add_total(videos.len() as u64);
-        let a = self.labels.len();
-        let (mut raw, mut smoothed) = (
-            ConfusionCounts::tally(a, &[], &[]),
-            ConfusionCounts::tally(a, &[], &[]),
-        );
-        for (i, (v, l)) in videos.iter().zip(labels).enumerate() {
-            check_cancel(progress)?;
-            if v.len() != l.len() {
-                return Err(RecognitionError::Invalid(format!(
-                    "video {i}: {} labels for {} frames",
-                    l.len(),
-                    v.len()
-                )));
-            }
-            let truth: Vec<Option<u32>> = l
-                .iter()
-                .map(|n| {
-                    n.as_ref()
-                        .map(|n| match self.labels.binary_search(n) {
-                            Ok(c) => Ok(c as u32),
-                            Err(_) => Err(RecognitionError::Invalid(format!(
-                                "video {i}: action {n:?} is not one the recogniser knows ({:?})",
-                                self.labels
-                            ))),
-                        })
-                        .transpose()
-                })
-                .collect::<Result<_, _>>()?;
-            let r = self.predict(v)?;
-            raw.add(&ConfusionCounts::tally(a, &truth, &r.raw));
-            smoothed.add(&ConfusionCounts::tally(a, &truth, &r.smoothed));
-            progress.advance(1);
-        }
-        Ok((raw, smoothed))
+        let lengths: Vec<usize> = videos.iter().map(|v| v.len()).collect();
+        tally_all(&self.labels, &lengths, labels, progress, |i| {
+            self.predict(&videos[i])
+        })
     }
 
     /// The recogniser as versioned bytes.

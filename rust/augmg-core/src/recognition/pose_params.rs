@@ -1,0 +1,187 @@
+//! Settings of the pose recogniser ([`super::PoseRecognizer`]), by field and by name.
+
+use super::params::{in_table_order, set_svm, Setting};
+use super::{SettingError, SettingValue};
+use crate::learn::{SvmParams, DEFAULT_SMOOTHING_WINDOW};
+
+/// Settings of the pose recogniser's features, training views and classifier.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseParams {
+    /// Frame rate tracks are read at (mocap is resampled to it).
+    pub fps: f64,
+    /// Window frames each side of a frame (its features read frames `t - window ..= t + window`
+    /// every `window_step`).
+    pub window: usize,
+    /// Step between the window's frames.
+    pub window_step: usize,
+    /// The body scale is the median neck-to-pelvis length over `t +- scale_window` frames.
+    pub scale_window: usize,
+    /// Mocap training views: virtual cameras every this many degrees of azimuth.
+    pub azimuth_step: f64,
+    /// ... at elevations 0, `elevation_step`, ... up to `elevation_max` degrees.
+    pub elevation_max: f64,
+    /// Step between the training elevations (degrees).
+    pub elevation_step: f64,
+    /// Train on the mirror image of every track too.
+    pub mirror: bool,
+    /// Gaussian jitter on the mocap views' joints, as a share of the torso length (what a
+    /// keypoint detector's errors look like).
+    pub noise: f64,
+    /// Seed of the jitter.
+    pub seed: u64,
+    /// The RBF SVMs.
+    pub svm: SvmParams,
+    /// At most this many labelled frames (an even subsample) train the SVMs.
+    pub svm_sample: usize,
+    /// Majority-vote window over the predicted labels.
+    pub smoothing_window: usize,
+}
+
+impl Default for PoseParams {
+    fn default() -> Self {
+        PoseParams {
+            fps: crate::WORKING_FPS,
+            window: 4,
+            window_step: 2,
+            scale_window: 10,
+            azimuth_step: 30.0,
+            elevation_max: 20.0,
+            elevation_step: 10.0,
+            mirror: true,
+            noise: 0.2,
+            seed: 0,
+            svm: SvmParams {
+                c: 10.0,
+                ..SvmParams::default()
+            },
+            svm_sample: 20_000,
+            smoothing_window: DEFAULT_SMOOTHING_WINDOW,
+        }
+    }
+}
+
+impl PoseParams {
+    /// The settings [`PoseParams::set`] accepts by name.
+    pub const SETTINGS: &'static [&'static str] = &[
+        "fps",
+        "window",
+        "window_step",
+        "scale_window",
+        "azimuth_step",
+        "elevation_max",
+        "elevation_step",
+        "mirror",
+        "noise",
+        "seed",
+        "svm_c",
+        "svm_gamma",
+        "svm_strategy",
+        "svm_sample",
+        "smoothing_window",
+    ];
+
+    /// Frame offsets of the feature window.
+    pub fn offsets(&self) -> Vec<i32> {
+        let (w, s) = (self.window as i32, self.window_step.max(1));
+        (-w..=w).step_by(s).collect()
+    }
+
+    /// The (azimuth, elevation) pairs of the mocap training views, degrees.
+    pub fn views(&self) -> Vec<(f64, f64)> {
+        let az = (0..)
+            .map(|k| k as f64 * self.azimuth_step)
+            .take_while(|a| *a < 360.0 - 1e-9);
+        let el: Vec<f64> = (0..)
+            .map(|k| k as f64 * self.elevation_step)
+            .take_while(|e| *e <= self.elevation_max + 1e-9)
+            .collect();
+        az.flat_map(|a| el.iter().map(move |&e| (a, e))).collect()
+    }
+
+    /// Sets several settings by name.
+    pub fn set_all(
+        &mut self,
+        settings: impl IntoIterator<Item = (String, SettingValue)>,
+    ) -> Result<(), SettingError> {
+        in_table_order(Self::SETTINGS, settings)
+            .try_for_each(|(name, value)| self.set(&name, value))
+    }
+
+    /// Sets one setting by its name in [`PoseParams::SETTINGS`].
+    pub fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
+        let v = Setting { name, value };
+        let positive = |x: f64| {
+            if x > 0.0 && x.is_finite() {
+                Ok(x)
+            } else {
+                Err(SettingError::Invalid(format!(
+                    "{name} must be above 0, got {x}"
+                )))
+            }
+        };
+        match name {
+            "fps" => self.fps = positive(v.float()?)?,
+            "window" => self.window = v.count()?,
+            "window_step" => self.window_step = v.count()?.max(1),
+            "scale_window" => self.scale_window = v.count()?,
+            "azimuth_step" => self.azimuth_step = positive(v.float()?)?,
+            "elevation_max" => self.elevation_max = v.float()?,
+            "elevation_step" => self.elevation_step = positive(v.float()?)?,
+            "mirror" => self.mirror = v.int_in::<u8>()? != 0,
+            "noise" => {
+                let x = v.float()?;
+                if !(x >= 0.0 && x.is_finite()) {
+                    return Err(SettingError::Invalid(format!(
+                        "noise must be 0 or more, got {x}"
+                    )));
+                }
+                self.noise = x
+            }
+            "seed" => self.seed = v.int_in::<u64>()?,
+            "svm_c" | "svm_gamma" | "svm_strategy" => set_svm(&mut self.svm, &v)?,
+            "svm_sample" => self.svm_sample = v.count()?,
+            "smoothing_window" => self.smoothing_window = v.count()?,
+            _ => {
+                return Err(SettingError::Unknown {
+                    name: name.to_string(),
+                    known: Self::SETTINGS,
+                })
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_give_the_documented_window_and_views() {
+        let p = PoseParams::default();
+        assert_eq!(p.offsets(), vec![-4, -2, 0, 2, 4]);
+        let v = p.views();
+        assert_eq!(v.len(), 12 * 3);
+        assert_eq!(v[0], (0.0, 0.0));
+        assert_eq!(v[v.len() - 1], (330.0, 20.0));
+    }
+
+    #[test]
+    fn settings_by_name_are_checked() {
+        let mut p = PoseParams::default();
+        p.set_all([
+            ("noise".to_string(), SettingValue::Float(0.1)),
+            ("mirror".to_string(), SettingValue::Int(0)),
+            ("svm_c".to_string(), SettingValue::Int(3)),
+        ])
+        .unwrap();
+        assert_eq!((p.noise, p.mirror, p.svm.c), (0.1, false, 3.0));
+        let e = p
+            .set("nosie", SettingValue::Int(1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("\"nosie\"") && e.contains("noise"), "{e}");
+        assert!(p.set("fps", SettingValue::Float(0.0)).is_err());
+        assert!(p.set("noise", SettingValue::Float(f64::NAN)).is_err());
+    }
+}

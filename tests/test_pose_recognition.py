@@ -1,0 +1,138 @@
+"""The pose recogniser (issue 13's second method): trained on mocap seen by virtual cameras,
+read against another renderer's labelled joints, and used through the one ActionRecognizer
+API (save/load, evaluate, errors) and on a real clip through BlazePose."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import augmg
+import numpy as np
+import pytest
+from augmg import _native
+from augmg.recognition import TRACK_JOINTS, ActionRecognizer, joint_track, person_view
+
+from tools.render import sources
+
+# foreign_dev's joints3d columns for the track joints.
+FOREIGN = {"pelvis": "root", "neck": "neck"} | {
+    f"{s}_{j}": f"{s}_{k}"
+    for s in ("left", "right")
+    for j, k in (("shoulder", "shoulder"), ("hip", "hip"), ("elbow", "elbow"),
+                 ("wrist", "elbow.tail"), ("knee", "knee"), ("ankle", "ankle"))
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def model(data_dir: Path) -> ActionRecognizer:
+    """DeepMimic's labelled clips, 8 cameras x 2 elevations (fewer than the defaults' 36
+    views, to keep the test short)."""
+    library = sources.load_source_library("deepmimic", data_dir)
+    motions = [m for clips in library.values() for m in clips]
+    labels = [a for a, clips in library.items() for _ in clips]
+    return ActionRecognizer.train_mocap(
+        motions, labels, azimuth_step=45, elevation_max=10, svm_sample=8000
+    )
+
+
+def foreign_tracks(root: Path) -> list[tuple[np.ndarray, list[str]]]:
+    """foreign_dev's true 3D joints through each view's own camera matrix, with its labels."""
+    folder = root / "foreign_dev"
+    j = json.loads((folder / "actorE_perf5.joints3d.json").read_text())
+    cols = j["columns"]
+    pos = np.asarray(j["frames"], dtype=np.float64)[
+        :, [cols.index(FOREIGN[n]) for n in TRACK_JOINTS]
+    ]
+    out = []
+    for view in ("front", "left", "right"):
+        p = np.asarray(json.loads((folder / f"actorE_perf5_{view}.camera.json").read_text())["P"])
+        h = np.concatenate([pos, np.ones(pos.shape[:2] + (1,))], axis=-1) @ p.T
+        labels = json.loads((folder / f"actorE_perf5_{view}.labels.json").read_text())["labels"]
+        n = min(len(h), len(labels))
+        out.append((h[:n, :, :2] / h[:n, :, 2:], labels[:n]))
+    return out
+
+
+def test_mocap_views_are_the_clips_seen_from_every_camera(data_dir: Path) -> None:
+    clip = sources.load_source_library("deepmimic", data_dir)["walk"][0]
+    tracks, labels = _native.PoseRecognizer.mocap_tracks(
+        [clip], [["walk"] * clip.frame_count], {"noise": 0.0, "azimuth_step": 90}
+    )
+    assert len(tracks) == 4 * 3 and all(lab == labels[0] for lab in labels)
+    frames = round(clip.frame_count * augmg.WORKING_FPS / clip.fps)
+    assert abs(tracks[0].shape[0] - frames) <= 1 and tracks[0].shape[1:] == (14, 2)
+    # Orthographic views 180 degrees apart are mirror images: x negated, y kept.
+    front, back = tracks[0], tracks[6]
+    np.testing.assert_allclose(back[..., 0], -front[..., 0], atol=1e-9)
+    np.testing.assert_allclose(back[..., 1], front[..., 1], atol=1e-9)
+    # Up is up: the neck is above the ankles in every picture.
+    assert (front[:, 0, 1] < front[:, 12:, 1].min(axis=1)).all()
+
+
+def test_another_renderers_labelled_joints_are_read(
+    model: ActionRecognizer, data_dir: Path
+) -> None:
+    """Trained on DeepMimic mocap alone; read on foreign_dev's joints seen by its cameras
+    (its performer's motion and its labels, not ours)."""
+    pairs = foreign_tracks(data_dir)
+    known = [[lab if lab in model.labels else None for lab in labels] for _, labels in pairs]
+    ev = model.evaluate([t for t, _ in pairs], known)
+    print(f"foreign_dev true joints: raw {ev.raw_accuracy:.3f} smoothed {ev.smoothed_accuracy:.3f}")
+    print(ev.table())
+    assert ev.smoothed_accuracy >= 0.75
+
+
+def test_saved_pose_recognisers_load_as_pose(
+    model: ActionRecognizer, data_dir: Path, tmp_path: Path
+) -> None:
+    path = tmp_path / "pose.augmg"
+    model.save(path)
+    back = ActionRecognizer.load(path)
+    assert back.method == "pose" and back == model
+    assert back.summary()["window"] == [-4, -2, 0, 2, 4]
+    track = foreign_tracks(data_dir)[0][0][:60]
+    a, b = back.predict(track), model.predict(track)
+    assert a.labels == b.labels and a.raw == b.raw
+    np.testing.assert_array_equal(a.scores, b.scores)
+    # Joints a detector missed are bridged over time.
+    gappy = track.copy()
+    gappy[::4, 6:8] = np.nan
+    assert len(model.predict(gappy).labels) == 60
+
+
+def test_bad_tracks_and_settings_are_refused(model: ActionRecognizer) -> None:
+    with pytest.raises(ValueError, match=r"\(frames, 14, 2\)"):
+        model.predict(np.zeros((5, 13, 2)))
+    with pytest.raises(ValueError, match="joint left_wrist is missing in all 5 frames"):
+        t = np.ones((5, 14, 2))
+        t[:, 6] = np.nan
+        model.predict(t)
+    with pytest.raises(ValueError, match='unknown recogniser setting "nosie"'):
+        ActionRecognizer.train_tracks([np.ones((5, 14, 2))] * 2, [["a"] * 5, ["b"] * 5], nosie=0.1)
+    with pytest.raises(ValueError, match="method 'optical'"):
+        ActionRecognizer.train([np.ones((5, 14, 2))], [["a"] * 5], method="optical")
+
+
+def test_a_real_clip_is_read_through_blazepose(model: ActionRecognizer, data_dir: Path) -> None:
+    """sports2d: BlazePose in the tracked box of every frame; the pelvis it finds lies in
+    that box, and the recogniser reads the clip (what it reads is printed)."""
+    path = data_dir / "video" / "sports2d" / "demo.mp4"
+    track = joint_track(path)
+    boxes = person_view(path).corners()
+    assert track.shape == (len(boxes), 14, 2)
+    seen = np.isfinite(track[:, 1, 0])
+    assert seen.mean() >= 0.9
+    video = augmg.load_video(path)
+    scale = min(640, video.source.width) / video.source.width
+    pl = video.placement
+    inside = 0
+    for t in np.nonzero(seen)[0]:
+        x, y = track[t, 1] / scale
+        fx, fy = pl.to_frame(x, y)
+        x0, y0, x1, y1 = boxes[t]
+        inside += x0 - 4 <= fx <= x1 + 4 and y0 - 4 <= fy <= y1 + 4
+    assert inside >= 0.8 * seen.sum()
+    r = model.predict(track)
+    assert len(r.labels) == len(track) and set(r.labels) <= set(model.labels)
+    print("sports2d/demo.mp4 reads:", r.segments())
