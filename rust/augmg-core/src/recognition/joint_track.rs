@@ -46,7 +46,7 @@ pub struct JointTrack {
 impl JointTrack {
     /// A track from `frames x 14` points in [`TRACK_JOINTS`] order.
     pub fn new(xy: Vec<[f64; 2]>) -> Result<Self, RecognitionError> {
-        if xy.len() % JOINTS != 0 {
+        if !xy.len().is_multiple_of(JOINTS) {
             return Err(RecognitionError::Invalid(format!(
                 "a joint track holds {JOINTS} points per frame, got {} points",
                 xy.len()
@@ -157,18 +157,20 @@ impl JointTrack {
         let mut xy = self.xy.clone();
         let mut window = Vec::with_capacity(2 * radius + 1);
         for j in 0..JOINTS {
-            for d in 0..2 {
-                for (t, out) in (0..n).map(|t| (t, t * JOINTS + j)) {
-                    if !self.xy[out][d].is_finite() {
+            for t in 0..n {
+                let frames = t.saturating_sub(radius)..(t + radius + 1).min(n);
+                for (d, v) in xy[t * JOINTS + j].iter_mut().enumerate() {
+                    if !v.is_finite() {
                         continue;
                     }
                     window.clear();
                     window.extend(
-                        (t.saturating_sub(radius)..(t + radius + 1).min(n))
+                        frames
+                            .clone()
                             .map(|u| self.xy[u * JOINTS + j][d])
                             .filter(|v| v.is_finite()),
                     );
-                    xy[out][d] = median(&mut window).expect("the frame's own value");
+                    *v = median(&mut window).expect("the frame's own value");
                 }
             }
         }
