@@ -1,7 +1,7 @@
 """The pose recogniser (``ActionRecognizer`` ``method="pose"``) on true 2D joints and on
 BlazePose keypoints: how far the second recogniser gets, and how much the detector costs.
 
-Run: .venv/bin/python bench/pose_ceiling.py [--data DIR] [--noise X] [--blazepose]
+Run: .venv/bin/python bench/pose_ceiling.py [--data DIR] [--noise X] [--blazepose [--cache DIR]]
 
 Training: ``ActionRecognizer.train_mocap`` on the DeepMimic library (``tools.render.sources``)
 with the default views (orthographic virtual cameras every 30 degrees of azimuth at elevation
@@ -100,15 +100,23 @@ def foreign_clips(root: Path) -> list[tuple[np.ndarray, list[str]]]:
     return out
 
 
-def blazepose_foreign(root: Path) -> list[tuple[np.ndarray, list[str]]]:
-    """foreign_dev keypoints found in its videos (``joint_track``), with their labels."""
+def blazepose_foreign(root: Path, cache: Path | None) -> list[tuple[np.ndarray, list[str]]]:
+    """foreign_dev keypoints found in its videos (``joint_track``), with their labels; kept
+    in ``cache`` (``<view>.npy``) when given."""
     from augmg.recognition import joint_track
 
     out = []
     for (truth, labels), view in zip(foreign_clips(root), ("front", "left", "right"), strict=True):
         path = root / "foreign_dev" / f"actorE_perf5_{view}.mp4"
+        kept = cache / f"{view}.npy" if cache else None
         t0 = time.perf_counter()
-        kp = joint_track(path)
+        if kept and kept.is_file():
+            kp = np.load(kept)
+        else:
+            kp = joint_track(path)
+            if kept:
+                kept.parent.mkdir(parents=True, exist_ok=True)
+                np.save(kept, kp)
         seconds = time.perf_counter() - t0
         n = min(len(kp), len(truth))
         torso = np.linalg.norm(truth[:n, 0] - truth[:n, 1], axis=1)
@@ -131,6 +139,7 @@ def main() -> int:
     parser.add_argument("--data", type=Path)
     parser.add_argument("--noise", type=float, default=0.2, help="training jitter, torso share")
     parser.add_argument("--blazepose", action="store_true", help="also foreign_dev from video")
+    parser.add_argument("--cache", type=Path, help="folder keeping the BlazePose joint tracks")
     args = parser.parse_args()
     root = (args.data or sources.data_root()).resolve()
 
@@ -165,7 +174,10 @@ def main() -> int:
     report("cross_source/all", held)
     report("foreign_dev true joints (DeepMimic clips: not held out in motion)", foreign_clips(root))
     if args.blazepose:
-        report("foreign_dev BlazePose keypoints (development check)", blazepose_foreign(root))
+        report(
+            "foreign_dev BlazePose keypoints (development check)",
+            blazepose_foreign(root, args.cache),
+        )
     return 0
 
 

@@ -90,7 +90,7 @@ def test_saved_pose_recognisers_load_as_pose(
     model.save(path)
     back = ActionRecognizer.load(path)
     assert back.method == "pose" and back == model
-    assert back.summary()["window"] == [-4, -2, 0, 2, 4]
+    assert back.summary()["window"] == [-12, -6, 0, 6, 12]
     track = foreign_tracks(data_dir)[0][0][:60]
     a, b = back.predict(track), model.predict(track)
     assert a.labels == b.labels and a.raw == b.raw

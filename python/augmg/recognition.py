@@ -52,9 +52,12 @@ Settings of ``method="pose"``:
 
 ====================  ==========================================================  ==========
 ``fps``               frame rate tracks are read at (mocap is resampled to it)    WORKING_FPS
-``window``            features read frames t-window..t+window ...                 4
-``window_step``       ... every this many frames                                  2
+``window``            features read frames t-window..t+window ...                 12
+``window_step``       ... every this many frames                                  6
 ``scale_window``      body scale: median torso length over t +- this              10
+``symmetric``         side-free features (1): each left / right pair as its       1
+                      midpoint and absolute difference, so a detector's swapped
+                      sides read alike; 0 keeps the sides
 ``azimuth_step``      mocap training views: a virtual camera every this many      30
                       degrees around the performer ...
 ``elevation_max``     ... at elevations 0, step, ... up to this (degrees)         20

@@ -16,6 +16,9 @@ pub struct PoseParams {
     pub window_step: usize,
     /// The body scale is the median neck-to-pelvis length over `t +- scale_window` frames.
     pub scale_window: usize,
+    /// Side-free features: left / right pairs as midpoint and absolute difference (see
+    /// [`super::window_features`]).
+    pub symmetric: bool,
     /// Mocap training views: virtual cameras every this many degrees of azimuth.
     pub azimuth_step: f64,
     /// ... at elevations 0, `elevation_step`, ... up to `elevation_max` degrees.
@@ -41,9 +44,10 @@ impl Default for PoseParams {
     fn default() -> Self {
         PoseParams {
             fps: crate::WORKING_FPS,
-            window: 4,
-            window_step: 2,
+            window: 12,
+            window_step: 6,
             scale_window: 10,
+            symmetric: true,
             azimuth_step: 30.0,
             elevation_max: 20.0,
             elevation_step: 10.0,
@@ -67,6 +71,7 @@ impl PoseParams {
         "window",
         "window_step",
         "scale_window",
+        "symmetric",
         "azimuth_step",
         "elevation_max",
         "elevation_step",
@@ -124,6 +129,7 @@ impl PoseParams {
             "window" => self.window = v.count()?,
             "window_step" => self.window_step = v.count()?.max(1),
             "scale_window" => self.scale_window = v.count()?,
+            "symmetric" => self.symmetric = v.int_in::<u8>()? != 0,
             "azimuth_step" => self.azimuth_step = positive(v.float()?)?,
             "elevation_max" => self.elevation_max = v.float()?,
             "elevation_step" => self.elevation_step = positive(v.float()?)?,
@@ -159,7 +165,7 @@ mod tests {
     #[test]
     fn defaults_give_the_documented_window_and_views() {
         let p = PoseParams::default();
-        assert_eq!(p.offsets(), vec![-4, -2, 0, 2, 4]);
+        assert_eq!(p.offsets(), vec![-12, -6, 0, 6, 12]);
         let v = p.views();
         assert_eq!(v.len(), 12 * 3);
         assert_eq!(v[0], (0.0, 0.0));

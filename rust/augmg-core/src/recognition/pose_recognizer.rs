@@ -31,6 +31,7 @@ pub struct PoseRecognizer {
     pub fps: f64,
     offsets: Vec<i32>,
     scale_window: usize,
+    symmetric: bool,
     smoothing_window: usize,
     /// Per feature column: the training mean and one over the standard deviation.
     mean: Vec<f32>,
@@ -85,7 +86,7 @@ impl PoseRecognizer {
                 .map_err(|e| RecognitionError::Invalid(format!("track {i}: {e}")))?;
             let mirrored = params.mirror.then(|| full.mirrored());
             for view in std::iter::once(&full).chain(mirrored.as_ref()) {
-                let x = window_features(view, &offsets, params.scale_window);
+                let x = window_features(view, &offsets, params.scale_window, params.symmetric);
                 for (row, c) in x.chunks_exact(dim).zip(&classes) {
                     if let Some(c) = c {
                         rows.extend_from_slice(row);
@@ -112,6 +113,7 @@ impl PoseRecognizer {
             fps: params.fps,
             offsets,
             scale_window: params.scale_window,
+            symmetric: params.symmetric,
             smoothing_window: params.smoothing_window,
             mean,
             inv_sd,
@@ -183,7 +185,8 @@ impl PoseRecognizer {
 
     /// Standardised per-frame features of a track (`frames x feature_dim`).
     pub fn features(&self, track: &JointTrack) -> Result<Vec<f32>, RecognitionError> {
-        let mut x = window_features(&track.filled()?, &self.offsets, self.scale_window);
+        let full = track.filled()?;
+        let mut x = window_features(&full, &self.offsets, self.scale_window, self.symmetric);
         standardise(&mut x, &self.mean, &self.inv_sd);
         Ok(x)
     }
