@@ -136,3 +136,35 @@ def test_a_real_clip_is_read_through_blazepose(model: ActionRecognizer, data_dir
     r = model.predict(track)
     assert len(r.labels) == len(track) and set(r.labels) <= set(model.labels)
     print("sports2d/demo.mp4 reads:", r.segments())
+
+
+def test_the_cli_trains_a_pose_recogniser_from_mocap_files(data_dir: Path, tmp_path: Path) -> None:
+    """``recognize train --method pose --mocap``: DeepMimic clips named by their action; the
+    model it writes loads as a pose recogniser and reads another renderer's walk."""
+    import subprocess
+    import sys
+
+    mocap = data_dir / "mocap" / "deepmimic" / "json"
+    clips = {"walk": "humanoid3d_walk.txt", "jump": "humanoid3d_jump.txt"}
+    args = [sys.executable, "-m", "augmg", "recognize", "train", "--method", "pose"]
+    for action, name in clips.items():
+        args += ["--mocap", str(mocap / name), "--mocap-label", action]
+    model = tmp_path / "pose.augmg"
+    args += ["--model", str(model), "--set", "azimuth_step=90", "--set", "svm_sample=3000"]
+    run = subprocess.run(args, capture_output=True, text=True, check=False)
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["method"] == "pose"
+    back = ActionRecognizer.load(model)
+    assert back.method == "pose" and back.labels == ["jump", "walk"]
+    wrong = subprocess.run(
+        [*args[:7], "--mocap", str(mocap / "humanoid3d_walk.txt"), "--mocap-label", "walk",
+         "--model", str(model)],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert wrong.returncode != 0 and "at least 2 actions" in wrong.stderr
+    no_method = subprocess.run(
+        [*args[:5], "--mocap", str(mocap / "humanoid3d_walk.txt"), "--mocap-label", "walk",
+         "--model", str(model)],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert no_method.returncode == 2 and "--method pose" in no_method.stderr
