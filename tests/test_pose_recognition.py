@@ -95,6 +95,12 @@ def test_saved_pose_recognisers_load_as_pose(
     a, b = back.predict(track), model.predict(track)
     assert a.labels == b.labels and a.raw == b.raw
     np.testing.assert_array_equal(a.scores, b.scores)
+    # A cut file is refused with a clear message and the original is untouched.
+    cut = tmp_path / "cut.augmg"
+    cut.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    with pytest.raises(ValueError):
+        ActionRecognizer.load(cut)
+    assert ActionRecognizer.load(path) == model
     # Joints a detector missed are bridged over time.
     gappy = track.copy()
     gappy[::4, 6:8] = np.nan
@@ -110,6 +116,10 @@ def test_bad_tracks_and_settings_are_refused(model: ActionRecognizer) -> None:
         model.predict(t)
     with pytest.raises(ValueError, match='unknown recogniser setting "nosie"'):
         ActionRecognizer.train_tracks([np.ones((5, 14, 2))] * 2, [["a"] * 5, ["b"] * 5], nosie=0.1)
+    with pytest.raises(ValueError, match="window must be in"):
+        ActionRecognizer.train_tracks(
+            [np.ones((5, 14, 2))] * 2, [["a"] * 5, ["b"] * 5], window=10**12
+        )
     with pytest.raises(ValueError, match="method 'optical'"):
         ActionRecognizer.train([np.ones((5, 14, 2))], [["a"] * 5], method="optical")
 

@@ -40,6 +40,10 @@ pub struct PoseParams {
     pub smoothing_window: usize,
 }
 
+/// The largest window, step or smoothing a setting may give, in frames (larger ones would only
+/// exhaust memory).
+pub const MAX_FRAMES: usize = 1000;
+
 impl Default for PoseParams {
     fn default() -> Self {
         PoseParams {
@@ -124,15 +128,25 @@ impl PoseParams {
                 )))
             }
         };
+        let within = |x: f64, lo: f64, hi: f64| {
+            if (lo..=hi).contains(&x) {
+                Ok(x)
+            } else {
+                Err(SettingError::Invalid(format!(
+                    "{name} must be in {lo}..={hi}, got {x}"
+                )))
+            }
+        };
+        let frames = |n: usize| within(n as f64, 0.0, MAX_FRAMES as f64).map(|x| x as usize);
         match name {
-            "fps" => self.fps = positive(v.float()?)?,
-            "window" => self.window = v.count()?,
-            "window_step" => self.window_step = v.count()?.max(1),
-            "scale_window" => self.scale_window = v.count()?,
+            "fps" => self.fps = within(positive(v.float()?)?, 0.0, 1000.0)?,
+            "window" => self.window = frames(v.count()?)?,
+            "window_step" => self.window_step = frames(v.count()?)?.max(1),
+            "scale_window" => self.scale_window = frames(v.count()?)?,
             "symmetric" => self.symmetric = v.int_in::<u8>()? != 0,
-            "azimuth_step" => self.azimuth_step = positive(v.float()?)?,
-            "elevation_max" => self.elevation_max = v.float()?,
-            "elevation_step" => self.elevation_step = positive(v.float()?)?,
+            "azimuth_step" => self.azimuth_step = within(v.float()?, 1.0, 360.0)?,
+            "elevation_max" => self.elevation_max = within(v.float()?, 0.0, 90.0)?,
+            "elevation_step" => self.elevation_step = within(v.float()?, 1.0, 90.0)?,
             "mirror" => self.mirror = v.int_in::<u8>()? != 0,
             "noise" => {
                 let x = v.float()?;
@@ -146,7 +160,7 @@ impl PoseParams {
             "seed" => self.seed = v.int_in::<u64>()?,
             "svm_c" | "svm_gamma" | "svm_strategy" => set_svm(&mut self.svm, &v)?,
             "svm_sample" => self.svm_sample = v.count()?,
-            "smoothing_window" => self.smoothing_window = v.count()?,
+            "smoothing_window" => self.smoothing_window = frames(v.count()?)?,
             _ => {
                 return Err(SettingError::Unknown {
                     name: name.to_string(),
@@ -189,5 +203,17 @@ mod tests {
         assert!(e.contains("\"nosie\"") && e.contains("noise"), "{e}");
         assert!(p.set("fps", SettingValue::Float(0.0)).is_err());
         assert!(p.set("noise", SettingValue::Float(f64::NAN)).is_err());
+        // Sizes that would only exhaust memory are refused, not tried.
+        for (name, value) in [
+            ("window", SettingValue::Int(1 << 40)),
+            ("scale_window", SettingValue::Int(1 << 40)),
+            ("smoothing_window", SettingValue::Int(1 << 40)),
+            ("azimuth_step", SettingValue::Float(1e-9)),
+            ("elevation_step", SettingValue::Float(1e-9)),
+            ("fps", SettingValue::Float(1e12)),
+        ] {
+            let e = p.set(name, value).unwrap_err().to_string();
+            assert!(e.contains(name), "{e}");
+        }
     }
 }

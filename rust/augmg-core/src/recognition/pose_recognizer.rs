@@ -5,6 +5,7 @@
 
 use super::joint_track::{mocap_joints, project_orthographic, JointTrack};
 use super::pose_features::{feature_dim, window_features};
+use super::pose_params::MAX_FRAMES;
 use super::recognizer::{
     action_names, check_cancel, classify, even_subsample, known_classes, tally_all,
 };
@@ -226,7 +227,27 @@ impl PoseRecognizer {
 
     /// A recogniser from [`PoseRecognizer::to_bytes`] output.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, RecognitionError> {
-        Ok(persist::decode(KIND, POSE_RECOGNIZER_VERSION, bytes)?)
+        let model: Self = persist::decode(KIND, POSE_RECOGNIZER_VERSION, bytes)?;
+        let dim = feature_dim(&model.offsets);
+        let sound = !model.labels.is_empty()
+            && !model.offsets.is_empty()
+            && model
+                .offsets
+                .iter()
+                .all(|o| o.unsigned_abs() as usize <= MAX_FRAMES)
+            && model.scale_window <= MAX_FRAMES
+            && model.smoothing_window <= MAX_FRAMES
+            && model.mean.len() == dim
+            && model.inv_sd.len() == dim
+            && model.svm.dim == dim
+            && model.fps > 0.0
+            && model.fps.is_finite();
+        if !sound {
+            return Err(RecognitionError::Invalid(format!(
+                "{KIND}: the model's parts do not fit together (a damaged or crafted file)"
+            )));
+        }
+        Ok(model)
     }
 
     /// Writes the recogniser to `path`.
@@ -376,6 +397,14 @@ mod tests {
             .smoothed
             .iter()
             .all(|&c| c == 1));
+        // A well-sealed file whose parts disagree (crafted) is refused, not used.
+        let mut bad = model.clone();
+        bad.mean.pop();
+        let e = PoseRecognizer::from_bytes(&persist::encode(KIND, 1, &bad)).unwrap_err();
+        assert!(e.to_string().contains("do not fit together"), "{e}");
+        let mut bad = model.clone();
+        bad.offsets = vec![i32::MAX];
+        assert!(PoseRecognizer::from_bytes(&persist::encode(KIND, 1, &bad)).is_err());
         // An action recogniser's file is refused with a clear message.
         let e = PoseRecognizer::from_bytes(&persist::encode("action-recognizer", 2, &1u8))
             .unwrap_err()
