@@ -23,10 +23,15 @@ takes, and is scored on:
 baseline's); ``blind`` uses performers, cameras and sources no train or dev take uses and must
 not be looked at while choosing.
 
-Methods, on the same decoded frames (``augmg.load_video``: 160x120, 20 fps, gray) and labels,
-with the same cap on the labelled frames the SVMs see (evenly subsampled, ``svm_sample``):
+Methods, on the same videos and labels (``recogniser`` and ``motion_energy`` on the same
+decoded frames, ``augmg.load_video``: 160x120, 20 fps, gray), with the same cap on the
+labelled frames the SVMs see (evenly subsampled, ``svm_sample``):
 
 - ``recogniser``: ``augmg.ActionRecognizer.train`` (``--quick``: a smaller vocabulary);
+- ``pose``: ``augmg.ActionRecognizer.train_mocap`` on the DeepMimic clips the train takes
+  show (virtual cameras all around, no rendering; the recogniser's pose settings, ``--pose-set``
+  overrides them), reading each test video's ``augmg.recognition.joint_track`` (person box,
+  BlazePose; cached as ``<video>.track.npy`` beside renders, ``DIR/tracks`` for shared data);
 - ``motion_energy``: the baseline, implemented here: frame differences thresholded (as the
   recogniser's silhouettes, 15), over frames t-k..t+k a motion-energy image (any motion) and two
   motion-history images (recency-weighted, past and future), cropped to the moving region's
@@ -36,7 +41,8 @@ with the same cap on the labelled frames the SVMs see (evenly subsampled, ``svm_
 
 Printed per split per method: raw and smoothed frame accuracy and the smoothed confusion matrix
 (rows: true action, in percent); ``DIR/results.json`` holds it all. Progress goes to stderr. The
-last line is ``smoothed_accuracy: <x>``: the recogniser on the blind cross-performer split.
+last line is ``smoothed_accuracy (<method>): <x>``: the first method on the blind
+cross-performer split.
 """
 
 from __future__ import annotations
@@ -184,6 +190,7 @@ class Videos:
     """Decoded gray frames and per-frame labels (``None``: not scored) of a set of videos."""
 
     names: list[str] = field(default_factory=list)
+    paths: list[Path] = field(default_factory=list)
     frames: list[np.ndarray] = field(default_factory=list)
     labels: list[list[str | None]] = field(default_factory=list)
 
@@ -193,6 +200,7 @@ class Videos:
         frames = augmg.load_video(video).frames
         lab = list(labels)[: len(frames)]
         self.names.append(name)
+        self.paths.append(video)
         self.frames.append(frames)
         self.labels.append(lab + [None] * (len(frames) - len(lab)))
 
@@ -200,7 +208,7 @@ class Videos:
         """The same videos with labels outside ``actions`` unscored."""
         keep = set(actions)
         labels = [[x if x in keep else None for x in lab] for lab in self.labels]
-        return Videos(self.names, self.frames, labels)
+        return Videos(self.names, self.paths, self.frames, labels)
 
     @property
     def frame_count(self) -> int:
@@ -321,6 +329,49 @@ class MotionEnergyBaseline:
         )
 
 
+class PoseMethod:
+    """The pose recogniser trained on mocap, reading cached joint tracks of the test videos."""
+
+    def __init__(self, library: dict[str, list[Any]], settings: dict[str, Any], cache: Path):
+        from augmg.recognition import ActionRecognizer
+
+        motions = [m for clips in library.values() for m in clips]
+        names = [a for a, clips in library.items() for _ in clips]
+        self.model = ActionRecognizer.train_mocap(motions, names, **settings)
+        self.labels = self.model.labels
+        self.cache = cache
+
+    def track(self, video: Path) -> np.ndarray:
+        """The video's joint track, from the cache when it is newer than the video."""
+        from augmg.recognition import joint_track
+
+        kept = video.with_suffix(".track.npy")
+        if not os.access(video.parent, os.W_OK):
+            kept = self.cache / f"{video.parent.name}_{video.stem}.track.npy"
+        if kept.is_file() and kept.stat().st_mtime >= video.stat().st_mtime:
+            return np.load(kept)
+        kp = joint_track(video, fps=self.model.fps)
+        kept.parent.mkdir(parents=True, exist_ok=True)
+        np.save(kept, kp)
+        return kp
+
+    def predict(self, frames: np.ndarray, video: Path) -> Any:
+        del frames  # the pose method reads the video's colour frames (its joint track)
+        return self.model.predict(self.track(video))
+
+
+class FramesMethod:
+    """A method that reads the decoded gray frames (the recogniser, the baseline)."""
+
+    def __init__(self, method: Any) -> None:
+        self.method = method
+        self.labels = method.labels
+
+    def predict(self, frames: np.ndarray, video: Path) -> Any:
+        del video
+        return self.method.predict(frames)
+
+
 def even_subsample(n: int, k: int) -> np.ndarray:
     """The recogniser's even subsample: k of 0..n (all when k >= n)."""
     if k >= n:
@@ -349,7 +400,7 @@ def score(method: Any, videos: Videos) -> Any:
     from augmg.recognition import Evaluation
 
     known = videos.known(method.labels)
-    recognised = [method.predict(f) for f in known.frames]
+    recognised = [method.predict(f, p) for f, p in zip(known.frames, known.paths, strict=True)]
     return Evaluation.of(method.labels, known.labels, recognised)
 
 
@@ -382,6 +433,14 @@ def main() -> int:
         default=[],
         metavar="NAME=VALUE",
         help="motion-energy setting (k, threshold, size, c, gamma)",
+    )
+    parser.add_argument(
+        "--pose-set", action="append", default=[], metavar="NAME=VALUE", help="pose setting"
+    )
+    parser.add_argument(
+        "--methods",
+        default="recogniser,pose,motion_energy",
+        help="comma-separated methods to train and score",
     )
     parser.add_argument("--threads", type=int, default=os.cpu_count(), help="AugMG threads")
     args = parser.parse_args()
@@ -422,21 +481,37 @@ def main() -> int:
     log(f"renders and decoding: {time.perf_counter() - t:.1f} s")
 
     train = sets.pop(("train", "train"))
-    log(f"train recogniser on {len(train.frames)} videos, {train.scored} labelled frames")
-    t = time.perf_counter()
-    with quiet():
-        recogniser = augmg.ActionRecognizer.train(train.frames, train.labels, **settings)
-    seconds = {"recogniser": time.perf_counter() - t}
-    log(f"recogniser trained in {seconds['recogniser']:.1f} s")
-    t = time.perf_counter()
-    energy = MotionEnergyBaseline(baseline, smoothing).train(train, int(settings["svm_sample"]))
-    seconds["motion_energy"] = time.perf_counter() - t
-    log(f"motion-energy baseline trained in {seconds['motion_energy']:.1f} s")
+    wanted = [m.strip() for m in args.methods.split(",") if m.strip()]
+    unknown = set(wanted) - {"recogniser", "pose", "motion_energy"}
+    if unknown:
+        raise SystemExit(f"--methods: unknown {sorted(unknown)}")
+    pose_settings = parse_settings(args.pose_set)
+    methods: dict[str, Any] = {}
+    seconds: dict[str, float] = {}
+    for name in wanted:
+        t = time.perf_counter()
+        if name == "recogniser":
+            log(f"train recogniser on {len(train.frames)} videos, {train.scored} labelled frames")
+            with quiet():
+                trained = augmg.ActionRecognizer.train(train.frames, train.labels, **settings)
+            methods[name] = FramesMethod(trained)
+        elif name == "pose":
+            log("train the pose recogniser on the train takes' DeepMimic clips")
+            library = sources.load_source_library("deepmimic", data_root)
+            methods[name] = PoseMethod(library, pose_settings, out / "tracks")
+        else:
+            sample = int(settings["svm_sample"])
+            energy = MotionEnergyBaseline(baseline, smoothing).train(train, sample)
+            methods[name] = FramesMethod(energy)
+        seconds[name] = time.perf_counter() - t
+        log(f"{name} trained in {seconds[name]:.1f} s")
 
     results: dict[str, Any] = {
         "performers": performers,
         "quick": args.quick,
+        "methods": wanted,
         "recogniser_settings": settings,
+        "pose_settings": pose_settings,
         "baseline_settings": asdict(baseline),
         "train": {"videos": train.names, "labelled_frames": train.scored},
         "train_seconds": seconds,
@@ -444,7 +519,6 @@ def main() -> int:
     }
     splits = sorted(sets.items(), key=lambda kv: (kv[0][0], kv[0][1] != "dev"))
     splits.append((("foreign_dev", "dev"), foreign))
-    methods = {"recogniser": recogniser, "motion_energy": energy}
     for (protocol, split), videos in splits:
         key = f"{protocol}/{split}"
         entry: dict[str, Any] = {"videos": videos.names}
@@ -459,10 +533,11 @@ def main() -> int:
             )
             print(ev.table(smoothed=True))
         results["splits"][key] = entry
-    results["real_clips"] = read_real_clips(recogniser, data_root)
+    if "recogniser" in methods:
+        results["real_clips"] = read_real_clips(methods["recogniser"].method, data_root)
     (out / "results.json").write_text(json.dumps(results, indent=1))
-    blind = results["splits"]["cross_performer/blind"]["recogniser"]
-    print(f"smoothed_accuracy: {blind['smoothed_accuracy']:.4f}")
+    blind = results["splits"]["cross_performer/blind"][wanted[0]]
+    print(f"smoothed_accuracy ({wanted[0]}): {blind['smoothed_accuracy']:.4f}")
     return 0
 
 

@@ -11,9 +11,9 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-log() { printf '\n[setup] %s\n' "$*"; }
 now() { date +%s; }
 T0=$(now)
+log() { printf '\n[setup +%ds] %s\n' "$(($(now) - T0))" "$*"; }
 
 # --- 1. Debian packages -------------------------------------------------------------------
 # bpy (5.0 and 4.5) links or dlopens these; a minimal Debian 12 lacks most of them.

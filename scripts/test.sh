@@ -7,7 +7,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 T0=$(date +%s)
-step() { printf '\n======== %s ========\n' "$*"; }
+step() { printf '\n======== [+%d s] %s ========\n' "$(($(date +%s) - T0))" "$*"; }
 trap 'rc=$?; if ((rc)); then printf "\n======== FAILED (exit %d) after %d s ========\n" "$rc" "$(($(date +%s) - T0))"; fi' EXIT
 
 step "setup (scripts/setup.sh)"
@@ -21,8 +21,10 @@ cargo fmt --all --check
 step "cargo clippy --workspace --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 
-step "cargo test --workspace --profile ci"
-cargo test --workspace --profile ci
+# The bindings crate has no Rust tests (pytest tests it through the wheel); testing only the
+# core spares a second optimised build of pyo3 and numpy.
+step "cargo test -p augmg-core --profile ci"
+cargo test -p augmg-core --profile ci
 
 lint_dirs=()
 for d in python addon tools tests bench examples scripts; do
@@ -39,15 +41,18 @@ step "main job: python -m tools.demo (the README's scripts/demo.sh), headless"
 out="$(mktemp -d)"
 .venv/bin/python -m tools.demo --out "$out/full"
 ls "$out"/full/demo.blend "$out"/full/check/check_*.png >/dev/null
-# tests/test_demo.py runs the demo again there, reusing its rendered takes.
-export AUGMG_DEMO_OUT="$out/full"
+# tests/test_demo.py checks what the main job made (its report, .blend and check frames).
+export AUGMG_DEMO_REPORT="$out/full/report.json"
 
+# Two workers (pytest-xdist), a test module per worker at a time: module fixtures stay shared.
+workers=(-n 2 --dist loadfile)
 step "pytest tests (bpy 5.0.1, .venv)"
-.venv/bin/python -m pytest -q tests "$@"
+.venv/bin/python -m pytest -q "${workers[@]}" tests "$@"
 
-step "pytest tests -m blender (bpy 4.5 LTS, .venv-bpy45)"
+# Blender 4.5 LTS runs what users run in it: the extension (every tests/test_addon_* module).
+step "pytest tests/test_addon_*.py -m blender (bpy 4.5 LTS, .venv-bpy45)"
 rc=0
-.venv-bpy45/bin/python -m pytest -q tests -m blender "$@" || rc=$?
+.venv-bpy45/bin/python -m pytest -q "${workers[@]}" tests/test_addon_*.py -m blender "$@" || rc=$?
 # With a user's filter (e.g. -k bvh) no Blender-marked test may match: that is not a failure.
 # Without extra arguments (CI) "no tests collected" (exit 5) fails like any other error.
 if ((rc == 5 && $# > 0)); then

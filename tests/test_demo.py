@@ -1,7 +1,9 @@
 """The end-to-end demo (issue 5): rendered video from a known chain -> recognised labels ->
 behaviour model -> 30 s of new motion on an armature, with the README's 150-action reference
-take. ``AUGMG_DEMO_OUT`` names a folder to run in: the rendered takes found there are reused
-(scripts/test.sh points it at the main job's output, so CI renders them once)."""
+take. ``AUGMG_DEMO_REPORT`` names the ``report.json`` of a demo run that just finished
+(scripts/test.sh points it at the main job's, so CI runs the demo once and these tests check
+what it made); otherwise the demo runs here, in ``AUGMG_DEMO_OUT`` (the rendered takes found
+there are reused) or a temporary folder."""
 
 from __future__ import annotations
 
@@ -18,6 +20,9 @@ from tools import demo
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    finished = os.environ.get("AUGMG_DEMO_REPORT")
+    if finished:
+        return json.loads(Path(finished).read_text())
     given = os.environ.get("AUGMG_DEMO_OUT")
     out = Path(given) if given else tmp_path_factory.mktemp("demo")
     return demo.run(demo.parse_args(["--out", str(out)]))
