@@ -626,6 +626,12 @@ def test_bad_input_reports_an_error_and_changes_nothing(blank, addon):
     unchanged("not a number", lambda: bpy.ops.augmg.graph_walk(sequence="walk:fast"))
     unchanged("positive", lambda: bpy.ops.augmg.graph_walk(sequence="walk:0"))
     unchanged("empty", lambda: bpy.ops.augmg.graph_walk(sequence=" , "))
+    # Issue 18: durations and frames no walk can have are refused before anything is made.
+    unchanged("at most 3600", lambda: bpy.ops.augmg.graph_walk(sequence="walk:1e9"))
+    unchanged("Blender's frames run", lambda: bpy.ops.augmg.graph_walk(
+        sequence="walk:1", frame_start=2**31 - 1))  # fmt: skip
+    unchanged("Blender's frames run", lambda: bpy.ops.augmg.graph_walk(
+        sequence="walk:1", frame_start=1048570))  # fmt: skip
     assert bpy.ops.augmg.graph_walk(sequence="walk:1") == {"FINISHED"}
     assert obj.animation_data.action.name.startswith("Walk walk")
 

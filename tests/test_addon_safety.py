@@ -240,3 +240,25 @@ def test_failure_after_the_armature_exists_cleans_up(blank, addon, tmp_path, mon
     result, reports = run_execute(addon, bpy, filepath=str(WALK))
     assert result == {"CANCELLED"} and reports == [({"ERROR"}, "native module failure")]
     assert id_counts(bpy) == counts
+
+
+def test_rates_and_frames_blender_cannot_hold_are_refused_first(blank, addon, tmp_path):
+    """Issue 18: a frame time of 1e-10 s or 1e-5 s with Update Scene FPS, a start frame past
+    Blender's last frame: an error naming the file, and nothing made or changed."""
+    bpy = blank
+    text = WALK.read_text()
+    head, _, rest = text.partition("Frame Time:")
+    counts = id_counts(bpy)
+    fps_before = (bpy.context.scene.render.fps, bpy.context.scene.render.fps_base)
+    for frame_time in ("1e-10", "0.00001"):
+        path = tmp_path / f"fast_{frame_time}.bvh"
+        path.write_text(head + f"Frame Time: {frame_time}\n" + rest.split("\n", 1)[1])
+        with pytest.raises(RuntimeError, match=f"fast_{frame_time}.bvh.*a Blender scene runs"):
+            bpy.ops.augmg.import_mocap(filepath=str(path), update_scene_fps=True)
+        assert id_counts(bpy) == counts
+    assert (bpy.context.scene.render.fps, bpy.context.scene.render.fps_base) == fps_before
+    for start in (2**31 - 1, 1048570, -(2**31)):
+        with pytest.raises(RuntimeError, match="Blender's frames run from"):
+            bpy.ops.augmg.import_mocap(filepath=str(WALK), frame_start=start)
+        assert id_counts(bpy) == counts
+    assert bpy.ops.augmg.import_mocap(filepath=str(WALK), frame_start=1048000) == {"FINISHED"}

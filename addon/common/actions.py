@@ -20,7 +20,14 @@ import bpy
 import numpy as np
 
 from . import markers, maths, native
-from .scene import extend_frame_end, same_fps, scene_fps, set_scene_fps
+from .scene import (
+    check_frames,
+    check_scene_fps,
+    extend_frame_end,
+    same_fps,
+    scene_fps,
+    set_scene_fps,
+)
 from .space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP, conversion_matrix
 
 #: Custom properties AugMG stores on the armature data and bones it makes, and on its Actions.
@@ -601,9 +608,11 @@ class MotionWriter:
         fps = float(motion.fps)
         time_scale = self.time_scale(fps)
         if self.update_scene_fps:
+            check_scene_fps(fps, f"'{name}'")
             self._new_fps = fps
         elif time_scale != 1.0:
             motion = motion.resample(scene_fps(self.scene))
+        check_frames(self.frame_start, int(motion.frame_count), f"'{name}'")
         action = apply_motion(
             self.obj,
             motion,

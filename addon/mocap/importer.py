@@ -5,7 +5,14 @@ import numpy as np
 
 from ..common import actions, armature
 from ..common.native import load_motion
-from ..common.scene import extend_frame_end, same_fps, scene_fps, set_scene_fps
+from ..common.scene import (
+    check_frames,
+    check_scene_fps,
+    extend_frame_end,
+    same_fps,
+    scene_fps,
+    set_scene_fps,
+)
 from ..common.space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP, conversion_matrix
 
 
@@ -44,8 +51,11 @@ def import_mocap(
     new_fps = None
     if update_scene_fps:
         new_fps = float(motion.fps)  # frames map 1:1, so no resampling
+        check_scene_fps(new_fps, f"{filepath}")
     elif use_fps_scale and not same_fps(float(motion.fps), scene_fps(scene)):
         motion = motion.resample(scene_fps(scene))
+    # Checked before anything is made: a failure here leaves the scene as it was.
+    check_frames(frame_start, int(motion.frame_count), f"{filepath}")
 
     motion_bl = motion.converted(basis, float(global_scale))
     name = bpy.path.display_name_from_filepath(str(filepath)) or "Mocap"

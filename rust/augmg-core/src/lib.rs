@@ -4,6 +4,7 @@ pub mod augment;
 pub mod behaviour;
 pub mod container;
 pub mod features;
+pub mod files;
 pub mod graph;
 pub mod learn;
 pub mod motion;

@@ -43,7 +43,7 @@ pub struct RgbPixels {
 /// Reads a PNG as RGB (alpha dropped, gray expanded, palettes applied, 16 bits cut to 8),
 /// checking every chunk's CRC up to IEND.
 pub fn read_rgb(path: &Path) -> Result<RgbPixels, PngError> {
-    let bytes = std::fs::read(path).map_err(|source| PngError::Io {
+    let bytes = crate::files::read(path, crate::files::PNG).map_err(|source| PngError::Io {
         path: path.to_path_buf(),
         source,
     })?;

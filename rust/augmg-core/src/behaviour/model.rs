@@ -747,9 +747,11 @@ impl BehaviourModel {
 
     /// Reads a model saved with [`BehaviourModel::save`].
     pub fn load(path: &Path) -> Result<Self, BehaviourError> {
-        let text = std::fs::read_to_string(path).map_err(|source| BehaviourError::Io {
-            path: path.display().to_string(),
-            source,
+        let text = crate::files::read_text(path, crate::files::BEHAVIOUR).map_err(|source| {
+            BehaviourError::Io {
+                path: path.display().to_string(),
+                source,
+            }
         })?;
         Self::from_json(&text)
     }

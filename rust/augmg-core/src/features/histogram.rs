@@ -167,6 +167,17 @@ impl WordGrouping {
         }
     }
 
+    /// Checks that every related word is a word of the vocabulary.
+    pub fn validate(&self) -> Result<(), String> {
+        let k = self.vocab_size;
+        if self.related.len() != k || self.related.iter().flatten().any(|&j| j as usize >= k) {
+            return Err(format!(
+                "word grouping: related words outside its {k} words (a damaged or crafted file)"
+            ));
+        }
+        Ok(())
+    }
+
     /// Number of related (ordered) word pairs.
     pub fn pair_count(&self) -> usize {
         self.related.iter().map(Vec::len).sum()
@@ -201,7 +212,9 @@ impl WordGrouping {
 
     /// A grouping from [`WordGrouping::to_bytes`] output.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, FeatureError> {
-        Ok(persist::decode("word-grouping", GROUPING_VERSION, bytes)?)
+        let grouping: Self = persist::decode("word-grouping", GROUPING_VERSION, bytes)?;
+        grouping.validate().map_err(FeatureError::Invalid)?;
+        Ok(grouping)
     }
 }
 

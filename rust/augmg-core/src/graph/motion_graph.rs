@@ -473,13 +473,15 @@ impl MotionGraph {
                     "duration of '{label}' must be positive, got {seconds}"
                 )));
             }
-            let frames = (seconds * fps).round().max(1.0) as usize;
-            target.extend(std::iter::repeat_n(id, frames));
-            if target.len() as f64 > MAX_WALK_SECONDS * fps {
+            // Bounded before anything is allocated.
+            let frames = (seconds * fps).round().max(1.0);
+            if target.len() as f64 + frames > MAX_WALK_SECONDS * fps {
                 return Err(GraphError::Invalid(format!(
-                    "a walk lasts at most {MAX_WALK_SECONDS} s"
+                    "a walk lasts at most {MAX_WALK_SECONDS} s; '{label}' for {seconds} s \
+                     takes it past that"
                 )));
             }
+            target.extend(std::iter::repeat_n(id, frames as usize));
         }
         let plan = plan_walk(
             &self.active,
@@ -714,10 +716,11 @@ impl MotionGraph {
 
     /// Loads a graph saved by `save` (any format version); other files give a clear error.
     pub fn load(path: &Path) -> Result<MotionGraph, GraphError> {
-        let bytes = std::fs::read(path).map_err(|source| GraphError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes =
+            crate::files::read(path, crate::files::GRAPH).map_err(|source| GraphError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let shown = path.display();
         let corrupt =
             |e: postcard::Error| GraphError::Invalid(format!("{shown}: corrupt motion graph: {e}"));

@@ -168,8 +168,29 @@ impl Pca {
         persist::encode("pca", PCA_VERSION, self)
     }
 
-    /// A model from [`Pca::to_bytes`] output.
+    /// A model from [`Pca::to_bytes`] output, checked with [`Pca::validate`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, LearnError> {
-        persist::decode("pca", PCA_VERSION, bytes)
+        let model: Pca = persist::decode("pca", PCA_VERSION, bytes)?;
+        model.validate().map_err(LearnError::Invalid)?;
+        Ok(model)
+    }
+
+    /// Checks that the mean and the axes have the input dimension (the error says what is
+    /// wrong).
+    pub fn validate(&self) -> Result<(), String> {
+        let m = self.n_components();
+        if self.dim == 0
+            || self.mean.len() != self.dim
+            || self.components.len() != m * self.dim
+            || self.explained_variance_ratio.len() != m
+        {
+            return Err(format!(
+                "pca: {} means and {} axis values do not fit {m} components of dimension {}",
+                self.mean.len(),
+                self.components.len(),
+                self.dim
+            ));
+        }
+        Ok(())
     }
 }

@@ -112,7 +112,7 @@ pub fn save(path: &std::path::Path, bytes: &[u8]) -> Result<(), LearnError> {
 
 /// Reads model bytes from `path`.
 pub fn load(path: &std::path::Path) -> Result<Vec<u8>, LearnError> {
-    std::fs::read(path).map_err(|source| LearnError::Io {
+    crate::files::read(path, crate::files::MODEL).map_err(|source| LearnError::Io {
         path: path.display().to_string(),
         source,
     })

@@ -669,8 +669,59 @@ impl Svm {
         persist::encode("svm", SVM_VERSION, self)
     }
 
-    /// A model from [`Svm::to_bytes`] output.
+    /// A model from [`Svm::to_bytes`] output, checked with [`Svm::validate`].
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, LearnError> {
-        persist::decode("svm", SVM_VERSION, bytes)
+        let model: Svm = persist::decode("svm", SVM_VERSION, bytes)?;
+        model.validate().map_err(LearnError::Invalid)?;
+        Ok(model)
+    }
+
+    /// Checks that the parts of a loaded model fit together (dimensions, support-vector and
+    /// class indices, machine counts, finite numbers), so that predicting cannot index out of
+    /// range; the error says what is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        let k = self.classes.len();
+        if self.dim == 0 || !self.vectors.len().is_multiple_of(self.dim) {
+            return Err(format!(
+                "svm: {} support-vector values are not rows of {}",
+                self.vectors.len(),
+                self.dim
+            ));
+        }
+        if k == 0 || !self.classes.windows(2).all(|w| w[0] < w[1]) {
+            return Err("svm: the classes are not a non-empty ascending list".into());
+        }
+        if !(self.gamma.is_finite() && self.c.is_finite()) {
+            return Err("svm: gamma or C is not a finite number".into());
+        }
+        let (want_ova, want_ovo) = match self.strategy {
+            Strategy::OneVsOne => (0, k * (k - 1) / 2),
+            Strategy::OneVsAll => (k, 0),
+            Strategy::OneVsAllOneVsOne => (k, k * (k - 1) / 2),
+        };
+        if self.ova.len() != want_ova || self.ovo.len() != want_ovo {
+            return Err(format!(
+                "svm: {} one-vs-all and {} one-vs-one machines for {k} classes",
+                self.ova.len(),
+                self.ovo.len()
+            ));
+        }
+        let n_sv = self.vectors.len() / self.dim;
+        for b in self.ova.iter().chain(&self.ovo) {
+            let sound = b.sv.len() == b.coef.len()
+                && b.sv.iter().all(|&s| (s as usize) < n_sv)
+                && (b.pos as usize) < k
+                && (b.neg == u32::MAX || (b.neg as usize) < k)
+                && b.rho.is_finite()
+                && b.coef.iter().all(|c| c.is_finite());
+            if !sound {
+                return Err(format!(
+                    "svm: a machine for class {} refers past the model's {n_sv} support \
+                     vectors or {k} classes",
+                    b.pos
+                ));
+            }
+        }
+        Ok(())
     }
 }

@@ -18,7 +18,7 @@ use super::skeleton::{Joint, Skeleton};
 
 /// Reads a BVH file.
 pub fn read_bvh(path: &Path) -> Result<Motion, MotionError> {
-    let bytes = std::fs::read(path).map_err(|source| MotionError::Io {
+    let bytes = crate::files::read(path, crate::files::BVH).map_err(|source| MotionError::Io {
         path: path.to_path_buf(),
         source,
     })?;

@@ -70,7 +70,7 @@ const FRAME_WIDTH: usize = 8 + 8 * 4 + 4;
 /// Reads a DeepMimic humanoid clip with the skeleton from `urdf_path` (`humanoid.urdf`).
 pub fn read_deepmimic(motion_path: &Path, urdf_path: &Path) -> Result<Motion, MotionError> {
     let read = |path: &Path| {
-        std::fs::read(path).map_err(|source| MotionError::Io {
+        crate::files::read(path, crate::files::DEEPMIMIC).map_err(|source| MotionError::Io {
             path: path.to_path_buf(),
             source,
         })

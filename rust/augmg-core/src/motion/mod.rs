@@ -19,5 +19,5 @@ pub use clip::Motion;
 pub use deepmimic::{parse_deepmimic, read_deepmimic, DEEPMIMIC_URDF_SCALE};
 pub use error::MotionError;
 pub use looping::heading;
-pub use resample::slerp_shortest;
+pub use resample::{slerp_shortest, MAX_FPS, MAX_SAMPLES};
 pub use skeleton::{Joint, Skeleton};

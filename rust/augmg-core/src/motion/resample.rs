@@ -5,20 +5,33 @@ use glam::{DQuat, DVec3};
 use super::clip::Motion;
 use super::error::MotionError;
 
+/// Highest frame rate a motion is resampled to.
+pub const MAX_FPS: f64 = 1000.0;
+/// Most joint samples (frames x joints) a resampled motion holds (~2 GB of poses).
+pub const MAX_SAMPLES: usize = 40_000_000;
+
 impl Motion {
     /// The motion sampled at `fps` over the same duration (frames at t = i / fps while
     /// t does not pass the last source frame).
     pub fn resample(&self, fps: f64) -> Result<Motion, MotionError> {
-        if !(fps.is_finite() && fps > 0.0) {
+        if !(fps.is_finite() && fps > 0.0 && fps <= MAX_FPS) {
             return Err(MotionError::Invalid(format!(
-                "fps must be positive, got {fps}"
+                "fps must be more than 0 and at most {MAX_FPS}, got {fps}"
             )));
         }
         let last = (self.frame_count() - 1) as f64;
         let ratio = self.fps() / fps;
         // Tolerate rounding so that e.g. 120 -> 30 fps keeps the final frame.
-        let count = (last / ratio + 1e-9).floor() as usize + 1;
+        let wanted = (last / ratio + 1e-9).floor() + 1.0;
         let n = self.joint_count();
+        if wanted * n as f64 > MAX_SAMPLES as f64 {
+            return Err(MotionError::Invalid(format!(
+                "'{}' at {fps} fps would be {wanted} frames of {n} joints; a motion holds at \
+                 most {MAX_SAMPLES} joint samples",
+                self.name
+            )));
+        }
+        let count = wanted as usize;
         let mut translations = Vec::with_capacity(count * n);
         let mut rotations = Vec::with_capacity(count * n);
         for i in 0..count {

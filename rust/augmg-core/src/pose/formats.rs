@@ -86,10 +86,11 @@ fn read_file(
     format: Option<KeypointFormat>,
     image_size: Option<(u32, u32)>,
 ) -> Result<Vec<Keypoints>, PoseError> {
-    let text = std::fs::read_to_string(path).map_err(|source| PoseError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text =
+        crate::files::read_text(path, crate::files::KEYPOINTS).map_err(|source| PoseError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     parse_keypoints(&text, format, image_size).map_err(|m| PoseError::format(path, m))
 }
 

@@ -240,6 +240,12 @@ impl PoseRecognizer {
             && model.mean.len() == dim
             && model.inv_sd.len() == dim
             && model.svm.dim == dim
+            && model.svm.validate().is_ok()
+            && model
+                .svm
+                .classes
+                .iter()
+                .all(|&c| (c as usize) < model.labels.len())
             && model.fps > 0.0
             && model.fps.is_finite();
         if !sound {

@@ -418,7 +418,39 @@ impl ActionRecognizer {
         if !rest.is_empty() {
             model.person = persist::decode_rest("action-recognizer", rest)?.0;
         }
+        model.validate().map_err(RecognitionError::Invalid)?;
         Ok(model)
+    }
+
+    /// Checks that the loaded parts fit together: each part whole, the vocabulary, grouping,
+    /// PCA and SVM dimensions chained, every class an action (the error says what is wrong).
+    fn validate(&self) -> Result<(), String> {
+        self.vocabulary.validate()?;
+        self.grouping.validate()?;
+        self.pca.validate()?;
+        self.svm.validate()?;
+        let chained = self.grouping.vocab_size == self.vocabulary.len()
+            && self.pca.dim == self.vocabulary.len()
+            && self.svm.dim == self.pca.n_components()
+            && self
+                .svm
+                .classes
+                .iter()
+                .all(|&c| (c as usize) < self.labels.len())
+            && self.fps.is_finite()
+            && self.fps > 0.0;
+        if !chained {
+            return Err(format!(
+                "action-recognizer: {} words, a grouping of {}, PCA {} -> {}, SVM of {} do not \
+                 fit together (a damaged or crafted file)",
+                self.vocabulary.len(),
+                self.grouping.vocab_size,
+                self.pca.dim,
+                self.pca.n_components(),
+                self.svm.dim
+            ));
+        }
+        Ok(())
     }
 
     /// Writes the recogniser to `path`.
@@ -493,6 +525,59 @@ mod tests {
         let loaded = ActionRecognizer::from_bytes(&old).unwrap();
         assert_eq!(loaded.person(), None);
         assert_eq!(loaded.labels, model.labels);
+    }
+
+    /// Issue 18: a saved model with bytes changed and its checksum made right again either
+    /// is refused or predicts without a panic.
+    #[test]
+    fn crafted_models_are_refused_or_predict_without_panicking() {
+        let clips = [figure("slide", 30), figure("bob", 30)];
+        let videos: Vec<GrayVideo<'_>> = clips
+            .iter()
+            .map(|d| GrayVideo::new(d, 64, 48).unwrap())
+            .collect();
+        let labels: Vec<Vec<Option<String>>> = ["slide", "bob"]
+            .iter()
+            .map(|a| vec![Some(a.to_string()); 30])
+            .collect();
+        let params = RecognizerParams {
+            vocabulary: VocabularyParams {
+                branching: 3,
+                depth: 2,
+                ..VocabularyParams::default()
+            },
+            ..RecognizerParams::default()
+        };
+        let model = ActionRecognizer::train(&videos, &labels, &params, &Progress::new()).unwrap();
+        let bytes = model.to_bytes();
+        let kind = "action-recognizer";
+        let start = crate::container::MAGIC.len() + 1 + kind.len() + 8;
+        let mut rng = crate::rng::SplitMix64::new(7);
+        let (mut loaded, mut refused) = (0, 0);
+        for _ in 0..300 {
+            let mut payload = bytes[start..].to_vec();
+            for _ in 0..1 + rng.below(3) {
+                let at = rng.below(payload.len());
+                payload[at] = rng.next_u64() as u8;
+            }
+            let crafted = crate::container::seal(kind, RECOGNIZER_VERSION, &payload);
+            let Ok(m) = ActionRecognizer::from_bytes(&crafted) else {
+                refused += 1;
+                continue;
+            };
+            loaded += 1;
+            let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                let _ = m.predict(&videos[0]);
+            }));
+            assert!(
+                run.is_ok(),
+                "a crafted model that loaded panicked in predict"
+            );
+        }
+        assert!(
+            loaded > 0 && refused > 0,
+            "loaded {loaded}, refused {refused}"
+        );
     }
 
     #[test]
