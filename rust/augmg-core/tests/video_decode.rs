@@ -415,6 +415,60 @@ fn truncated_and_garbage_files_give_clear_errors() {
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// A Matroska file made by the ffmpeg program: `frames` of test pattern at 60 fps, with
+/// `audio_s` seconds of tone beside them when > 0.
+fn make_mkv(dir: &Path, name: &str, frames: usize, audio_s: f64) -> PathBuf {
+    let out = dir.join(name);
+    let mut cmd = Command::new("ffmpeg");
+    cmd.args(["-v", "error", "-nostdin", "-y", "-f", "lavfi", "-i"])
+        .arg("testsrc=size=320x240:rate=60");
+    if audio_s > 0.0 {
+        cmd.args([
+            "-f",
+            "lavfi",
+            "-t",
+            &audio_s.to_string(),
+            "-i",
+            "sine=frequency=440",
+        ]);
+    }
+    let st = cmd
+        .args([
+            "-frames:v",
+            &frames.to_string(),
+            "-c:v",
+            "libx264",
+            "-g",
+            "10",
+        ])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    out
+}
+
+/// Issue 18: Matroska declares no frame count; its duration tells that half a file is cut.
+#[test]
+fn a_truncated_matroska_file_is_an_error_and_whole_ones_are_not() {
+    let dir = scratch("mkv");
+    let whole = make_mkv(&dir, "whole.mkv", 100, 0.0);
+    let long_audio = make_mkv(&dir, "long_audio.mkv", 100, 3.0);
+    for file in [&whole, &long_audio] {
+        let v = load_video(file, &opts(None, None, Backend::Auto)).unwrap();
+        assert_eq!(v.frame_count(), 100, "{}", file.display());
+    }
+    let half = half_copy(&whole, &dir);
+    let err = load_video(&half, &opts(None, None, Backend::Auto)).unwrap_err();
+    let msg = err.to_string();
+    assert!(matches!(err, VideoError::Truncated { .. }), "{msg}");
+    assert!(
+        msg.contains("half_whole.mkv") && msg.contains("100 frames"),
+        "{msg}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 #[test]
 fn bad_options_are_rejected() {
     let path = common::data_dir().join("video/pose2sim_single/cam01.mp4");

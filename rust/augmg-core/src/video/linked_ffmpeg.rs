@@ -43,6 +43,9 @@ pub(crate) struct NativeReader {
     channels: usize,
     target: Option<(u32, u32)>,
     declared: usize,
+    /// Whether `declared` was estimated from a duration (containers without a frame count,
+    /// such as Matroska): then a few frames of slack are allowed.
+    estimated: bool,
     discarded: usize,
     packets: usize,
     eof_sent: bool,
@@ -52,6 +55,41 @@ pub(crate) struct NativeReader {
     decoded: ff::frame::Video,
     converted: ff::frame::Video,
     info: StreamInfo,
+}
+
+/// Seconds in a Matroska-style `DURATION` tag (`HH:MM:SS.fraction`).
+fn tag_seconds(tag: &str) -> Option<f64> {
+    let mut parts = tag.trim().split(':');
+    let (h, m, s) = (parts.next()?, parts.next()?, parts.next()?);
+    if parts.next().is_some() {
+        return None;
+    }
+    let seconds =
+        h.parse::<f64>().ok()? * 3600.0 + m.parse::<f64>().ok()? * 60.0 + s.parse::<f64>().ok()?;
+    (seconds.is_finite() && seconds > 0.0).then_some(seconds)
+}
+
+/// Frames a stream without a frame count should hold: its duration (the stream's own, its
+/// `DURATION` tag, or the file's when the video is the only stream) times its rate.
+fn frames_from_duration(
+    input: &ff::format::context::Input,
+    stream: &ff::format::stream::Stream,
+    fps: f64,
+) -> usize {
+    let own = stream.duration() as f64 * f64::from(stream.time_base());
+    let seconds = if stream.duration() > 0 && own.is_finite() {
+        Some(own)
+    } else if let Some(tagged) = stream.metadata().get("DURATION").and_then(tag_seconds) {
+        Some(tagged)
+    } else if input.streams().count() == 1 && input.duration() > 0 {
+        Some(input.duration() as f64 / f64::from(ff::ffi::AV_TIME_BASE))
+    } else {
+        None
+    };
+    match seconds {
+        Some(s) if fps > 0.0 && s * fps < 1e9 => (s * fps).round() as usize,
+        _ => 0,
+    }
 }
 
 fn rate(r: ff::Rational) -> f64 {
@@ -68,7 +106,7 @@ impl NativeReader {
         init();
         let open_err = |e: ff::Error| VideoError::open(path, e.to_string());
         let input = ff::format::input(path).map_err(open_err)?;
-        let (stream_index, time_base, fps, declared, parameters) = {
+        let (stream_index, time_base, fps, declared, estimated, parameters) = {
             let stream = input
                 .streams()
                 .best(ff::media::Type::Video)
@@ -77,11 +115,18 @@ impl NativeReader {
                 f if f > 0.0 => f,
                 _ => rate(stream.rate()),
             };
+            let counted = stream.frames().max(0) as usize;
+            let declared = if counted > 0 {
+                counted
+            } else {
+                frames_from_duration(&input, &stream, fps)
+            };
             (
                 stream.index(),
                 f64::from(stream.time_base()),
                 fps,
-                stream.frames().max(0) as usize,
+                declared,
+                counted == 0,
                 stream.parameters(),
             )
         };
@@ -116,6 +161,7 @@ impl NativeReader {
             channels,
             target: None,
             declared,
+            estimated,
             discarded: 0,
             packets: 0,
             eof_sent: false,
@@ -281,7 +327,13 @@ impl FrameReader for NativeReader {
 
     fn finish(&mut self, decoded: usize) -> Result<(), VideoError> {
         let expected = self.declared.saturating_sub(self.discarded);
-        if self.declared > 0 && decoded < expected {
+        // A duration can round either way and count the last frame's display time.
+        let slack = if self.estimated {
+            (expected / 50).max(2)
+        } else {
+            0
+        };
+        if self.declared > 0 && decoded + slack < expected {
             return Err(VideoError::Truncated {
                 file: self.path.clone(),
                 frame: decoded,
