@@ -13,43 +13,29 @@ pub struct Ceiling {
     pub bytes: u64,
 }
 
-const MIB: u64 = 1 << 20;
+impl Ceiling {
+    const fn mib(what: &'static str, mib: u64) -> Ceiling {
+        Ceiling {
+            what,
+            bytes: mib << 20,
+        }
+    }
+}
 
 /// BVH motion capture (the largest shared file is 3 MB; a day of 120 fps capture ~1 GB).
-pub const BVH: Ceiling = Ceiling {
-    what: "BVH file",
-    bytes: 2048 * MIB,
-};
+pub const BVH: Ceiling = Ceiling::mib("BVH file", 2048);
 /// DeepMimic motion JSON and its humanoid URDF.
-pub const DEEPMIMIC: Ceiling = Ceiling {
-    what: "DeepMimic file",
-    bytes: 512 * MIB,
-};
+pub const DEEPMIMIC: Ceiling = Ceiling::mib("DeepMimic file", 512);
 /// Saved models (recognisers, vocabularies, SVMs).
-pub const MODEL: Ceiling = Ceiling {
-    what: "model file",
-    bytes: 2048 * MIB,
-};
+pub const MODEL: Ceiling = Ceiling::mib("model file", 2048);
 /// Saved motion graphs.
-pub const GRAPH: Ceiling = Ceiling {
-    what: "motion graph file",
-    bytes: 4096 * MIB,
-};
+pub const GRAPH: Ceiling = Ceiling::mib("motion graph file", 4096);
 /// Behaviour model JSON.
-pub const BEHAVIOUR: Ceiling = Ceiling {
-    what: "behaviour file",
-    bytes: 256 * MIB,
-};
+pub const BEHAVIOUR: Ceiling = Ceiling::mib("behaviour file", 256);
 /// 2D keypoint JSON (OpenPose / COCO style).
-pub const KEYPOINTS: Ceiling = Ceiling {
-    what: "keypoints file",
-    bytes: 1024 * MIB,
-};
+pub const KEYPOINTS: Ceiling = Ceiling::mib("keypoints file", 1024);
 /// PNG pictures.
-pub const PNG: Ceiling = Ceiling {
-    what: "PNG file",
-    bytes: 512 * MIB,
-};
+pub const PNG: Ceiling = Ceiling::mib("PNG file", 512);
 
 /// The bytes of `path` if it is a regular file within `ceiling`; otherwise an
 /// `InvalidInput` error saying why (the caller adds the path).

@@ -489,17 +489,24 @@ mod tests {
         data
     }
 
-    #[test]
-    fn person_settings_are_saved_and_version_1_files_load_without_them() {
-        let clips = [figure("slide", 40), figure("bob", 40)];
+    /// Gray videos of `clips` (64 x 48) and their whole-clip labels (slide, then bob).
+    fn labelled(clips: &[Vec<u8>]) -> (Vec<GrayVideo<'_>>, Vec<Vec<Option<String>>>) {
         let videos: Vec<GrayVideo<'_>> = clips
             .iter()
             .map(|d| GrayVideo::new(d, 64, 48).unwrap())
             .collect();
-        let labels: Vec<Vec<Option<String>>> = ["slide", "bob"]
+        let labels = ["slide", "bob"]
             .iter()
-            .map(|a| vec![Some(a.to_string()); 40])
+            .zip(&videos)
+            .map(|(a, v)| vec![Some(a.to_string()); v.len()])
             .collect();
+        (videos, labels)
+    }
+
+    #[test]
+    fn person_settings_are_saved_and_version_1_files_load_without_them() {
+        let clips = [figure("slide", 40), figure("bob", 40)];
+        let (videos, labels) = labelled(&clips);
         let params = RecognizerParams {
             person: Some(PersonParams {
                 size: 32,
@@ -532,14 +539,7 @@ mod tests {
     #[test]
     fn crafted_models_are_refused_or_predict_without_panicking() {
         let clips = [figure("slide", 30), figure("bob", 30)];
-        let videos: Vec<GrayVideo<'_>> = clips
-            .iter()
-            .map(|d| GrayVideo::new(d, 64, 48).unwrap())
-            .collect();
-        let labels: Vec<Vec<Option<String>>> = ["slide", "bob"]
-            .iter()
-            .map(|a| vec![Some(a.to_string()); 30])
-            .collect();
+        let (videos, labels) = labelled(&clips);
         let params = RecognizerParams {
             vocabulary: VocabularyParams {
                 branching: 3,
