@@ -97,10 +97,13 @@ make_venv .venv-bpy45 scripts/requirements-bpy45.txt
 # --zig links against an old glibc so the wheel really is manylinux_2_28 (plain
 # `--compatibility manylinux_2_28` fails on this glibc); zig comes from the ziglang pip package.
 export PATH="$ROOT/.venv/bin:$PATH"
-log "building wheel (maturin --release --zig)"
+# AUGMG_WHEEL_PROFILE: the Cargo profile of the wheel: `ci` (the default: optimised like
+# release, without link-time optimisation) or `release` (thin LTO, for publishing).
+profile="${AUGMG_WHEEL_PROFILE:-ci}"
+log "building wheel (maturin --profile $profile --zig)"
 mkdir -p dist
 rm -f dist/augmg-*.whl
-maturin build --release --zig -o dist --interpreter "$ROOT/.venv/bin/python"
+maturin build --profile "$profile" --zig -o dist --interpreter "$ROOT/.venv/bin/python"
 wheels=(dist/augmg-*.whl)
 if [[ ${#wheels[@]} -ne 1 || ! -f "${wheels[0]}" ]]; then
   echo "[setup] error: expected exactly one wheel in dist/, found: ${wheels[*]}" >&2
