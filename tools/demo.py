@@ -28,6 +28,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import subprocess
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -40,6 +42,8 @@ from augmg.recognition import Evaluation
 
 from tools import demo_scene
 from tools.render import dataset
+
+REPO = Path(__file__).resolve().parents[1]
 
 #: The known chain the reference performance is drawn from (zero diagonal, rows sum to 1).
 DEFAULT_CHAIN: dict[str, dict[str, float]] = {
@@ -78,17 +82,10 @@ def _step(report: dict[str, Any], name: str, t0: float) -> None:
     print(f"[{time.strftime('%H:%M:%S')}] {name}: {report['seconds'][name]} s", flush=True)
 
 
-def run(args: argparse.Namespace) -> dict[str, Any]:
-    """Runs the demo; returns the report (also written to ``out/report.json``)."""
-    out: Path = args.out.resolve()
-    out.mkdir(parents=True, exist_ok=True)
-    report: dict[str, Any] = {"seed": args.seed}
-    start = time.perf_counter()
-
-    t = time.perf_counter()
-    library = dataset.load_library()
+def demo_takes(args: argparse.Namespace) -> dict[str, dict[str, Any]]:
+    """The demo's takes by name: render options of ``dataset.render_performance``."""
     views = ("front", "left", "right", "back")
-    takes = {
+    return {
         "train": dict(count=48, seed=1, variant=None, views=views),
         "heldout": dict(count=12, seed=2, variant=None, views=views),
         "reference": dict(
@@ -99,17 +96,58 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             chain=DEFAULT_CHAIN,
         ),
     }
-    manifests = {}
-    for name, options in takes.items():
+
+
+def render_takes(out: Path, jobs: Sequence[tuple[str, dict[str, Any]]]) -> dict[str, Any]:
+    """Renders each ``(name, options)`` take into ``out/video/<name>`` (its videos, labels and
+    ``manifest.json``); returns the manifests by name."""
+    library = dataset.load_library()
+    made = {}
+    for name, options in jobs:
         folder = out / "video" / name
-        manifest_path = folder / "manifest.json"
+        opts = dict(options)
+        count = int(opts.pop("count"))
+        made[name] = dataset.render_performance(
+            folder, library, count, check_frames=1, quiet=True, **opts
+        )
+        (folder / "manifest.json").write_text(json.dumps(made[name]))
+    return made
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Runs the demo; returns the report (also written to ``out/report.json``)."""
+    out: Path = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    report: dict[str, Any] = {"seed": args.seed}
+    start = time.perf_counter()
+
+    t = time.perf_counter()
+    library = dataset.load_library()
+    takes = demo_takes(args)
+    manifests = {}
+    todo = []
+    for name, options in takes.items():
+        manifest_path = out / "video" / name / "manifest.json"
         if manifest_path.is_file() and not args.rerender:
             manifests[name] = json.loads(manifest_path.read_text())
-            continue
-        manifests[name] = dataset.render_performance(
-            folder, library, int(options.pop("count")), check_frames=1, quiet=True, **options
-        )
-        manifest_path.write_text(json.dumps(manifests[name]))
+        else:
+            todo.append((name, options))
+    # Two Blender processes: the training take in a second one (``--render-take``), the
+    # others here (about the same number of frames each). Each take is rendered from its own
+    # seed, so the videos are the same as when rendered one after the other.
+    second = None
+    if len(todo) > 1 and "train" in dict(todo):
+        todo.remove(("train", takes["train"]))
+        command = [sys.executable, "-m", "tools.demo", "--render-take", "train"]
+        command += ["--out", str(out), "--actions", str(args.actions), "--seed", str(args.seed)]
+        second = subprocess.Popen(command, cwd=REPO)
+    try:
+        manifests.update(render_takes(out, todo))
+    finally:
+        if second is not None and second.wait() != 0:
+            raise RuntimeError(f"rendering the training take failed (exit {second.returncode})")
+    if second is not None:
+        manifests["train"] = json.loads((out / "video" / "train" / "manifest.json").read_text())
     _step(report, "render reference videos", t)
 
     def pairs(name: str) -> tuple[list[Path], list[Path]]:
@@ -263,12 +301,20 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     p.add_argument("--check-frames", type=int, default=4)
     p.add_argument("--rerender", action="store_true", help="render again even if cached")
+    takes = ("train", "heldout", "reference")
+    p.add_argument("--render-take", choices=takes, help=argparse.SUPPRESS)
     return p.parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Runs the demo with command-line options ``argv`` (default ``sys.argv``)."""
-    run(parse_args(argv))
+    """Runs the demo with command-line options ``argv`` (default ``sys.argv``); with
+    ``--render-take NAME`` only renders that take (the demo's second rendering process)."""
+    args = parse_args(argv)
+    if args.render_take:
+        name = args.render_take
+        render_takes(args.out.resolve(), [(name, demo_takes(args)[name])])
+        return 0
+    run(args)
     return 0
 
 
