@@ -1,7 +1,7 @@
 """Issue 18: what a user types or loads ends in a clear error naming the argument or file, fast
 and without a large allocation, never an abort. Each case is one reproduction from the issue,
 run in a child process so that an abort (SIGABRT from a failed allocation) fails the test
-instead of killing pytest; the child's peak memory (``ru_maxrss``) is checked as well."""
+instead of killing pytest; the child's peak memory (``VmHWM``) is checked as well."""
 
 from __future__ import annotations
 
@@ -36,7 +36,11 @@ def run_case(body: str, timeout: float = 60.0) -> dict:
         except Exception as e:  # the behaviour under test: a Python exception, not an abort
             error = f"{{type(e).__name__}}: {{e}}"
         seconds = time.perf_counter() - t0
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        try:  # this process's own high-water mark (ru_maxrss counts the forking parent's too)
+            status = open("/proc/self/status").read().split("VmHWM:")[1]
+            peak = int(status.split()[0]) / 1024
+        except (OSError, IndexError):
+            peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         print(json.dumps({{"error": error, "seconds": seconds, "peak_mb": peak}}))
         """
     ).format(body=textwrap.indent(textwrap.dedent(body), "    "))
