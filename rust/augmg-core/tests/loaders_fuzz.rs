@@ -101,3 +101,17 @@ proptest! {
         }
     }
 }
+
+/// Found by `cargo fuzz run graph_loader`: a sealed graph whose database holds no clips loaded
+/// and then panicked when its transitions were rated.
+#[test]
+fn a_graph_without_clips_is_refused() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/graph_without_clips.augmg");
+    let err = MotionGraph::load(&path).expect_err("a graph without clips loaded");
+    let text = err.to_string();
+    assert!(
+        text.contains("graph_without_clips.augmg") && text.contains("no clips"),
+        "{text}"
+    );
+}

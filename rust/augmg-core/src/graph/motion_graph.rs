@@ -288,8 +288,10 @@ impl MotionGraph {
     /// What `load` checks beyond the encoding: the clips, the window and weights, the graph.
     fn check_loaded(&self) -> Result<(), String> {
         self.db.check()?;
-        let joints = self.db.clips().first().map(|c| c.motion.joint_count());
-        if self.window == 0 || joints.is_some_and(|j| self.weights.len() != j) {
+        let Some(joints) = self.db.clips().first().map(|c| c.motion.joint_count()) else {
+            return Err("the graph has no clips (a built graph has at least one)".into());
+        };
+        if self.window == 0 || self.weights.len() != joints {
             return Err("window or joint weights do not fit the clips".into());
         }
         if self.weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
@@ -721,11 +723,16 @@ impl MotionGraph {
                 path: path.to_path_buf(),
                 source,
             })?;
-        let shown = path.display();
+        Self::from_bytes(&bytes, &path.display().to_string())
+    }
+
+    /// A graph from the bytes of a saved file, checked like [`MotionGraph::load`] checks it;
+    /// errors start with `shown` (the file's name).
+    pub fn from_bytes(bytes: &[u8], shown: &str) -> Result<MotionGraph, GraphError> {
         let corrupt =
             |e: postcard::Error| GraphError::Invalid(format!("{shown}: corrupt motion graph: {e}"));
-        let mut graph: MotionGraph = if container::is_container(&bytes) {
-            let sealed = container::open(KIND, FORMAT_VERSION, &bytes).map_err(|r| {
+        let mut graph: MotionGraph = if container::is_container(bytes) {
+            let sealed = container::open(KIND, FORMAT_VERSION, bytes).map_err(|r| {
                 GraphError::Invalid(match r {
                     Refusal::Damaged => {
                         format!("{shown}: the motion graph file is damaged (checksum mismatch)")
@@ -739,7 +746,7 @@ impl MotionGraph {
             })?;
             postcard::from_bytes(sealed.payload).map_err(corrupt)?
         } else {
-            Self::decode_legacy(&bytes, &shown.to_string())?
+            Self::decode_legacy(bytes, shown)?
         };
         graph
             .check_loaded()
