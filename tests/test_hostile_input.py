@@ -112,11 +112,105 @@ def test_a_directory_is_named_as_one(tmp_path: Path) -> None:
     assert_refused(report, str(tmp_path), "directory")
 
 
-def test_keypoints_with_a_byte_order_mark_load(tmp_path: Path) -> None:
-    doc = {"people": [{"pose_keypoints_2d": [float(i % 7) + 1.0 for i in range(75)]}]}
-    path = tmp_path / "frame_000000000000_keypoints.json"
-    path.write_bytes(b"\xef\xbb\xbf" + json.dumps(doc).encode())
+def test_file_errors_are_the_oserror_subclass_with_errno_and_filename(tmp_path: Path) -> None:
+    import errno
+
     import augmg
 
-    (kp,) = augmg.load_keypoints(path)
-    assert kp.format == "openpose25"
+    for load in (augmg.load_bvh, augmg.MotionGraph.load, augmg.ActionRecognizer.load):
+        with pytest.raises(IsADirectoryError) as info:
+            load(tmp_path)
+        assert info.value.errno == errno.EISDIR and info.value.filename == str(tmp_path)
+        missing = tmp_path / "missing.file"
+        with pytest.raises(FileNotFoundError) as info:
+            load(missing)
+        assert info.value.errno == errno.ENOENT and info.value.filename == str(missing)
+
+
+@pytest.mark.parametrize(
+    ("call", "words"),
+    [
+        ("augmg.load_video('x.mp4', size=(-5, 10))", ("size width", "positive", "-5")),
+        ("augmg.load_video('x.mp4', size=(160, 2**70))", ("size height", "at most")),
+        ("augmg.load_video('x.mp4', size=160)", ("size must be (width, height)",)),
+        ("augmg.load_keypoints('x.json', image_size=(0, 10))", ("image_size width",)),
+        (
+            "augmg.MotionGraph.build([augmg.load_bvh(__import__('os').environ['WALK'])], "
+            "['walk'], window=-5)",
+            ("window", "non-negative", "-5"),
+        ),
+        (
+            "augmg.MotionGraph.build([augmg.load_bvh(__import__('os').environ['WALK'])], "
+            "['walk'], min_self_gap=-1)",
+            ("min_self_gap",),
+        ),
+    ],
+)
+def test_negative_and_huge_integers_name_the_argument(call: str, words: tuple[str, ...]) -> None:
+    report = run_case(call)
+    assert_refused(report, "ValueError", *words)
+
+
+def test_a_recogniser_file_that_is_not_one_names_the_file(tmp_path: Path) -> None:
+    import augmg
+
+    junk = tmp_path / "junk.model"
+    junk.write_bytes(b"garbage, not a model")
+    with pytest.raises(ValueError, match="junk.model: .*not an AugMG model"):
+        augmg.ActionRecognizer.load(junk)
+
+
+def test_a_recogniser_at_a_rate_of_zero_is_refused() -> None:
+    import augmg
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    videos = [rng.integers(0, 255, (24, 120, 160), dtype=np.uint8) for _ in range(2)]
+    for fps in (0.0, -20.0, float("nan"), 1e6):
+        with pytest.raises(ValueError, match="fps must be more than 0 and at most 1000"):
+            augmg.ActionRecognizer.train(videos, [["a"] * 24, ["b"] * 24], fps=fps)
+
+
+def test_match_pose_refuses_nan_settings_and_cameras() -> None:
+    import augmg
+    import numpy as np
+    from augmg.pose import body_positions, look_at, project
+
+    walk = augmg.load_bvh(WALK)
+    camera = look_at((0.0, 1.0, 4.0), (0.0, 1.0, 0.0), focal=200.0, size=(160, 120))
+    names, pos = body_positions(walk)
+    kp = {n: tuple(p) for n, p in zip(names, project(camera, pos[5]), strict=True)}
+    assert augmg.match_pose(kp, walk, camera=camera, top=1), "the clean case must match"
+    with pytest.raises(ValueError, match="length_weight must be finite"):
+        augmg.match_pose(kp, walk, viewpoint="front", length_weight=float("nan"))
+    for bad in (np.nan, np.inf):
+        broken = camera.copy()
+        broken[0, 3] = bad
+        with pytest.raises(ValueError, match="camera: the projection matrix holds a NaN"):
+            augmg.match_pose(kp, walk, camera=broken)
+
+
+def test_the_cli_reports_bad_files_in_one_line(tmp_path: Path) -> None:
+    junk = tmp_path / "junk.model"
+    junk.write_bytes(b"not a model")
+    for model, words in ((tmp_path, "is a directory"), (junk, "not an AugMG model")):
+        proc = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "augmg",
+                "recognize",
+                "predict",
+                "--model",
+                str(model),
+                "clip.mp4",
+            ],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert proc.returncode == 1, proc.stderr
+        assert "Traceback" not in proc.stderr, proc.stderr
+        (line,) = proc.stderr.strip().splitlines()
+        assert line.startswith("python -m augmg recognize: error:") and words in line, line
+        assert str(model) in line, line

@@ -117,7 +117,12 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] not in commands:
         print(__doc__.strip(), file=sys.stderr)
         return 2
-    return int(commands[argv[0]](argv[1:]) or 0)
+    try:
+        return int(commands[argv[0]](argv[1:]) or 0)
+    except (OSError, ValueError) as e:
+        # Bad input (a missing, damaged or foreign file, a bad setting): one line, no traceback.
+        print(f"python -m augmg {argv[0]}: error: {e}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

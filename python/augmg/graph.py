@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from augmg import _native
+from augmg import _args, _native
 from augmg._native import AugmentCandidate, Motion, Progress
 from augmg._saved import SavedNative
 
@@ -109,12 +109,12 @@ class MotionGraph(SavedNative):
         native = _native.MotionGraph.build(
             list(clips),
             per_frame,
-            window,
+            _args.count("window", window),
             threshold,
             fps,
             None if weights is None else list(weights),
             None if pair_thresholds is None else dict(pair_thresholds),
-            min_self_gap,
+            None if min_self_gap is None else _args.count("min_self_gap", min_self_gap),
             progress,
         )
         return cls(native)

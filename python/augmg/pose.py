@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from augmg import _native
+from augmg import _args, _native
 
 __all__ = [
     "BODY_EXTRAS",
@@ -379,7 +379,7 @@ def load_keypoints(
     ``format`` forces a layout (``"openpose25"``, ``"openpose18"``, ``"coco17"``,
     ``"mediapipe33"``, ``"body"``).
     """
-    size = None if image_size is None else (int(image_size[0]), int(image_size[1]))
+    size = None if image_size is None else _args.size("image_size", image_size)
     return [
         Keypoints._from_native(d) for d in _native.read_keypoints(os.fspath(path), format, size)
     ]

@@ -28,7 +28,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from augmg import _native
+from augmg import _args, _native
 from augmg._native import WORKING_FPS, WORKING_SIZE, VideoError
 
 __all__ = [
@@ -144,7 +144,7 @@ def load_video(
     truncated or corrupt input.
     """
     if size is not None:
-        size = (int(size[0]), int(size[1]))
+        size = _args.size("size", size)
     frames, info = _native.load_video(
         os.fspath(path),
         size,

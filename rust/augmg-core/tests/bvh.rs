@@ -178,9 +178,10 @@ fn bvh_error(text: &[u8]) -> (usize, String) {
 }
 
 #[test]
-fn small_file_parses_names_with_spaces_crlf_and_tabs() {
+fn small_file_parses_names_with_spaces_crlf_cr_and_tabs() {
     let crlf = SMALL.replace('\n', "\r\n");
-    for text in [SMALL.to_string(), crlf] {
+    let cr = SMALL.replace('\n', "\r");
+    for text in [SMALL.to_string(), crlf, cr] {
         let m = parse_bvh(text.as_bytes(), "small").unwrap();
         assert_eq!(m.skeleton().joints()[1].name, "Left Leg");
         assert_eq!(m.frame_count(), 2);
@@ -191,6 +192,16 @@ fn small_file_parses_names_with_spaces_crlf_and_tabs() {
             vec![DVec3::new(0.0, -3.0, 0.0)]
         );
     }
+}
+
+/// Issue 18: a file with lone CR line ends (old Mac) names the right line, not line 1.
+#[test]
+fn errors_in_cr_only_files_name_the_line() {
+    let cr = SMALL.replace("11 21", "11 abc").replace('\n', "\r");
+    let (line, message) = bvh_error(cr.as_bytes());
+    assert_eq!(line, 20, "{message}");
+    let nul = SMALL.replace("Frames", "\0Frames").replace('\n', "\r");
+    assert_eq!(bvh_error(nul.as_bytes()).0, 17);
 }
 
 #[test]

@@ -12,6 +12,9 @@ use augmg_core::recognition::RecognitionError;
 use augmg_core::video::VideoError as CoreVideoError;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::PyErrArguments;
+use std::fmt::Display;
+use std::io;
 
 pyo3::create_exception!(
     _native,
@@ -34,6 +37,60 @@ pyo3::create_exception!(
     "A video or image sequence that cannot be decoded; the message names the file and frame."
 );
 
+/// The arguments of `OSError(errno, strerror, filename)`: Python picks the subclass from the
+/// errno (`FileNotFoundError`, `IsADirectoryError`, `PermissionError`, ...).
+struct OsErrorArgs {
+    errno: Option<i32>,
+    kind: io::ErrorKind,
+    strerror: String,
+    filename: String,
+}
+
+impl PyErrArguments for OsErrorArgs {
+    fn arguments(self, py: Python<'_>) -> Py<PyAny> {
+        // The platform's own number for errors that did not come from the OS.
+        let name = match self.kind {
+            io::ErrorKind::NotFound => Some("ENOENT"),
+            io::ErrorKind::PermissionDenied => Some("EACCES"),
+            io::ErrorKind::IsADirectory => Some("EISDIR"),
+            io::ErrorKind::NotADirectory => Some("ENOTDIR"),
+            io::ErrorKind::AlreadyExists => Some("EEXIST"),
+            io::ErrorKind::InvalidInput => Some("EINVAL"),
+            io::ErrorKind::FileTooLarge => Some("EFBIG"),
+            io::ErrorKind::OutOfMemory => Some("ENOMEM"),
+            _ => None,
+        };
+        let errno = self.errno.or_else(|| {
+            let module = py.import("errno").ok()?;
+            module.getattr(name?).ok()?.extract::<i32>().ok()
+        });
+        let args = match errno {
+            Some(n) => (n, self.strerror, self.filename).into_pyobject(py),
+            None => (Option::<i32>::None, self.strerror, self.filename).into_pyobject(py),
+        };
+        args.map_or_else(|_| py.None(), |t| t.into_any().unbind())
+    }
+}
+
+/// An `OSError` of the right subclass for `source`, naming `path`: str() reads
+/// "[Errno 21] is a directory, not a BVH file: '/tmp'".
+pub fn os_error(path: impl Display, source: &io::Error) -> PyErr {
+    let text = source.to_string();
+    let strerror = match source.raw_os_error() {
+        Some(n) => text
+            .strip_suffix(&format!(" (os error {n})"))
+            .unwrap_or(&text)
+            .to_string(),
+        None => text,
+    };
+    PyOSError::new_err(OsErrorArgs {
+        errno: source.raw_os_error(),
+        kind: source.kind(),
+        strerror,
+        filename: path.to_string(),
+    })
+}
+
 /// A core error as the Python exception a caller sees.
 pub trait ToPyErr {
     /// The exception for this error: `OSError` for files, `ValueError` for bad input, ...
@@ -55,7 +112,7 @@ impl ToPyErr for MotionError {
     fn to_py_err(self) -> PyErr {
         match self {
             MotionError::Bvh { .. } => BvhError::new_err(self.to_string()),
-            MotionError::Io { .. } => PyOSError::new_err(self.to_string()),
+            MotionError::Io { path, source } => os_error(path.display(), &source),
             MotionError::Invalid(_) => PyValueError::new_err(self.to_string()),
         }
     }
@@ -65,29 +122,34 @@ impl ToPyErr for GraphError {
     fn to_py_err(self) -> PyErr {
         match self {
             GraphError::Motion(e) => e.to_py_err(),
-            GraphError::Io { .. } => PyOSError::new_err(self.to_string()),
+            GraphError::Io { path, source } => os_error(path.display(), &source),
             GraphError::Invalid(_) => PyValueError::new_err(self.to_string()),
             GraphError::Cancelled => Cancelled::new_err("cancelled"),
         }
     }
 }
 
-/// `ToPyErr` for errors whose `Io` variant is an `OSError` and every other a `ValueError`.
+/// `ToPyErr` for errors whose `Io` variant is an `OSError` and every other a `ValueError`;
+/// `$shown` turns the variant's path into text.
 macro_rules! io_or_value_error {
-    ($($error:ty),*) => {$(
+    ($($error:ty => $shown:expr),*) => {$(
         impl ToPyErr for $error {
             fn to_py_err(self) -> PyErr {
-                if matches!(self, Self::Io { .. }) {
-                    PyOSError::new_err(self.to_string())
-                } else {
-                    PyValueError::new_err(self.to_string())
+                match self {
+                    Self::Io { path, source } => os_error($shown(&path), &source),
+                    other => PyValueError::new_err(other.to_string()),
                 }
             }
         }
     )*};
 }
 
-io_or_value_error!(LearnError, PngError, PoseError, BehaviourError);
+io_or_value_error!(
+    LearnError => |p: &String| p.clone(),
+    BehaviourError => |p: &String| p.clone(),
+    PoseError => |p: &std::path::PathBuf| p.display().to_string(),
+    PngError => |p: &std::path::PathBuf| p.display().to_string()
+);
 
 impl ToPyErr for FeatureError {
     fn to_py_err(self) -> PyErr {
@@ -102,7 +164,7 @@ impl ToPyErr for RecognitionError {
     fn to_py_err(self) -> PyErr {
         match self {
             RecognitionError::Cancelled => Cancelled::new_err("cancelled"),
-            RecognitionError::Learn(LearnError::Io { .. }) => PyOSError::new_err(self.to_string()),
+            RecognitionError::Learn(e @ LearnError::Io { .. }) => e.to_py_err(),
             RecognitionError::Pose(e) => e.to_py_err(),
             _ => PyValueError::new_err(self.to_string()),
         }

@@ -32,10 +32,7 @@ pub fn read_bvh(path: &Path) -> Result<Motion, MotionError> {
 /// Parses BVH text; `file` names the source in error messages.
 pub fn parse_bvh(bytes: &[u8], file: &str) -> Result<Motion, MotionError> {
     let text = decode(bytes, file)?;
-    let lines: Vec<&str> = text
-        .split('\n')
-        .map(|l| l.strip_suffix('\r').unwrap_or(l))
-        .collect();
+    let lines = split_lines(text);
     let mut header = Header::new(&lines, file);
     let joints = header.hierarchy()?;
     let (declared, frame_time, data_start) = header.motion_section()?;
@@ -50,8 +47,23 @@ pub fn parse_bvh(bytes: &[u8], file: &str) -> Result<Motion, MotionError> {
     Ok(motion)
 }
 
+/// The lines of `text` ended by LF, CR LF or a lone CR (old Mac files), without their ends.
+fn split_lines(text: &str) -> Vec<&str> {
+    text.split('\n')
+        .flat_map(|l| l.strip_suffix('\r').unwrap_or(l).split('\r'))
+        .collect()
+}
+
 fn decode<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, MotionError> {
-    let line_of = |pos: usize| bytes[..pos].iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_of = |pos: usize| {
+        let before = &bytes[..pos];
+        let lone_cr = before
+            .windows(2)
+            .filter(|w| w[0] == b'\r' && w[1] != b'\n')
+            .count()
+            + usize::from(before.last() == Some(&b'\r'));
+        before.iter().filter(|&&b| b == b'\n').count() + lone_cr + 1
+    };
     let text = std::str::from_utf8(bytes).map_err(|e| {
         MotionError::bvh(
             file,

@@ -56,6 +56,27 @@ impl Default for MatchOptions {
     }
 }
 
+impl MatchOptions {
+    /// Refuses settings no match can use (NaN or negative weights, NaN turns or scores),
+    /// naming the setting.
+    pub fn check(&self) -> Result<(), PoseError> {
+        let bad = |what: String| Err(PoseError::Invalid(what));
+        if !(self.length_weight.is_finite() && self.length_weight >= 0.0) {
+            return bad(format!(
+                "length_weight must be finite and >= 0, got {}",
+                self.length_weight
+            ));
+        }
+        if let Some(y) = self.yaw_offsets.iter().find(|y| !y.is_finite()) {
+            return bad(format!("yaw_offsets must be finite degrees, got {y}"));
+        }
+        if self.min_score.is_nan() {
+            return bad("min_score must be a number, got NaN".into());
+        }
+        Ok(())
+    }
+}
+
 /// One matched mocap frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MatchCandidate {
@@ -211,6 +232,14 @@ pub fn match_pose(
     top: usize,
     opts: &MatchOptions,
 ) -> Result<Vec<MatchCandidate>, PoseError> {
+    opts.check()?;
+    if let MatchView::Camera(cam) = view {
+        if !cam.p.iter().flatten().all(|v| v.is_finite()) {
+            return Err(PoseError::Invalid(
+                "camera: the projection matrix holds a NaN or infinite value".into(),
+            ));
+        }
+    }
     let body = kp.body();
     let target = part_features(&body.xy[..15], &body.scores[..15], opts.min_score);
     let parts = target.weight.iter().filter(|w| **w > 0.0).count();

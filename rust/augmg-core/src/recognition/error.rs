@@ -27,3 +27,26 @@ pub enum RecognitionError {
     #[error("cancelled")]
     Cancelled,
 }
+
+impl RecognitionError {
+    /// The error of reading the model file `path`: what the bytes failed with, after the
+    /// file's name (errors of opening it name it already).
+    pub(crate) fn in_file(self, path: &std::path::Path) -> RecognitionError {
+        match self {
+            e @ RecognitionError::Learn(LearnError::Io { .. }) => e,
+            e => RecognitionError::Invalid(format!("{}: {e}", path.display())),
+        }
+    }
+}
+
+/// Refuses a working rate no recogniser can run at (the saved model would keep it).
+pub(crate) fn check_rate(fps: f64) -> Result<(), RecognitionError> {
+    if fps > 0.0 && fps <= crate::motion::MAX_FPS {
+        Ok(())
+    } else {
+        Err(RecognitionError::Invalid(format!(
+            "fps must be more than 0 and at most {} frames per second, got {fps}",
+            crate::motion::MAX_FPS
+        )))
+    }
+}

@@ -131,7 +131,7 @@ impl RecognizerParams {
     pub fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
         let v = Setting { name, value };
         match name {
-            "fps" => self.fps = v.float()?,
+            "fps" => self.fps = v.rate()?,
             "person" => {
                 self.person = match v.value {
                     SettingValue::Absent => None,
@@ -252,6 +252,13 @@ impl Setting<'_> {
             SettingValue::Int(i) => Ok(i as f64),
             _ => Err(self.wrong("a number")),
         }
+    }
+
+    /// A frame rate: more than 0 and at most [`crate::motion::MAX_FPS`] frames per second.
+    pub(super) fn rate(&self) -> Result<f64, SettingError> {
+        let fps = self.float()?;
+        super::error::check_rate(fps).map_err(|e| SettingError::Invalid(e.to_string()))?;
+        Ok(fps)
     }
 
     pub(super) fn int_in<T: TryFrom<i64>>(&self) -> Result<T, SettingError> {

@@ -119,15 +119,6 @@ impl PoseParams {
     /// Sets one setting by its name in [`PoseParams::SETTINGS`].
     pub fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
         let v = Setting { name, value };
-        let positive = |x: f64| {
-            if x > 0.0 && x.is_finite() {
-                Ok(x)
-            } else {
-                Err(SettingError::Invalid(format!(
-                    "{name} must be above 0, got {x}"
-                )))
-            }
-        };
         let within = |x: f64, lo: f64, hi: f64| {
             if (lo..=hi).contains(&x) {
                 Ok(x)
@@ -139,7 +130,7 @@ impl PoseParams {
         };
         let frames = |n: usize| within(n as f64, 0.0, MAX_FRAMES as f64).map(|x| x as usize);
         match name {
-            "fps" => self.fps = within(positive(v.float()?)?, 0.0, 1000.0)?,
+            "fps" => self.fps = v.rate()?,
             "window" => self.window = frames(v.count()?)?,
             "window_step" => self.window_step = frames(v.count()?)?.max(1),
             "scale_window" => self.scale_window = frames(v.count()?)?,

@@ -56,6 +56,7 @@ impl PoseRecognizer {
         if tracks.is_empty() {
             return Err(RecognitionError::Invalid("no training tracks".into()));
         }
+        super::error::check_rate(params.fps)?;
         if tracks.len() != labels.len() {
             return Err(RecognitionError::Invalid(format!(
                 "{} tracks but {} label lists",
@@ -263,7 +264,7 @@ impl PoseRecognizer {
 
     /// Reads a recogniser written by [`PoseRecognizer::save`].
     pub fn load(path: &Path) -> Result<Self, RecognitionError> {
-        Self::from_bytes(&persist::load(path)?)
+        Self::from_bytes(&persist::load(path)?).map_err(|e| e.in_file(path))
     }
 }
 

@@ -206,6 +206,7 @@ impl ActionRecognizer {
         if videos.is_empty() {
             return Err(RecognitionError::Invalid("no training videos".into()));
         }
+        super::error::check_rate(params.fps)?;
         if videos.len() != labels.len() {
             return Err(RecognitionError::Invalid(format!(
                 "{} videos but {} label lists",
@@ -460,7 +461,7 @@ impl ActionRecognizer {
 
     /// Reads a recogniser written by [`ActionRecognizer::save`].
     pub fn load(path: &Path) -> Result<Self, RecognitionError> {
-        Self::from_bytes(&persist::load(path)?)
+        Self::from_bytes(&persist::load(path)?).map_err(|e| e.in_file(path))
     }
 }
 
