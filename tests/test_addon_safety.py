@@ -242,6 +242,21 @@ def test_failure_after_the_armature_exists_cleans_up(blank, addon, tmp_path, mon
     assert id_counts(bpy) == counts
 
 
+def test_an_offset_of_1e308_is_refused_with_its_file_and_line(blank, addon, tmp_path):
+    """Issue 18: ``OFFSET 1e308`` gave "(34, 'Numerical result out of range')" (5.0) or
+    "key "chest" not found" (4.5) without file or line."""
+    bpy = blank
+    lines = WALK.read_text().splitlines(keepends=True)
+    at = next(i for i, line in enumerate(lines) if line.strip().startswith("OFFSET"))
+    lines[at] = "OFFSET 1e308 0 0\n"
+    path = tmp_path / "huge_offset.bvh"
+    path.write_text("".join(lines))
+    counts = id_counts(bpy)
+    with pytest.raises(RuntimeError, match=f"huge_offset.bvh:{at + 1}: .*beyond"):
+        bpy.ops.augmg.import_mocap(filepath=str(path))
+    assert id_counts(bpy) == counts
+
+
 def test_rates_and_frames_blender_cannot_hold_are_refused_first(blank, addon, tmp_path):
     """Issue 18: a frame time of 1e-10 s or 1e-5 s with Update Scene FPS, a start frame past
     Blender's last frame: an error naming the file, and nothing made or changed."""

@@ -5,6 +5,11 @@
 //! Layout: `AUGMG\x02`, kind length (1 byte), kind (UTF-8), version (u32 LE), CRC-32 (u32 LE)
 //! of kind + version + payload, payload. Older layouts are read by their owners
 //! (`learn::persist`, `MotionGraph::load`).
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 /// Magic tag of the container.
 pub const MAGIC: &[u8; 6] = b"AUGMG\x02";
@@ -46,6 +51,12 @@ fn checksum(kind: &[u8], version: [u8; 4], payload: &[u8]) -> u32 {
     h.finalize()
 }
 
+/// The little-endian `u32` at byte `at`, if `bytes` hold it whole.
+pub(crate) fn le_u32_at(bytes: &[u8], at: usize) -> Option<u32> {
+    let b: [u8; 4] = bytes.get(at..at.checked_add(4)?)?.try_into().ok()?;
+    Some(u32::from_le_bytes(b))
+}
+
 /// Whether `bytes` start like a container.
 pub fn is_container(bytes: &[u8]) -> bool {
     bytes.starts_with(MAGIC)
@@ -71,27 +82,22 @@ pub fn seal(kind: &str, version: u32, payload: &[u8]) -> Vec<u8> {
 /// Opens a container of `kind`: checks the checksum first (damage), then the kind and that
 /// the version is at most `max_version`.
 pub fn open<'a>(kind: &str, max_version: u32, bytes: &'a [u8]) -> Result<Sealed<'a>, Refusal> {
-    if !is_container(bytes) || bytes.len() <= MAGIC.len() {
+    let (true, Some(&n)) = (is_container(bytes), bytes.get(MAGIC.len())) else {
         return Err(Refusal::NotContainer);
-    }
-    let n = bytes[MAGIC.len()] as usize;
+    };
+    let n = usize::from(n);
     let kind_start = MAGIC.len() + 1;
-    let version_end = kind_start + n + 4;
-    let payload_start = version_end + 4;
-    if bytes.len() < payload_start {
+    let version_at = kind_start + n;
+    let payload_start = version_at + 8;
+    let (Some(found), Some(version), Some(stored), Some(payload)) = (
+        bytes.get(kind_start..version_at),
+        le_u32_at(bytes, version_at),
+        le_u32_at(bytes, version_at + 4),
+        bytes.get(payload_start..),
+    ) else {
         return Err(Refusal::Truncated);
-    }
-    let found = &bytes[kind_start..kind_start + n];
-    let v: [u8; 4] = bytes[kind_start + n..version_end]
-        .try_into()
-        .expect("4 bytes");
-    let stored = u32::from_le_bytes(
-        bytes[version_end..payload_start]
-            .try_into()
-            .expect("4 bytes"),
-    );
-    let payload = &bytes[payload_start..];
-    if checksum(found, v, payload) != stored {
+    };
+    if checksum(found, version.to_le_bytes(), payload) != stored {
         return Err(Refusal::Damaged);
     }
     if found != kind.as_bytes() {
@@ -99,7 +105,6 @@ pub fn open<'a>(kind: &str, max_version: u32, bytes: &'a [u8]) -> Result<Sealed<
             found: String::from_utf8_lossy(found).into_owned(),
         });
     }
-    let version = u32::from_le_bytes(v);
     if version > max_version {
         return Err(Refusal::TooNew { version });
     }

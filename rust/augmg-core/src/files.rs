@@ -1,5 +1,10 @@
 //! Reading files a user names: regular files only, within a size ceiling per format, so
 //! `/dev/zero`, a FIFO or a runaway file is refused before anything is allocated.
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 use std::io::{self, Read};
 use std::path::Path;

@@ -204,6 +204,27 @@ fn errors_in_cr_only_files_name_the_line() {
     assert_eq!(bvh_error(nul.as_bytes()).0, 17);
 }
 
+/// Issue 18: `OFFSET 1e308` (and any number past `MAX_VALUE`) names its file and line.
+#[test]
+fn numbers_beyond_any_real_file_name_the_line() {
+    let (line, message) = bvh_error(
+        SMALL
+            .replace("OFFSET 1 -2 0", "OFFSET 1e308 -2 0")
+            .as_bytes(),
+    );
+    assert_eq!(line, 8, "{message}");
+    assert!(
+        message.contains("OFFSET x") && message.contains("beyond"),
+        "{message}"
+    );
+    let (line, message) = bvh_error(SMALL.replace("11 21", "11 -2e12").as_bytes());
+    assert_eq!(line, 20, "{message}");
+    assert!(
+        message.contains("value 5") && message.contains("beyond"),
+        "{message}"
+    );
+}
+
 #[test]
 fn bad_inputs_name_the_line() {
     let cases: Vec<(Vec<u8>, usize, &str)> = vec![

@@ -1,4 +1,9 @@
 //! `MotionGraph`: build from a clip database, walk, summarise, save and load.
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -768,7 +773,7 @@ impl MotionGraph {
                 "{shown}: not an AugMG motion graph file"
             )));
         }
-        let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
+        let version = container::le_u32_at(bytes, 8).unwrap_or_default();
         let corrupt =
             |e: postcard::Error| GraphError::Invalid(format!("{shown}: corrupt motion graph: {e}"));
         Ok(match version {

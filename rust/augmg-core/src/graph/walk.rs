@@ -1,5 +1,10 @@
 //! Walks: the cheapest path that plays a label sequence with given durations (exact
 //! dynamic programming over (node, frame)), and seeded random walks.
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 use super::database::ClipDatabase;
 use super::structure::{EdgeKind, GraphStructure};

@@ -2,6 +2,11 @@
 //! model kind, a format version, a CRC-32 and the model in `postcard` (compact serde)
 //! encoding. Files of the two earlier layouts (magic `AUGMG\x01` with a checksum of the body
 //! only, and `AUGMG\0` without a checksum) still load.
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 use super::LearnError;
 use crate::container::{self, Refusal};
@@ -13,6 +18,7 @@ const MAGIC_V1: &[u8; 6] = b"AUGMG\x01";
 const MAGIC_V0: &[u8; 6] = b"AUGMG\0";
 
 /// Encodes `value` as a model of `kind` at format `version`.
+#[allow(clippy::expect_used)] // postcard cannot fail on the in-memory models it is given
 pub fn encode<T: Serialize>(kind: &str, version: u32, value: &T) -> Vec<u8> {
     let body = postcard::to_allocvec(value).expect("postcard encoding of an in-memory model");
     container::seal(kind, version, &body)
@@ -84,7 +90,7 @@ fn decode_legacy<'a>(kind: &str, version: u32, bytes: &'a [u8]) -> Result<&'a [u
     if found != kind {
         return Err(bad(format!("expected a {kind} model, found {found}")));
     }
-    let v = u32::from_le_bytes(bytes[kind_start + n..version_end].try_into().unwrap());
+    let v = container::le_u32_at(bytes, kind_start + n).unwrap_or_default();
     if v > version {
         return Err(bad(format!(
             "{kind} format version {v} is newer than this build reads ({version})"
@@ -92,7 +98,7 @@ fn decode_legacy<'a>(kind: &str, version: u32, bytes: &'a [u8]) -> Result<&'a [u
     }
     let body = &bytes[body_start..];
     if checked {
-        let stored = u32::from_le_bytes(bytes[version_end..body_start].try_into().unwrap());
+        let stored = container::le_u32_at(bytes, version_end).unwrap_or_default();
         if crc32fast::hash(body) != stored {
             return Err(bad(format!(
                 "{kind}: the file is damaged (checksum mismatch)"

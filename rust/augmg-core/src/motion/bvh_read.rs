@@ -6,6 +6,11 @@
 //! zero-length bones, several roots, CRLF or LF, tabs, a UTF-8 BOM. A header frame count
 //! that differs from the rows is a warning (the rows win). Everything else that is
 //! malformed is a `MotionError::Bvh` naming the file and the 1-based line.
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 use std::path::Path;
 
@@ -28,6 +33,10 @@ pub fn read_bvh(path: &Path) -> Result<Motion, MotionError> {
     }
     Ok(motion)
 }
+
+/// Largest magnitude of any number in a BVH file (offsets, positions, angles): past it,
+/// squared lengths and world positions overflow, and no real capture comes near it.
+pub const MAX_VALUE: f64 = 1e9;
 
 /// Parses BVH text; `file` names the source in error messages.
 pub fn parse_bvh(bytes: &[u8], file: &str) -> Result<Motion, MotionError> {
@@ -143,7 +152,10 @@ impl<'a> Header<'a> {
     fn number(&mut self, what: &str) -> Result<f64, MotionError> {
         let t = self.expect_token(what)?;
         match t.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
+            Ok(v) if v.abs() <= MAX_VALUE => Ok(v),
+            Ok(v) if v.is_finite() => Err(self.err(format!(
+                "{what}: {v:e} is beyond ±{MAX_VALUE:e} (no skeleton or motion is that large)"
+            ))),
             _ => Err(self.err(format!("{what}: '{}' is not a finite number", clip(t)))),
         }
     }
@@ -186,7 +198,7 @@ impl<'a> Header<'a> {
     fn joint_tree(&mut self, joints: &mut Vec<Joint>) -> Result<(), MotionError> {
         let mut open: Vec<(usize, bool)> = Vec::new(); // (joint index, OFFSET seen)
         self.open_joint(joints, &mut open, None)?;
-        while let Some(&(current, _)) = open.last() {
+        while let Some(&(current, had_offset)) = open.last() {
             let t = self.token().ok_or_else(|| {
                 self.err(format!(
                     "file ends inside the header: joint '{}' is not closed",
@@ -196,7 +208,9 @@ impl<'a> Header<'a> {
             match t.to_ascii_uppercase().as_str() {
                 "OFFSET" => {
                     joints[current].offset = self.offset()?;
-                    open.last_mut().expect("open joint").1 = true;
+                    if let Some(top) = open.last_mut() {
+                        top.1 = true;
+                    }
                 }
                 "CHANNELS" => joints[current].channels = self.channels()?,
                 "JOINT" => self.open_joint(joints, &mut open, Some(current))?,
@@ -209,7 +223,7 @@ impl<'a> Header<'a> {
                     joints[current].end_sites.push(e);
                 }
                 "}" => {
-                    let (_, had_offset) = open.pop().expect("open joint");
+                    open.pop();
                     if !had_offset {
                         return Err(
                             self.err(format!("joint '{}' has no OFFSET", joints[current].name))
@@ -339,7 +353,18 @@ fn read_rows(
         let before = values.len();
         for (col, word) in line.split_ascii_whitespace().enumerate() {
             match word.parse::<f64>() {
-                Ok(v) if v.is_finite() => values.push(v),
+                Ok(v) if v.abs() <= MAX_VALUE => values.push(v),
+                Ok(v) if v.is_finite() => {
+                    return Err(MotionError::bvh(
+                        file,
+                        i + 1,
+                        format!(
+                            "frame {rows}, value {}: {v:e} is beyond ±{MAX_VALUE:e} (no motion \
+                             is that large)",
+                            col + 1
+                        ),
+                    ))
+                }
                 Ok(_) => {
                     return Err(MotionError::bvh(
                         file,

@@ -15,6 +15,11 @@
 //! (the wrists) become End Sites of their parent, and a movable leaf joint gets an End Site
 //! at its link's collision centre (head sphere, foot box). Fixed joints from the base link
 //! fold into the root, which takes the last folded joint's name.
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 use std::path::Path;
 

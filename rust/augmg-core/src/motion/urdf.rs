@@ -7,6 +7,11 @@
 //! XML parser: it accepts CRLF, a UTF-8 BOM, stray NUL bytes after the document (the
 //! pybullet `humanoid.urdf` ends with one), comments, processing instructions and spaces
 //! around `=`. Errors are `MotionError::Invalid` naming the file and the 1-based line.
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 use glam::DVec3;
 

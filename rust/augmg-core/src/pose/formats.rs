@@ -21,6 +21,11 @@
 //!   COCO-18 or MediaPipe-33 (x, y, score) in pixels.
 //!
 //! A directory reads every `*.json` file in it in natural order (`frame_2` before `frame_10`).
+// Readers of user files and the walk code: no unwrap, expect or panic (issue 18's audit).
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 use std::path::{Path, PathBuf};
 

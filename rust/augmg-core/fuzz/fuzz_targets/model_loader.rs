@@ -10,9 +10,9 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let mut file = data.to_vec();
-    augmg_fuzz::reseal(&mut file);
+    augmg_core_fuzz::reseal(&mut file);
     if let Ok(model) = ActionRecognizer::from_bytes(&file) {
-        let frames = augmg_fuzz::sliding_block(32, 24, 6);
+        let frames = augmg_core_fuzz::sliding_block(32, 24, 6);
         let video = GrayVideo::new(&frames, 32, 24).expect("a whole video");
         let _ = model.predict(&video);
     }

@@ -7,7 +7,7 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let mut file = data.to_vec();
-    augmg_fuzz::reseal(&mut file);
+    augmg_core_fuzz::reseal(&mut file);
     if let Ok(graph) = MotionGraph::from_bytes(&file, "fuzz.augmg") {
         let options = WalkOptions::default();
         let _ = graph.random_walk(1.0, 1, &options);

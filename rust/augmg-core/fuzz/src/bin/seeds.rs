@@ -15,7 +15,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let data = std::env::var_os("AUGMG_DATA")
         .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("../../shared/data"));
+        .unwrap_or_else(|| root.join("../../../../shared/data"));
     let bvh = data.join("mocap/deepmimic/bvh");
     let clips: Vec<(&str, Motion)> = ["walk", "run", "punch"]
         .into_iter()
@@ -28,7 +28,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         .iter()
         .enumerate()
         .map(|(i, &(w, h, n))| {
-            let mut v = augmg_fuzz::sliding_block(w, h, n);
+            let mut v = augmg_core_fuzz::sliding_block(w, h, n);
             if i == 1 {
                 v.reverse();
             }
