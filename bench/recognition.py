@@ -48,13 +48,12 @@ cross-performer split.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import inspect
 import json
 import os
 import sys
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -63,6 +62,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))  # the development tools: tools/render
+from tools.quiet import quiet  # noqa: E402
 
 #: Training cameras (set A) and the azimuths / elevations of the dev and blind cameras (B).
 TRAIN_VIEWS: tuple[str, ...] = ("front", "left", "right", "back")
@@ -124,26 +124,6 @@ def takes(quick: bool) -> list[Take]:
 
 def log(message: str) -> None:
     print(f"[{time.strftime('%H:%M:%S')}] {message}", file=sys.stderr, flush=True)
-
-
-@contextlib.contextmanager
-def quiet() -> Iterator[None]:
-    """Silence stdout and stderr at the file-descriptor level (Blender prints while rendering)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    os.dup2(devnull, 2)
-    try:
-        yield
-    finally:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, devnull):
-            os.close(fd)
 
 
 def look_options() -> set[str]:

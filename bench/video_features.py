@@ -34,7 +34,6 @@ get the same limit through threadpoolctl. Ratios are scikit-learn's time over Au
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import sys
@@ -46,31 +45,13 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))  # the development tools: tools/render
+from tools.quiet import quiet  # noqa: E402
+
 VIEWS = ("front", "left", "right")
 VOCABULARY_SAMPLE = 60_000  # RecognizerParams::vocabulary_sample
 WORDS = 1000
 SIFT_RADIUS = 8  # extract_features' default
 ROI_MARGIN = 16  # features::extract's flow margin around the silhouette
-
-
-@contextlib.contextmanager
-def quiet():
-    """Silence stdout and stderr at the file-descriptor level (Blender prints while rendering)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    os.dup2(devnull, 2)
-    try:
-        yield
-    finally:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, devnull):
-            os.close(fd)
 
 
 def rendered(data: Path, actions: int) -> tuple[Path, float | None]:

@@ -9,13 +9,12 @@ clips to a readable length, and the renderer joins them into one continuous take
 from __future__ import annotations
 
 import contextlib
-import os
-import sys
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from ..quiet import quiet as silenced
 from .performance import Clip
 
 __all__ = [
@@ -96,24 +95,6 @@ def performance_clips(
     return out
 
 
-@contextlib.contextmanager
-def _quiet_stdout(enabled: bool) -> Iterator[None]:
-    """Points file descriptor 1 at /dev/null (C code writes there, not to sys.stdout)."""
-    if not enabled:
-        yield
-        return
-    sys.stdout.flush()
-    saved = os.dup(1)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(devnull)
-        os.close(saved)
-
-
 def uniform_chain(actions: Sequence[str]) -> dict[str, dict[str, float]]:
     """Every other action equally likely next (no action follows itself)."""
     return {a: {b: 1.0 for b in actions if b != a} for a in actions}
@@ -158,7 +139,7 @@ def render_performance(
         )
     options.update(render_options)
     clips = performance_clips(actions, library, variant)
-    with _quiet_stdout(quiet):
+    with silenced((1,)) if quiet else contextlib.nullcontext():
         manifest = render_reference(clips, out_dir, views=views, seed=seed, **options)
     manifest["actions"] = actions
     if look_seed is not None:

@@ -1,7 +1,7 @@
 //! The vocabulary tree: 1000 words by default, reproducible, lookup by descent.
 
 use augmg_core::features::{Vocabulary, VocabularyParams};
-use augmg_core::learn::Rng;
+use augmg_core::learn::{Rng, Saved};
 
 fn data(n: usize, dim: usize, seed: u64) -> Vec<f32> {
     let mut r = Rng::new(seed);

@@ -1,7 +1,7 @@
 //! SVM, PCA and k-means: behaviour on known data, reproducibility, saved-model round trips.
 
 use augmg_core::learn::{
-    kmeans, Components, Gamma, KMeansParams, Pca, Rng, Strategy, Svm, SvmParams,
+    kmeans, Components, Gamma, KMeansParams, Pca, Rng, Saved, Strategy, Svm, SvmParams,
 };
 
 /// Three Gaussian classes in 2-D with a little overlap.

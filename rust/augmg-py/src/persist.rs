@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-use augmg_core::features::{FeatureError, Vocabulary, WordGrouping};
-use augmg_core::learn::{persist, LearnError, Pca, Svm};
+use augmg_core::features::{Vocabulary, WordGrouping};
+use augmg_core::learn::{persist, LearnError, Pca, Saved, Svm};
 use augmg_core::recognition::{ActionRecognizer, PoseRecognizer, RecognitionError};
 
 use crate::errors::ToPyErr;
@@ -32,50 +32,51 @@ pub trait Persisted: Sized + Sync {
     }
 }
 
-/// `Persisted` for core types whose own `to_bytes` / `from_bytes` report `$error`.
-macro_rules! persisted_by_bytes {
-    ($($model:ty: $error:ty),* $(,)?) => {$(
+/// `Persisted` for core models saved alone in the container ([`Saved`]).
+macro_rules! persisted_saved {
+    ($($model:ty),* $(,)?) => {$(
         impl Persisted for $model {
-            type Error = $error;
+            type Error = LearnError;
 
             fn to_bytes(&self) -> Vec<u8> {
-                <$model>::to_bytes(self)
+                Saved::to_bytes(self)
             }
 
-            fn from_bytes(bytes: &[u8]) -> Result<Self, $error> {
-                <$model>::from_bytes(bytes)
+            fn from_bytes(bytes: &[u8]) -> Result<Self, LearnError> {
+                <$model as Saved>::from_bytes(bytes)
             }
         }
     )*};
 }
 
-persisted_by_bytes!(
-    Vocabulary: FeatureError,
-    WordGrouping: FeatureError,
-    Pca: LearnError,
-    Svm: LearnError,
-    PoseRecognizer: RecognitionError,
-);
+persisted_saved!(Vocabulary, WordGrouping, Pca, Svm);
 
-impl Persisted for ActionRecognizer {
-    type Error = RecognitionError;
+/// `Persisted` for the recognisers: their own bytes and files (load errors name the file).
+macro_rules! persisted_recognizers {
+    ($($model:ident),* $(,)?) => {$(
+        impl Persisted for $model {
+            type Error = RecognitionError;
 
-    fn to_bytes(&self) -> Vec<u8> {
-        ActionRecognizer::to_bytes(self)
-    }
+            fn to_bytes(&self) -> Vec<u8> {
+                $model::to_bytes(self)
+            }
 
-    fn from_bytes(bytes: &[u8]) -> Result<Self, RecognitionError> {
-        ActionRecognizer::from_bytes(bytes)
-    }
+            fn from_bytes(bytes: &[u8]) -> Result<Self, RecognitionError> {
+                $model::from_bytes(bytes)
+            }
 
-    fn save(&self, path: &Path) -> Result<(), RecognitionError> {
-        ActionRecognizer::save(self, path)
-    }
+            fn save(&self, path: &Path) -> Result<(), RecognitionError> {
+                $model::save(self, path)
+            }
 
-    fn load(path: &Path) -> Result<Self, RecognitionError> {
-        ActionRecognizer::load(path)
-    }
+            fn load(path: &Path) -> Result<Self, RecognitionError> {
+                $model::load(path)
+            }
+        }
+    )*};
 }
+
+persisted_recognizers!(ActionRecognizer, PoseRecognizer);
 
 /// The one `#[pymethods]` block of a class `$class { inner: M }` with `M: Persisted`: the
 /// methods (and getter table) written after the header, as `class_methods!` takes them, then

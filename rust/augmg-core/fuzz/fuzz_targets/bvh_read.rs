@@ -9,7 +9,8 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(motion) = parse_bvh(data, "fuzz.bvh") {
         let _ = motion.world_positions();
         let text = bvh_string(&motion);
-        let back = parse_bvh(text.as_bytes(), "fuzz-rewritten.bvh").expect("written BVH reads back");
+        let back =
+            parse_bvh(text.as_bytes(), "fuzz-rewritten.bvh").expect("written BVH reads back");
         assert_eq!(back.frame_count(), motion.frame_count());
         assert_eq!(back.joint_count(), motion.joint_count());
     }

@@ -167,17 +167,6 @@ impl WordGrouping {
         }
     }
 
-    /// Checks that every related word is a word of the vocabulary.
-    pub fn validate(&self) -> Result<(), String> {
-        let k = self.vocab_size;
-        if self.related.len() != k || self.related.iter().flatten().any(|&j| j as usize >= k) {
-            return Err(format!(
-                "word grouping: related words outside its {k} words (a damaged or crafted file)"
-            ));
-        }
-        Ok(())
-    }
-
     /// Number of related (ordered) word pairs.
     pub fn pair_count(&self) -> usize {
         self.related.iter().map(Vec::len).sum()
@@ -204,17 +193,20 @@ impl WordGrouping {
             });
         Ok(out)
     }
+}
 
-    /// The grouping as versioned bytes.
-    pub fn to_bytes(&self) -> Vec<u8> {
-        persist::encode("word-grouping", GROUPING_VERSION, self)
-    }
+impl persist::Saved for WordGrouping {
+    const KIND: &'static str = "word-grouping";
+    const VERSION: u32 = GROUPING_VERSION;
 
-    /// A grouping from [`WordGrouping::to_bytes`] output.
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, FeatureError> {
-        let grouping: Self = persist::decode("word-grouping", GROUPING_VERSION, bytes)?;
-        grouping.validate().map_err(FeatureError::Invalid)?;
-        Ok(grouping)
+    fn validate(&self) -> Result<(), String> {
+        let k = self.vocab_size;
+        if self.related.len() != k || self.related.iter().flatten().any(|&j| j as usize >= k) {
+            return Err(format!(
+                "word grouping: related words outside its {k} words (a damaged or crafted file)"
+            ));
+        }
+        Ok(())
     }
 }
 

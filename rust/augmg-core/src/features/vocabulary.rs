@@ -135,34 +135,6 @@ impl Vocabulary {
         v
     }
 
-    /// Checks that the tree is whole: every node's children exist and come after it, every
-    /// leaf has a word and every word its leaf (the error says what is wrong).
-    pub fn validate(&self) -> Result<(), String> {
-        let nodes = self.child_count.len();
-        let bad = |what: &str| Err(format!("vocabulary: {what} (a damaged or crafted file)"));
-        if self.dim == 0
-            || nodes == 0
-            || self.centers.len() != nodes * self.dim
-            || self.first_child.len() != nodes
-            || self.word_of.len() != nodes
-        {
-            return bad("its node tables have different lengths");
-        }
-        for n in 0..nodes {
-            let (first, count) = (self.first_child[n] as usize, self.child_count[n] as usize);
-            if count > 0 && (first <= n || first + count > nodes) {
-                return bad("a node's children are not after it in the tree");
-            }
-            let word = self.word_of[n];
-            let is_word = (word as usize) < self.word_nodes.len()
-                && self.word_nodes[word as usize] as usize == n;
-            if (count == 0) != is_word {
-                return bad("a leaf without its word, or a word that is not a leaf");
-            }
-        }
-        Ok(())
-    }
-
     /// Number of words (leaves).
     pub fn len(&self) -> usize {
         self.word_nodes.len()
@@ -233,17 +205,36 @@ impl Vocabulary {
             })
             .sum())
     }
+}
 
-    /// The vocabulary as versioned bytes.
-    pub fn to_bytes(&self) -> Vec<u8> {
-        persist::encode("vocabulary", VOCABULARY_VERSION, self)
-    }
+impl persist::Saved for Vocabulary {
+    const KIND: &'static str = "vocabulary";
+    const VERSION: u32 = VOCABULARY_VERSION;
 
-    /// A vocabulary from [`Vocabulary::to_bytes`] output.
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, FeatureError> {
-        let vocabulary: Self = persist::decode("vocabulary", VOCABULARY_VERSION, bytes)?;
-        vocabulary.validate().map_err(FeatureError::Invalid)?;
-        Ok(vocabulary)
+    fn validate(&self) -> Result<(), String> {
+        let nodes = self.child_count.len();
+        let bad = |what: &str| Err(format!("vocabulary: {what} (a damaged or crafted file)"));
+        if self.dim == 0
+            || nodes == 0
+            || self.centers.len() != nodes * self.dim
+            || self.first_child.len() != nodes
+            || self.word_of.len() != nodes
+        {
+            return bad("its node tables have different lengths");
+        }
+        for n in 0..nodes {
+            let (first, count) = (self.first_child[n] as usize, self.child_count[n] as usize);
+            if count > 0 && (first <= n || first + count > nodes) {
+                return bad("a node's children are not after it in the tree");
+            }
+            let word = self.word_of[n];
+            let is_word = (word as usize) < self.word_nodes.len()
+                && self.word_nodes[word as usize] as usize == n;
+            if (count == 0) != is_word {
+                return bad("a leaf without its word, or a word that is not a leaf");
+            }
+        }
+        Ok(())
     }
 }
 

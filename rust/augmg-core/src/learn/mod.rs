@@ -13,6 +13,7 @@ mod error;
 pub use error::LearnError;
 pub use kmeans::{kmeans, KMeans, KMeansParams};
 pub use pca::{Components, Pca};
+pub use persist::Saved;
 pub use rng::Rng;
 pub use smoothing::{smooth_labels, DEFAULT_SMOOTHING_WINDOW};
 pub use svm::{Gamma, Strategy, Svm, SvmParams};

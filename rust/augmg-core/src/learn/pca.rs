@@ -162,22 +162,13 @@ impl Pca {
             });
         Ok(out)
     }
+}
 
-    /// The model as versioned bytes.
-    pub fn to_bytes(&self) -> Vec<u8> {
-        persist::encode("pca", PCA_VERSION, self)
-    }
+impl persist::Saved for Pca {
+    const KIND: &'static str = "pca";
+    const VERSION: u32 = PCA_VERSION;
 
-    /// A model from [`Pca::to_bytes`] output, checked with [`Pca::validate`].
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, LearnError> {
-        let model: Pca = persist::decode("pca", PCA_VERSION, bytes)?;
-        model.validate().map_err(LearnError::Invalid)?;
-        Ok(model)
-    }
-
-    /// Checks that the mean and the axes have the input dimension (the error says what is
-    /// wrong).
-    pub fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), String> {
         let m = self.n_components();
         if self.dim == 0
             || self.mean.len() != self.dim

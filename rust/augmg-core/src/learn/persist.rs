@@ -12,6 +12,30 @@ use super::LearnError;
 use crate::container::{self, Refusal};
 use serde::{de::DeserializeOwned, Serialize};
 
+/// A model saved on its own in the container, checked when it loads.
+pub trait Saved: Serialize + DeserializeOwned {
+    /// The container's kind tag.
+    const KIND: &'static str;
+    /// The format version written (files of this or an older version load).
+    const VERSION: u32;
+
+    /// Checks that the parts of a loaded model fit together, so that using it cannot index
+    /// out of range; the error says what is wrong.
+    fn validate(&self) -> Result<(), String>;
+
+    /// The model as versioned bytes.
+    fn to_bytes(&self) -> Vec<u8> {
+        encode(Self::KIND, Self::VERSION, self)
+    }
+
+    /// A model from [`Saved::to_bytes`] output, checked with [`Saved::validate`].
+    fn from_bytes(bytes: &[u8]) -> Result<Self, LearnError> {
+        let model: Self = decode(Self::KIND, Self::VERSION, bytes)?;
+        model.validate().map_err(LearnError::Invalid)?;
+        Ok(model)
+    }
+}
+
 /// The second layout: checksum of the body only (read only).
 const MAGIC_V1: &[u8; 6] = b"AUGMG\x01";
 /// The first layout, without a checksum (read only).

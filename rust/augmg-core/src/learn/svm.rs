@@ -663,23 +663,13 @@ impl Svm {
             }
         }
     }
+}
 
-    /// The model as versioned bytes.
-    pub fn to_bytes(&self) -> Vec<u8> {
-        persist::encode("svm", SVM_VERSION, self)
-    }
+impl persist::Saved for Svm {
+    const KIND: &'static str = "svm";
+    const VERSION: u32 = SVM_VERSION;
 
-    /// A model from [`Svm::to_bytes`] output, checked with [`Svm::validate`].
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, LearnError> {
-        let model: Svm = persist::decode("svm", SVM_VERSION, bytes)?;
-        model.validate().map_err(LearnError::Invalid)?;
-        Ok(model)
-    }
-
-    /// Checks that the parts of a loaded model fit together (dimensions, support-vector and
-    /// class indices, machine counts, finite numbers), so that predicting cannot index out of
-    /// range; the error says what is wrong.
-    pub fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), String> {
         let k = self.classes.len();
         if self.dim == 0 || !self.vectors.len().is_multiple_of(self.dim) {
             return Err(format!(

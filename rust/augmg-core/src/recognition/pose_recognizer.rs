@@ -10,6 +10,7 @@ use super::recognizer::{
     action_names, check_cancel, classify, even_subsample, known_classes, tally_all,
 };
 use super::{ConfusionCounts, PoseParams, Recognition, RecognitionError};
+use crate::learn::Saved;
 use crate::learn::{persist, Svm};
 use crate::motion::Motion;
 use crate::progress::Progress;

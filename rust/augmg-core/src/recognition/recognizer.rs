@@ -5,6 +5,7 @@ use crate::features::{
     extract, frame_histograms, person_view, ExtractParams, GrayVideo, PersonParams, Vocabulary,
     WordGrouping,
 };
+use crate::learn::Saved;
 use crate::learn::{persist, smooth_labels, Pca, Svm};
 use crate::progress::Progress;
 use serde::{Deserialize, Serialize};

@@ -3,7 +3,7 @@
 //! `../shared/data` from the repository root).
 
 use augmg_core::behaviour::{BehaviourModel, FitOptions};
-use augmg_core::features::{GrayVideo, VocabularyParams};
+use augmg_core::features::GrayVideo;
 use augmg_core::graph::{BuildOptions, ClipDatabase, FrameLabels, MotionGraph};
 use augmg_core::motion::{read_bvh, Motion};
 use augmg_core::progress::Progress;
@@ -44,14 +44,10 @@ fn main() -> Result<(), Box<dyn Error>> {
         .zip(&gray)
         .map(|(a, v)| vec![Some(a.to_string()); v.len()])
         .collect();
-    let params = RecognizerParams {
-        vocabulary: VocabularyParams {
-            branching: 3,
-            depth: 2,
-            ..VocabularyParams::default()
-        },
-        ..RecognizerParams::default()
-    };
+    // A small vocabulary (9 words) keeps the seed small.
+    let mut params = RecognizerParams::default();
+    params.vocabulary.branching = 3;
+    params.vocabulary.depth = 2;
     let action = ActionRecognizer::train(&gray, &labels, &params, &Progress::new())?;
     std::fs::write(models.join("action_recognizer"), action.to_bytes())?;
 
