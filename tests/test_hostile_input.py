@@ -130,10 +130,10 @@ def test_file_errors_are_the_oserror_subclass_with_errno_and_filename(tmp_path: 
 @pytest.mark.parametrize(
     ("call", "words"),
     [
-        ("augmg.load_video('x.mp4', size=(-5, 10))", ("size width", "positive", "-5")),
+        ("augmg.load_video('x.mp4', size=(-5, 10))", ("size width", "non-negative", "-5")),
         ("augmg.load_video('x.mp4', size=(160, 2**70))", ("size height", "at most")),
         ("augmg.load_video('x.mp4', size=160)", ("size must be (width, height)",)),
-        ("augmg.load_keypoints('x.json', image_size=(0, 10))", ("image_size width",)),
+        ("augmg.load_keypoints('x.json', image_size=(10, -1))", ("image_size height",)),
         (
             "augmg.MotionGraph.build([augmg.load_bvh(__import__('os').environ['WALK'])], "
             "['walk'], window=-5)",

@@ -139,3 +139,24 @@ def test_varied_renders(tmp_path: Path) -> None:
         assert (ys.max() - ys.min() + 1) > 0.8 * (y1 - y0)
         heights.append((ys.max() - ys.min() + 1) / SIZE[1])
     assert np.median(heights) == pytest.approx(draw.height_fraction, rel=0.25), heights
+
+
+@pytest.mark.parametrize("mode", ["still", "pan", "handheld"])
+def test_a_long_performance_keeps_the_drawn_height(mode: str) -> None:
+    """Issue 13: over a performance that travels ~10 m, the performer keeps about the drawn
+    share of the picture height (the cameras used to stand so far back that performers were
+    17-28 px tall whatever was drawn)."""
+    from tools.render.camera import project_boxes
+
+    names = ["walk", "run", "jump", "punch", "kick", "spinkick"]
+    bvh = DATA / "mocap" / "deepmimic" / "bvh"
+    order = np.random.default_rng(5).integers(0, len(names), 18)
+    perf = render.build_performance([(bvh / f"humanoid3d_{names[i]}.bvh", names[i]) for i in order])
+    assert np.ptp(perf.positions[:, 0, :2], axis=0).max() > 8.0, "the take must travel"
+    radii = np.full(perf.positions.shape[1], 0.06)
+    for fraction in (0.25, 0.5, 0.8):
+        draw = CameraDraw(mode, 0.0, 10.0, 35.0, fraction, 1.5, 0.8, 0.5, 3)
+        path = place_varied_camera(perf.positions, 60.0, SIZE, draw, height=perf.height)
+        boxes = project_boxes(perf.positions, radii, path, SIZE)
+        share = np.median(boxes[:, 3] - boxes[:, 1]) / SIZE[1]
+        assert share == pytest.approx(fraction, rel=0.3), (mode, fraction, share)

@@ -28,10 +28,10 @@ def count(name: str, value: Any, minimum: int = 0) -> int:
 
 
 def size(name: str, value: Any) -> tuple[int, int]:
-    """``value`` as a (width, height) pair of positive ints, or a ``ValueError`` naming
-    ``name``."""
+    """``value`` as a (width, height) pair of non-negative ints, or a ``ValueError`` naming
+    ``name`` (a zero size is left to the native check, which says what it needs)."""
     try:
         w, h = value
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be (width, height), got {value!r}") from None
-    return count(f"{name} width", w, 1), count(f"{name} height", h, 1)
+    return count(f"{name} width", w), count(f"{name} height", h)

@@ -13,10 +13,14 @@ on the floor (a moving average of half a second), so the performer stays centred
 
 :func:`place_varied_camera` films like a person with a camera (``looks.CameraDraw``): ``still``
 stands and looks at the middle of the performance (far enough to see all of it, and at least
-as far as the drawn height share asks), ``pan`` stands still and turns after the performer
-(a moving average of ``pan_seconds``), ``handheld`` pans with smooth rotation noise. The
-distance makes the performer ``height_fraction`` of the picture height where they come
-closest. :func:`project_boxes` gives the performer's pixel box per frame.
+as far as the drawn height share asks), ``pan`` turns after the performer
+(a moving average of ``pan_seconds``) while the operator walks after them (a moving average
+of ``WALK_SECONDS``, stepping back when they come nearer), ``handheld`` pans with smooth
+rotation noise. A still camera films shots (cuts between them) of one to ``SHOT_SECONDS``
+seconds, each ending before the performer would shrink below the drawn size by
+``SHOT_SLACK``, so a long performance does not shrink them to a few pixels. The distance makes the
+performer ``height_fraction`` of the picture height (where they come closest, for a still
+shot). :func:`project_boxes` gives the performer's pixel box per frame.
 """
 
 from __future__ import annotations
@@ -44,6 +48,12 @@ VIEWS = {"front": 0.0, "left": 90.0, "back": 180.0, "right": 270.0}
 SENSOR_MM = 36.0
 #: Share of the half-width and half-height of the picture kept free around the performer.
 MARGIN = 0.08
+#: Longest shot of a still camera (a cut to a new stand follows).
+SHOT_SECONDS = 8.0
+#: A still shot ends before its stand would be this many times the drawn depth away.
+SHOT_SLACK = 1.25
+#: How long the operator of a pan or hand-held camera takes to walk after the performer.
+WALK_SECONDS = 2.0
 
 
 def parse_view(view: str | float) -> tuple[str, float]:
@@ -217,18 +227,48 @@ def place_varied_camera(
     mid = positions[:, 0, :].copy()
     mid[:, 2] = (positions[..., 2].max(axis=1) + positions[..., 2].min(axis=1)) / 2
     if draw.mode == "still":
-        lo, hi = positions.reshape(-1, 3).min(0), positions.reshape(-1, 3).max(0)
-        targets = np.repeat(((lo + hi) / 2)[None], frames, 0)
-        fit = _fit_distance(
-            positions, targets, (right, up, back), tan_h * (1 - MARGIN), tan_v * (1 - MARGIN),
-            inflate,
-        )  # fmt: skip
-        distance = max(depth, fit)
+        # Shots from stands that see all of them: each lasts at least a second and grows
+        # (to at most SHOT_SECONDS) while the performer stays near the drawn size.
+        fit_tans = (tan_h * (1 - MARGIN), tan_v * (1 - MARGIN))
+
+        def stand(a: int, b: int) -> tuple[np.ndarray, float]:
+            part = positions[a:b]
+            lo, hi = part.reshape(-1, 3).min(0), part.reshape(-1, 3).max(0)
+            centre = (lo + hi) / 2
+            aims = np.repeat(centre[None], b - a, 0)
+            fit = _fit_distance(part, aims, (right, up, back), *fit_tans, inflate)
+            return centre, max(depth, fit)
+
+        longest = max(1, int(round(SHOT_SECONDS * fps)))
+        shortest, step = max(1, int(round(fps))), max(1, int(round(fps / 4)))
+        targets = np.empty((frames, 3))
+        location = np.empty((frames, 3))
+        distances = []
+        a = 0
+        while a < frames:
+            b = min(frames, a + shortest)
+            while (
+                b < frames
+                and b - a < longest
+                and stand(a, min(frames, b + step))[1] <= (SHOT_SLACK * depth)
+            ):
+                b = min(frames, b + step)
+            centre, away = stand(a, b)
+            targets[a:b] = centre
+            location[a:b] = centre + away * back
+            distances.append(away)
+            a = b
+        distance = float(np.median(distances))
     else:
         targets = _smooth(mid, max(1, int(round(draw.pan_seconds * fps)) | 1))
-        # Stand back by the performer's nearest approach, so they are never closer than depth.
-        distance = depth + float(((targets - targets.mean(0)) @ back).max())
-    location = targets.mean(0) + distance * back
+        # The operator walks after the performer (a moving average of WALK_SECONDS) and
+        # steps back when they come nearer than the drawn depth.
+        stand = _smooth(targets, max(1, int(round(WALK_SECONDS * fps)) | 1))
+        ahead = np.maximum(0.0, (targets - stand) @ back)
+        steps = _smooth(np.repeat(ahead[:, None], 3, 1), max(1, int(round(fps)) | 1))[:, 0]
+        away = depth + np.maximum(ahead, steps)
+        location = stand + away[:, None] * back
+        distance = float(np.median(away))
     rot = _look_at(location, targets)
     if draw.mode == "handheld":
         noise = _shake(frames, fps, draw.shake_deg, draw.shake_hz, draw.noise_seed)
