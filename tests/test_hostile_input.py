@@ -18,9 +18,9 @@ REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
 WALK = DATA / "mocap" / "deepmimic" / "bvh" / "humanoid3d_walk.bvh"
 
-#: Peak resident memory a refused request may reach (the interpreter, numpy and the module
-#: take ~60-80 MB before the case starts).
-PEAK_MB = 200
+#: Peak resident memory a refused request may reach (issue 18: under 100 MB; the interpreter,
+#: numpy and the module take ~44 MB before the case starts).
+PEAK_MB = 100
 
 
 def run_case(body: str, timeout: float = 60.0) -> dict:
