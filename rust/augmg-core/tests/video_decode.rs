@@ -454,18 +454,24 @@ fn a_truncated_matroska_file_is_an_error_and_whole_ones_are_not() {
     let dir = scratch("mkv");
     let whole = make_mkv(&dir, "whole.mkv", 100, 0.0);
     let long_audio = make_mkv(&dir, "long_audio.mkv", 100, 3.0);
-    for file in [&whole, &long_audio] {
-        let v = load_video(file, &opts(None, None, Backend::Auto)).unwrap();
-        assert_eq!(v.frame_count(), 100, "{}", file.display());
-    }
     let half = half_copy(&whole, &dir);
-    let err = load_video(&half, &opts(None, None, Backend::Auto)).unwrap_err();
-    let msg = err.to_string();
-    assert!(matches!(err, VideoError::Truncated { .. }), "{msg}");
-    assert!(
-        msg.contains("half_whole.mkv") && msg.contains("100 frames"),
-        "{msg}"
-    );
+    // Both backends: the linked FFmpeg and the `ffmpeg` program (the wheel's).
+    for backend in [Backend::Native, Backend::Cli] {
+        for file in [&whole, &long_audio] {
+            let v = load_video(file, &opts(None, None, backend)).unwrap();
+            assert_eq!(v.frame_count(), 100, "{} {backend:?}", file.display());
+        }
+        let err = load_video(&half, &opts(None, None, backend)).unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            matches!(err, VideoError::Truncated { .. }),
+            "{backend:?}: {msg}"
+        );
+        assert!(
+            msg.contains("half_whole.mkv") && msg.contains("100 frames"),
+            "{backend:?}: {msg}"
+        );
+    }
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -19,7 +19,7 @@ use std::thread::JoinHandle;
 
 use super::error::VideoError;
 use super::frames::SourceKind;
-use super::source::{FrameReader, RawFrame, StreamInfo};
+use super::source::{tag_seconds, Declared, FrameReader, RawFrame, StreamInfo};
 
 /// Paths of the `ffmpeg` and `ffprobe` programs this backend runs.
 pub fn programs() -> (PathBuf, PathBuf) {
@@ -93,13 +93,16 @@ struct Probe {
     width: u32,
     height: u32,
     fps: f64,
-    declared: usize,
+    declared: Declared,
 }
 
 fn probe(path: &Path, ffprobe: &Path) -> Result<Probe, VideoError> {
     let out = Command::new(ffprobe)
         .args(["-v", "error", "-select_streams", "v:0", "-show_entries"])
-        .arg("stream=codec_name,width,height,avg_frame_rate,r_frame_rate,nb_frames")
+        .arg(
+            "stream=codec_name,width,height,avg_frame_rate,r_frame_rate,nb_frames,duration\
+             :stream_tags=DURATION:format=duration,nb_streams",
+        )
         .args(["-of", "json"])
         .arg(file_url(path))
         .stdin(Stdio::null())
@@ -131,12 +134,43 @@ fn probe(path: &Path, ffprobe: &Path) -> Result<Probe, VideoError> {
         f if f > 0.0 => f,
         _ => parse_rate(&text("r_frame_rate")),
     };
+    let counted: usize = text("nb_frames").parse().unwrap_or(0);
+    let declared = if counted > 0 {
+        Declared {
+            frames: counted,
+            estimated: false,
+        }
+    } else {
+        // Containers without a count (Matroska): the stream's duration, its DURATION tag,
+        // or the file's when the video is the only stream, as the linked backend reads it.
+        let format = json.get("format");
+        let seconds = text("duration")
+            .parse::<f64>()
+            .ok()
+            .or_else(|| {
+                s.get("tags")
+                    .and_then(|t| t.get("DURATION"))
+                    .and_then(|v| v.as_str())
+                    .and_then(tag_seconds)
+            })
+            .or_else(|| {
+                let only = format
+                    .and_then(|f| f.get("nb_streams"))
+                    .and_then(|v| v.as_u64());
+                let whole = format
+                    .and_then(|f| f.get("duration"))
+                    .and_then(|v| v.as_str())
+                    .and_then(|d| d.parse::<f64>().ok());
+                whole.filter(|_| only == Some(1))
+            });
+        Declared::from_duration(seconds, fps)
+    };
     Ok(Probe {
         codec: text("codec_name"),
         width,
         height,
         fps,
-        declared: text("nb_frames").parse().unwrap_or(0),
+        declared,
     })
 }
 
@@ -191,7 +225,7 @@ pub(crate) struct CliReader {
     running: Option<Running>,
     log: Arc<Mutex<Log>>,
     frame_len: usize,
-    declared: usize,
+    declared: Declared,
     frames_out: usize,
     info: StreamInfo,
 }
@@ -363,13 +397,7 @@ impl FrameReader for CliReader {
                 format!("ffmpeg failed ({s}): {}", tail.join(" | ")),
             ));
         }
-        if self.declared > 0 && decoded < self.declared {
-            return Err(VideoError::Truncated {
-                file: self.path.clone(),
-                frame: decoded,
-                expected: self.declared,
-            });
-        }
+        self.declared.check(&self.path, decoded, 0)?;
         if let Some((frame, msg)) = log.errors.first() {
             return Err(VideoError::decode(&self.path, *frame, msg.clone()));
         }

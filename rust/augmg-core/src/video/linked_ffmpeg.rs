@@ -15,7 +15,7 @@ use ffmpeg_next as ff;
 
 use super::error::VideoError;
 use super::frames::SourceKind;
-use super::source::{FrameReader, RawFrame, StreamInfo};
+use super::source::{tag_seconds, Declared, FrameReader, RawFrame, StreamInfo};
 
 static INIT: Once = Once::new();
 
@@ -42,10 +42,7 @@ pub(crate) struct NativeReader {
     pixel: ff::format::Pixel,
     channels: usize,
     target: Option<(u32, u32)>,
-    declared: usize,
-    /// Whether `declared` was estimated from a duration (containers without a frame count,
-    /// such as Matroska): then a few frames of slack are allowed.
-    estimated: bool,
+    declared: Declared,
     discarded: usize,
     packets: usize,
     eof_sent: bool,
@@ -57,25 +54,13 @@ pub(crate) struct NativeReader {
     info: StreamInfo,
 }
 
-/// Seconds in a Matroska-style `DURATION` tag (`HH:MM:SS.fraction`).
-fn tag_seconds(tag: &str) -> Option<f64> {
-    let mut parts = tag.trim().split(':');
-    let (h, m, s) = (parts.next()?, parts.next()?, parts.next()?);
-    if parts.next().is_some() {
-        return None;
-    }
-    let seconds =
-        h.parse::<f64>().ok()? * 3600.0 + m.parse::<f64>().ok()? * 60.0 + s.parse::<f64>().ok()?;
-    (seconds.is_finite() && seconds > 0.0).then_some(seconds)
-}
-
 /// Frames a stream without a frame count should hold: its duration (the stream's own, its
 /// `DURATION` tag, or the file's when the video is the only stream) times its rate.
 fn frames_from_duration(
     input: &ff::format::context::Input,
     stream: &ff::format::stream::Stream,
     fps: f64,
-) -> usize {
+) -> Declared {
     let own = stream.duration() as f64 * f64::from(stream.time_base());
     let seconds = if stream.duration() > 0 && own.is_finite() {
         Some(own)
@@ -86,10 +71,7 @@ fn frames_from_duration(
     } else {
         None
     };
-    match seconds {
-        Some(s) if fps > 0.0 && s * fps < 1e9 => (s * fps).round() as usize,
-        _ => 0,
-    }
+    Declared::from_duration(seconds, fps)
 }
 
 fn rate(r: ff::Rational) -> f64 {
@@ -106,7 +88,7 @@ impl NativeReader {
         init();
         let open_err = |e: ff::Error| VideoError::open(path, e.to_string());
         let input = ff::format::input(path).map_err(open_err)?;
-        let (stream_index, time_base, fps, declared, estimated, parameters) = {
+        let (stream_index, time_base, fps, declared, parameters) = {
             let stream = input
                 .streams()
                 .best(ff::media::Type::Video)
@@ -117,7 +99,10 @@ impl NativeReader {
             };
             let counted = stream.frames().max(0) as usize;
             let declared = if counted > 0 {
-                counted
+                Declared {
+                    frames: counted,
+                    estimated: false,
+                }
             } else {
                 frames_from_duration(&input, &stream, fps)
             };
@@ -126,7 +111,6 @@ impl NativeReader {
                 f64::from(stream.time_base()),
                 fps,
                 declared,
-                counted == 0,
                 stream.parameters(),
             )
         };
@@ -161,7 +145,6 @@ impl NativeReader {
             channels,
             target: None,
             declared,
-            estimated,
             discarded: 0,
             packets: 0,
             eof_sent: false,
@@ -326,20 +309,6 @@ impl FrameReader for NativeReader {
     }
 
     fn finish(&mut self, decoded: usize) -> Result<(), VideoError> {
-        let expected = self.declared.saturating_sub(self.discarded);
-        // A duration can round either way and count the last frame's display time.
-        let slack = if self.estimated {
-            (expected / 50).max(2)
-        } else {
-            0
-        };
-        if self.declared > 0 && decoded + slack < expected {
-            return Err(VideoError::Truncated {
-                file: self.path.clone(),
-                frame: decoded,
-                expected,
-            });
-        }
-        Ok(())
+        self.declared.check(&self.path, decoded, self.discarded)
     }
 }

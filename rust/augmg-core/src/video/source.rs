@@ -41,6 +41,61 @@ pub(crate) trait FrameReader {
     fn finish(&mut self, decoded: usize) -> Result<(), VideoError>;
 }
 
+/// The frame count a container declares, counted (MP4's `nb_frames`) or estimated from a
+/// duration (Matroska and other containers without a count).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Declared {
+    /// Frames; 0 when the container says nothing.
+    pub frames: usize,
+    /// Whether `frames` comes from a duration times the rate.
+    pub estimated: bool,
+}
+
+impl Declared {
+    /// The count from a duration of `seconds` at `fps` (none when either is unusable).
+    pub fn from_duration(seconds: Option<f64>, fps: f64) -> Declared {
+        match seconds {
+            Some(s) if s.is_finite() && s > 0.0 && fps > 0.0 && s * fps < 1e9 => Declared {
+                frames: (s * fps).round() as usize,
+                estimated: true,
+            },
+            _ => Declared::default(),
+        }
+    }
+
+    /// `Truncated` when `decoded` frames fall short of the `frames - discarded` expected:
+    /// an estimate, which can round either way and count the last frame's display time,
+    /// has a slack of 2% (at least 2 frames).
+    pub fn check(&self, path: &Path, decoded: usize, discarded: usize) -> Result<(), VideoError> {
+        let expected = self.frames.saturating_sub(discarded);
+        let slack = if self.estimated {
+            (expected / 50).max(2)
+        } else {
+            0
+        };
+        if self.frames > 0 && decoded + slack < expected {
+            return Err(VideoError::Truncated {
+                file: path.to_path_buf(),
+                frame: decoded,
+                expected,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Seconds in a Matroska-style `DURATION` tag (`HH:MM:SS.fraction`).
+pub(crate) fn tag_seconds(tag: &str) -> Option<f64> {
+    let mut parts = tag.trim().split(':');
+    let (h, m, s) = (parts.next()?, parts.next()?, parts.next()?);
+    if parts.next().is_some() {
+        return None;
+    }
+    let seconds =
+        h.parse::<f64>().ok()? * 3600.0 + m.parse::<f64>().ok()? * 60.0 + s.parse::<f64>().ok()?;
+    (seconds.is_finite() && seconds > 0.0).then_some(seconds)
+}
+
 /// How a path is read.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) enum Input {
