@@ -66,7 +66,8 @@ impl PyErrArguments for OsErrorArgs {
         });
         let args = match errno {
             Some(n) => (n, self.strerror, self.filename).into_pyobject(py),
-            None => (Option::<i32>::None, self.strerror, self.filename).into_pyobject(py),
+            // No number: a plain OSError whose message names the file.
+            None => (format!("{}: {}", self.filename, self.strerror),).into_pyobject(py),
         };
         args.map_or_else(|_| py.None(), |t| t.into_any().unbind())
     }
