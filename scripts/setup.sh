@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Sets up everything AugMG needs on Debian 12, from scratch or incrementally:
 #   1. Debian packages (bpy's headless X/GL/EGL libraries, FFmpeg and clang for the Rust core)
-#   2. .venv (bpy 5.0.1 + tools) and .venv-bpy45 (bpy 4.5 LTS), each from scripts/requirements-*.txt
-#   3. the augmg wheel (maturin --zig, abi3-py311, manylinux_2_28), installed into both venvs
+#   2. .venv (bpy 5.0.1 + tools), .venv-bpy45 (bpy 4.5 LTS) and .venv-bpy53 (bpy 5.3, Python
+#      3.13), each from scripts/requirements-*.txt
+#   3. the augmg wheel (maturin --zig, abi3-py311, manylinux_2_28), installed into every venv
 #   4. the BlazePose landmark model in ~/.cache/augmg/models (once: mediapipe wheel -> tf2onnx)
 #   5. the Blender extension zip (scripts/build_extension.sh)
 # Safe to re-run: each step skips what is already in place.
@@ -69,18 +70,20 @@ if ! cargo clippy --version >/dev/null 2>&1 || ! cargo fmt --version >/dev/null 
 fi
 
 # --- 2. Python venvs ----------------------------------------------------------------------
-# make_venv DIR REQUIREMENTS: create DIR with Python 3.11 if missing or broken, then pip-install
-# REQUIREMENTS unless DIR/.augmg-stamp already holds the hash of that file.
+# make_venv DIR REQUIREMENTS [PYTHON]: create DIR with PYTHON (default Python 3.11) if missing or
+# of another version, then pip-install REQUIREMENTS unless DIR/.augmg-stamp already holds the
+# hash of that file.
 make_venv() {
-  local dir="$1" req="$2" stamp="$1/.augmg-stamp" want
+  local dir="$1" req="$2" py="${3:-$PY311}" stamp="$1/.augmg-stamp" want version
   want="$(sha256sum <"$req" | cut -d" " -f1)"
-  if [[ -x "$dir/bin/python" ]] && ! "$dir/bin/python" -c 'import sys; assert sys.version_info[:2] == (3, 11)' 2>/dev/null; then
-    log "$dir is broken or not Python 3.11: recreating"
+  version="$("$py" -c 'import sys; print(*sys.version_info[:2], sep=".")')"
+  if [[ -x "$dir/bin/python" ]] && ! "$dir/bin/python" -c "import sys; assert '%d.%d' % sys.version_info[:2] == '$version'" 2>/dev/null; then
+    log "$dir is broken or not Python $version: recreating"
     rm -rf "$dir"
   fi
   if [[ ! -x "$dir/bin/python" ]]; then
-    log "creating $dir with $PY311"
-    "$PY311" -m venv "$dir"
+    log "creating $dir with $py"
+    "$py" -m venv "$dir"
   fi
   if [[ -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
     log "$dir: requirements up to date ($req)"
@@ -92,6 +95,21 @@ make_venv() {
 }
 make_venv .venv scripts/requirements-dev.txt
 make_venv .venv-bpy45 scripts/requirements-bpy45.txt
+# bpy 5.3 needs Python 3.13: Debian 12 has none, the machine image has one under pyenv.
+PY313=""
+for candidate in "$(command -v python3.13 || true)" "$HOME"/.pyenv/versions/3.13*/bin/python3.13; do
+  if [[ -x "$candidate" ]] && "$candidate" -c "import venv, ensurepip" >/dev/null 2>&1; then
+    PY313="$candidate"
+    break
+  fi
+done
+venvs=(.venv .venv-bpy45)
+if [[ -n "$PY313" ]]; then
+  make_venv .venv-bpy53 scripts/requirements-bpy53.txt "$PY313"
+  venvs+=(.venv-bpy53)
+else
+  echo "[setup] WARNING: no Python 3.13 found: the bpy 5.3 venv (.venv-bpy53) is not made" >&2
+fi
 
 # --- 3. Wheel -----------------------------------------------------------------------------
 # --zig links against an old glibc so the wheel really is manylinux_2_28 (plain
@@ -109,7 +127,7 @@ if [[ ${#wheels[@]} -ne 1 || ! -f "${wheels[0]}" ]]; then
   echo "[setup] error: expected exactly one wheel in dist/, found: ${wheels[*]}" >&2
   exit 1
 fi
-for v in .venv .venv-bpy45; do
+for v in "${venvs[@]}"; do
   log "installing ${wheels[0]} into $v"
   "$v/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps "${wheels[0]}"
 done

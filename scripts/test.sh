@@ -49,16 +49,27 @@ workers=(-n 2 --dist loadfile)
 step "pytest tests (bpy 5.0.1, .venv)"
 .venv/bin/python -m pytest -q "${workers[@]}" tests "$@"
 
-# Blender 4.5 LTS runs what users run in it: the extension (every tests/test_addon_* module).
-step "pytest tests/test_addon_*.py -m blender (bpy 4.5 LTS, .venv-bpy45)"
-rc=0
-.venv-bpy45/bin/python -m pytest -q "${workers[@]}" tests/test_addon_*.py -m blender "$@" || rc=$?
-# With a user's filter (e.g. -k bvh) no Blender-marked test may match: that is not a failure.
-# Without extra arguments (CI) "no tests collected" (exit 5) fails like any other error.
-if ((rc == 5 && $# > 0)); then
-  echo "(no Blender-marked test matched the extra arguments)"
-elif ((rc)); then
-  exit "$rc"
+# The other Blender versions run what users run in them: the extension (every tests/test_addon_*
+# module). extension_tests VENV LABEL "$@".
+extension_tests() {
+  local venv="$1" label="$2" rc=0
+  shift 2
+  step "pytest tests/test_addon_*.py -m blender ($label, $venv)"
+  "$venv/bin/python" -m pytest -q "${workers[@]}" tests/test_addon_*.py -m blender "$@" || rc=$?
+  # With a user's filter (e.g. -k bvh) no Blender-marked test may match: that is not a failure.
+  # Without extra arguments (CI) "no tests collected" (exit 5) fails like any other error.
+  if ((rc == 5 && $# > 0)); then
+    echo "(no Blender-marked test matched the extra arguments)"
+  elif ((rc)); then
+    exit "$rc"
+  fi
+}
+extension_tests .venv-bpy45 "bpy 4.5 LTS" "$@"
+if [[ -x .venv-bpy53/bin/python ]]; then
+  extension_tests .venv-bpy53 "bpy 5.3, Python 3.13" "$@"
+else
+  # setup.sh made no 5.3 venv (no Python 3.13 on this machine): say so where it shows.
+  step "NOT RUN: the extension tests on bpy 5.3 (no Python 3.13, see scripts/setup.sh)"
 fi
 
 step "examples: import demo, graph walk, style, augment, headless"
