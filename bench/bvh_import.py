@@ -12,7 +12,6 @@ two ratios (Blender's time / AugMG's time).
 from __future__ import annotations
 
 import argparse
-import contextlib
 import importlib.util
 import os
 import sys
@@ -22,6 +21,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
 FILES = ["cmu_cgspeed/01_03.bvh", "cmu_iclone/002_10.bvh"]
+sys.path.insert(0, str(REPO))  # the development tools
+from tools.quiet import quiet  # noqa: E402
 
 
 def load_addon():
@@ -36,26 +37,10 @@ def load_addon():
     return module
 
 
-@contextlib.contextmanager
-def quiet():
-    """Silence stdout at the file-descriptor level (Blender's importer and reports print)."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    try:
-        yield
-    finally:
-        sys.stdout.flush()
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
-
-
 def run_once(bpy, op, path):
     """Seconds one operator call takes on a fresh factory-settings scene."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    with quiet():
+    with quiet((1,)):
         t0 = time.perf_counter()
         result = op(filepath=str(path))
         elapsed = time.perf_counter() - t0
@@ -88,7 +73,7 @@ def main() -> int:
         rows = []
         for name in FILES:
             path = DATA / "mocap" / name
-            motion = addon.importer.load_motion(path)
+            motion = augmg.load_bvh(path)
             t_blender, t_augmg = best_times(
                 bpy, [bpy.ops.import_anim.bvh, bpy.ops.augmg.import_mocap], path, args.repeats
             )

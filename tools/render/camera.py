@@ -107,7 +107,11 @@ def _smooth(track: np.ndarray, window: int) -> np.ndarray:
     padded = np.concatenate([np.repeat(track[:1], pad, 0), track, np.repeat(track[-1:], pad, 0)])
     kernel = np.ones(window) / window
     return np.stack(
-        [np.convolve(padded[:, k], kernel, mode="valid")[: len(track)] for k in range(3)], 1
+        [
+            np.convolve(padded[:, k], kernel, mode="valid")[: len(track)]
+            for k in range(track.shape[1])
+        ],
+        1,
     )
 
 
@@ -265,7 +269,7 @@ def place_varied_camera(
         # steps back when they come nearer than the drawn depth.
         stand = _smooth(targets, max(1, int(round(WALK_SECONDS * fps)) | 1))
         ahead = np.maximum(0.0, (targets - stand) @ back)
-        steps = _smooth(np.repeat(ahead[:, None], 3, 1), max(1, int(round(fps)) | 1))[:, 0]
+        steps = _smooth(ahead[:, None], max(1, int(round(fps)) | 1))[:, 0]
         away = depth + np.maximum(ahead, steps)
         location = stand + away[:, None] * back
         distance = float(np.median(away))
