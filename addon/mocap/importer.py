@@ -4,15 +4,8 @@ import bpy
 import numpy as np
 
 from ..common import actions, armature
+from ..common import scene as timeline
 from ..common.native import load_motion
-from ..common.scene import (
-    check_frames,
-    check_scene_fps,
-    extend_frame_end,
-    same_fps,
-    scene_fps,
-    set_scene_fps,
-)
 from ..common.space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP, conversion_matrix
 
 
@@ -51,11 +44,11 @@ def import_mocap(
     new_fps = None
     if update_scene_fps:
         new_fps = float(motion.fps)  # frames map 1:1, so no resampling
-        check_scene_fps(new_fps, f"{filepath}")
-    elif use_fps_scale and not same_fps(float(motion.fps), scene_fps(scene)):
-        motion = motion.resample(scene_fps(scene))
+        timeline.check_scene_fps(new_fps, f"{filepath}")
+    elif use_fps_scale and not timeline.same_fps(float(motion.fps), timeline.scene_fps(scene)):
+        motion = motion.resample(timeline.scene_fps(scene))
     # Checked before anything is made: a failure here leaves the scene as it was.
-    check_frames(frame_start, int(motion.frame_count), f"{filepath}")
+    timeline.check_frames(frame_start, int(motion.frame_count), f"{filepath}")
 
     motion_bl = motion.converted(basis, float(global_scale))
     name = bpy.path.display_name_from_filepath(str(filepath)) or "Mocap"
@@ -90,7 +83,7 @@ def import_mocap(
         raise
 
     if new_fps is not None:
-        set_scene_fps(scene, new_fps)
+        timeline.set_scene_fps(scene, new_fps)
     if update_scene_duration:
-        extend_frame_end(scene, frame_start + int(motion_bl.frame_count) - 1)
+        timeline.extend_frame_end(scene, frame_start + int(motion_bl.frame_count) - 1)
     return obj

@@ -58,10 +58,18 @@ class _Job(jobs.Job):
 
     section = SECTION
     quits_at_once = True
+    #: The share of the bar the native call fills, after the decoding stages' ``_stage``.
+    native_share = 0.9
 
     def __init__(self):
         super().__init__()
         self._stage = 0.0
+
+    @property
+    def fraction(self):
+        if self._ran:
+            return 1.0
+        return min(1.0, self._stage + self.native_share * float(self.progress.fraction))
 
 
 class TrainJob(_Job):
@@ -113,12 +121,6 @@ class TrainJob(_Job):
         )
         self.counts = counts
 
-    @property
-    def fraction(self):
-        if self.model is not None:
-            return 1.0
-        return min(1.0, self._stage + 0.9 * float(self.progress.fraction))
-
     def finish(self, op, scene):
         save_path = recognisers.file(scene)
         if save_path:
@@ -142,6 +144,7 @@ class RecogniseJob(_Job):
 
     what = "Recognition"
     title = "Recognising"
+    native_share = 0.7
 
     def __init__(self, model, clip):
         super().__init__()
@@ -164,12 +167,6 @@ class RecogniseJob(_Job):
         truth = markers.frame_labels(self.clip.marks, self.clip.timing, indices)
         self.accuracy, self.accuracy_frames = agreement(rec.labels, truth)
         self.recognition = rec
-
-    @property
-    def fraction(self):
-        if self.recognition is not None:
-            return 1.0
-        return min(1.0, self._stage + 0.7 * float(self.progress.fraction))
 
     def finish(self, op, scene):
         """Put the recognised segments' markers on ``scene``, replacing the ``augmg:``

@@ -106,6 +106,13 @@ TrackInput = npt.NDArray[np.float64] | Sequence[Any]
 LabelInput = Union[str, "os.PathLike[str]", Sequence[Any], Mapping[str, Any]]
 
 
+def _per_frame(
+    labels: Sequence[LabelInput], arrays: Sequence[npt.NDArray[Any]]
+) -> list[list[str | None]]:
+    """:func:`read_labels` of each entry for the array (frames first) beside it."""
+    return [read_labels(lab, a.shape[0]) for lab, a in zip(labels, arrays, strict=True)]
+
+
 def read_labels(labels: LabelInput, frames: int) -> list[str | None]:
     """Per-frame action names (``None`` = unlabelled) for a video of ``frames`` frames.
 
@@ -295,7 +302,7 @@ class ActionRecognizer(SavedNative):
         if method != "sift3d":
             raise ValueError(f"method {method!r}: 'sift3d' or 'pose'")
         frames = [_gray_frames(v, tuple(size), fps) for v in videos]  # type: ignore[arg-type]
-        per_frame = [read_labels(lab, f.shape[0]) for lab, f in zip(labels, frames, strict=True)]
+        per_frame = _per_frame(labels, frames)
         return cls(_native.ActionRecognizer.train(frames, per_frame, params, progress))
 
     @classmethod
@@ -312,8 +319,7 @@ class ActionRecognizer(SavedNative):
         if len(tracks) != len(labels):
             raise ValueError(f"{len(tracks)} tracks but {len(labels)} labels entries")
         arrays = [_track_array(t) for t in tracks]
-        per_frame = [read_labels(lab, t.shape[0]) for lab, t in zip(labels, arrays, strict=True)]
-        return cls(_native.PoseRecognizer.train(arrays, per_frame, params, progress))
+        return cls(_native.PoseRecognizer.train(arrays, _per_frame(labels, arrays), params, progress))
 
     @classmethod
     def train_mocap(
@@ -343,10 +349,7 @@ class ActionRecognizer(SavedNative):
         tracks, track_labels = _native.PoseRecognizer.mocap_tracks(list(motions), per_frame, params)
         fps = float(params.get("fps", WORKING_FPS))
         tracks += [_track(v, fps, progress) for v in videos]
-        track_labels += [
-            read_labels(lab, t.shape[0])
-            for lab, t in zip(video_labels, tracks[-len(videos) :], strict=True)
-        ]
+        track_labels += _per_frame(video_labels, tracks[-len(videos) :])
         return cls(_native.PoseRecognizer.train(tracks, track_labels, params, progress))
 
     @classmethod

@@ -8,35 +8,9 @@ use augmg_core::features::{
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 
-const W: usize = 160;
-const H: usize = 120;
-
-fn video(frames: usize) -> Vec<u8> {
-    let mut out = Vec::with_capacity(W * H * frames);
-    for t in 0..frames {
-        let a = 0.15 * t as f32;
-        let (sx, sy) = (80.0f32, 50.0f32);
-        let (ex, ey) = (sx + 35.0 * a.cos(), sy + 35.0 * a.sin());
-        for y in 0..H {
-            for x in 0..W {
-                let (px, py) = (x as f32, y as f32);
-                let (dx, dy) = (ex - sx, ey - sy);
-                let u = (((px - sx) * dx + (py - sy) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-                let d = (px - sx - u * dx).hypot(py - sy - u * dy);
-                let body = (70.0..90.0).contains(&px) && (40.0..100.0).contains(&py);
-                let bg = 60.0 + 20.0 * ((px * 0.3).sin() * (py * 0.2).cos());
-                out.push(if d < 4.0 {
-                    210
-                } else if body {
-                    150
-                } else {
-                    bg as u8
-                });
-            }
-        }
-    }
-    out
-}
+#[path = "../tests/common/arm_video.rs"]
+mod arm_video;
+use arm_video::{video, H, W};
 
 fn bench(c: &mut Criterion) {
     let frames = 40;

@@ -2,6 +2,7 @@
 
 use std::borrow::Cow;
 
+use augmg_core::recognition::{ConfusionCounts, Recognition};
 use numpy::ndarray::{Array1, Array2, Array3, Array4, Dimension};
 use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray};
 use pyo3::prelude::*;
@@ -97,4 +98,39 @@ where
     let v = values(a);
     let v = &*v;
     guarded(py, || work(v))
+}
+
+/// What a recogniser's `predict` returns: raw and smoothed classes (F,) uint32 and scores
+/// (F, actions) float64.
+pub type Prediction<'py> = (
+    Bound<'py, PyArray1<u32>>,
+    Bound<'py, PyArray1<u32>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
+/// A recognition of `actions` classes as arrays.
+pub fn prediction(py: Python<'_>, r: Recognition, actions: usize) -> Prediction<'_> {
+    let frames = r.raw.len();
+    (
+        vector(py, r.raw),
+        vector(py, r.smoothed),
+        matrix(py, frames, actions, r.scores),
+    )
+}
+
+/// What a recogniser's `evaluate` returns: raw and smoothed confusion counts (actions,
+/// actions) uint64.
+pub type Confusions<'py> = (Bound<'py, PyArray2<u64>>, Bound<'py, PyArray2<u64>>);
+
+/// Raw and smoothed confusion counts of `actions` classes as arrays.
+pub fn confusions(
+    py: Python<'_>,
+    (raw, smoothed): (ConfusionCounts, ConfusionCounts),
+    actions: usize,
+) -> Confusions<'_> {
+    let a = actions;
+    (
+        matrix(py, a, a, raw.counts),
+        matrix(py, a, a, smoothed.counts),
+    )
 }

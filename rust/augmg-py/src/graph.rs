@@ -19,7 +19,7 @@ use crate::convert::{matrix, set_fields};
 use crate::errors::{guarded, to_py};
 use crate::motion::PyMotion;
 use crate::pose::{kp_from, parse_view};
-use crate::progress::PyProgress;
+use crate::progress::{progress_of, PyProgress};
 
 /// Largest matrix `distance_matrix` returns (per side).
 const MAX_DENSE: usize = 5000;
@@ -194,7 +194,7 @@ impl PyMotionGraph {
             options.per_label.insert((a, b), parse_threshold(&t)?);
         }
         let motions: Vec<_> = clips.iter().map(|c| c.inner.clone()).collect();
-        let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
+        let progress = progress_of(progress);
         let inner = guarded(py, move || {
             let mut db = ClipDatabase::new(fps)?;
             for (m, l) in motions.iter().zip(labels) {

@@ -9,16 +9,16 @@ use augmg_core::recognition::{
     estimate_joint_track, JointTrack, PoseParams, PoseRecognizer, RecognitionError, TRACK_JOINTS,
 };
 use numpy::PyUntypedArrayMethods;
-use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3, PyReadonlyArray4};
+use numpy::{PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArray3, PyReadonlyArray4};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::convert::{joint_array, matrix, values, vector};
+use crate::convert::{confusions, joint_array, matrix, prediction, values, Confusions, Prediction};
 use crate::errors::guarded;
 use crate::motion::PyMotion;
 use crate::persist::persisted_pymethods;
-use crate::progress::PyProgress;
-use crate::recognition::{setting_error, settings};
+use crate::progress::{progress_of, PyProgress};
+use crate::recognition::params_from;
 
 /// A (frames, 14, 2) float64 array as a core track.
 fn track_of(a: &PyReadonlyArray3<'_, f64>, i: usize) -> PyResult<JointTrack> {
@@ -40,12 +40,6 @@ fn tracks_of(a: &[PyReadonlyArray3<'_, f64>]) -> PyResult<Vec<JointTrack>> {
 /// A core track as a (frames, 14, 2) array.
 fn track_array<'py>(py: Python<'py>, t: &JointTrack) -> Bound<'py, PyArray3<f64>> {
     joint_array(py, t.len(), TRACK_JOINTS.len(), t.points().iter().copied())
-}
-
-fn pose_params(given: Option<HashMap<String, Bound<'_, PyAny>>>) -> PyResult<PoseParams> {
-    let mut p = PoseParams::default();
-    p.set_all(settings(given)?).map_err(setting_error)?;
-    Ok(p)
 }
 
 /// A trained pose recogniser: actions from 2D joint tracks.
@@ -79,8 +73,8 @@ persisted_pymethods! {
         params: Option<HashMap<String, Bound<'_, PyAny>>>,
         progress: Option<PyRef<'_, PyProgress>>,
     ) -> PyResult<Self> {
-        let params = pose_params(params)?;
-        let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
+        let params: PoseParams = params_from(params)?;
+        let progress = progress_of(progress);
         let tracks = tracks_of(&tracks)?;
         let inner = guarded(py, || PoseRecognizer::train(&tracks, &labels, &params, &progress))?;
         Ok(Self { inner })
@@ -96,8 +90,8 @@ persisted_pymethods! {
         params: Option<HashMap<String, Bound<'_, PyAny>>>,
         progress: Option<PyRef<'_, PyProgress>>,
     ) -> PyResult<Self> {
-        let params = pose_params(params)?;
-        let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
+        let params: PoseParams = params_from(params)?;
+        let progress = progress_of(progress);
         let clips: Vec<&_> = motions.iter().map(|m| &m.inner).collect();
         let inner = guarded(py, || {
             PoseRecognizer::train_mocap(&clips, &labels, &params, &progress)
@@ -115,7 +109,7 @@ persisted_pymethods! {
         labels: Vec<Vec<Option<String>>>,
         params: Option<HashMap<String, Bound<'py, PyAny>>>,
     ) -> PyResult<(Vec<Bound<'py, PyArray3<f64>>>, Vec<Vec<Option<String>>>)> {
-        let params = pose_params(params)?;
+        let params: PoseParams = params_from(params)?;
         let clips: Vec<&_> = motions.iter().map(|m| &m.inner).collect();
         let (tracks, labels) =
             guarded(py, || PoseRecognizer::mocap_tracks(&clips, &labels, &params))?;
@@ -123,27 +117,13 @@ persisted_pymethods! {
     }
 
     /// (raw (F,) uint32, smoothed (F,) uint32, scores (F, actions) float64) for a track.
-    #[allow(clippy::type_complexity)]
-    fn predict<'py>(
-        &self,
-        py: Python<'py>,
-        track: PyReadonlyArray3<'py, f64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<u32>>,
-        Bound<'py, PyArray1<u32>>,
-        Bound<'py, PyArray2<f64>>,
-    )> {
+    fn predict<'py>(&self, py: Python<'py>, track: PyReadonlyArray3<'py, f64>) -> PyResult<Prediction<'py>> {
         let t = track_of(&track, 0)?;
         let r = guarded(py, || self.inner.predict(&t))?;
-        Ok((
-            vector(py, r.raw),
-            vector(py, r.smoothed),
-            matrix(py, t.len(), self.inner.labels.len(), r.scores),
-        ))
+        Ok(prediction(py, r, self.inner.labels.len()))
     }
 
     /// Raw and smoothed confusion counts (actions, actions) uint64 over labelled tracks.
-    #[allow(clippy::type_complexity)]
     #[pyo3(signature = (tracks, labels, progress=None))]
     fn evaluate<'py>(
         &self,
@@ -151,12 +131,11 @@ persisted_pymethods! {
         tracks: Vec<PyReadonlyArray3<'py, f64>>,
         labels: Vec<Vec<Option<String>>>,
         progress: Option<PyRef<'py, PyProgress>>,
-    ) -> PyResult<(Bound<'py, PyArray2<u64>>, Bound<'py, PyArray2<u64>>)> {
-        let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
+    ) -> PyResult<Confusions<'py>> {
+        let progress = progress_of(progress);
         let tracks = tracks_of(&tracks)?;
-        let (raw, smoothed) = guarded(py, || self.inner.evaluate(&tracks, &labels, &progress))?;
-        let a = self.inner.labels.len();
-        Ok((matrix(py, a, a, raw.counts), matrix(py, a, a, smoothed.counts)))
+        let counts = guarded(py, || self.inner.evaluate(&tracks, &labels, &progress))?;
+        Ok(confusions(py, counts, self.inner.labels.len()))
     }
 
     /// Standardised per-frame features (F, feature_dim) float32 of a track.
@@ -191,7 +170,7 @@ pub fn estimate_joint_track_rgb<'py>(
             boxes.shape()
         )));
     }
-    let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
+    let progress = progress_of(progress);
     let (data, b) = (values(&frames), values(&boxes));
     let opts = PoseOptions {
         box_scale,

@@ -37,3 +37,8 @@ impl PyProgress {
         self.inner.is_cancelled()
     }
 }
+
+/// The core handle of an optional `progress` argument (a fresh one when none is given).
+pub fn progress_of(progress: Option<PyRef<'_, PyProgress>>) -> Arc<Progress> {
+    progress.map(|p| p.inner.clone()).unwrap_or_default()
+}

@@ -5,17 +5,17 @@ use std::collections::HashMap;
 use augmg_core::features::GrayVideo;
 use augmg_core::recognition::{
     ActionRecognizer, ConfusionCounts, RecognitionError, RecognizerParams, SettingError,
-    SettingValue,
+    SettingValue, Settings,
 };
-use numpy::{PyArray1, PyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
+use numpy::{PyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyFloat;
 
-use crate::convert::{matrix, values, vector};
+use crate::convert::{confusions, matrix, prediction, values, Confusions, Prediction};
 use crate::errors::guarded;
 use crate::persist::persisted_pymethods;
-use crate::progress::PyProgress;
+use crate::progress::{progress_of, PyProgress};
 
 /// A Python keyword value as a core setting value (`TypeError` for other kinds).
 fn setting_value(v: &Bound<'_, PyAny>) -> PyResult<SettingValue> {
@@ -32,19 +32,22 @@ fn setting_value(v: &Bound<'_, PyAny>) -> PyResult<SettingValue> {
     }
 }
 
-/// `train`'s keywords as named core setting values.
-pub(crate) fn settings(
+/// Parameters with `train`'s keywords set by name on the defaults.
+pub(crate) fn params_from<P: Settings + Default>(
     given: Option<HashMap<String, Bound<'_, PyAny>>>,
-) -> PyResult<Vec<(String, SettingValue)>> {
-    given
+) -> PyResult<P> {
+    let settings = given
         .unwrap_or_default()
         .into_iter()
         .map(|(key, v)| Ok((key, setting_value(&v)?)))
-        .collect()
+        .collect::<PyResult<Vec<_>>>()?;
+    let mut p = P::default();
+    p.set_all(settings).map_err(setting_error)?;
+    Ok(p)
 }
 
 /// A refused setting as `TypeError` (wrong kind of value) or `ValueError`.
-pub(crate) fn setting_error(e: SettingError) -> PyErr {
+fn setting_error(e: SettingError) -> PyErr {
     match e {
         SettingError::WrongType { .. } => PyTypeError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
@@ -117,10 +120,8 @@ persisted_pymethods! {
         params: Option<HashMap<String, Bound<'_, PyAny>>>,
         progress: Option<PyRef<'_, PyProgress>>,
     ) -> PyResult<Self> {
-        let mut p = RecognizerParams::default();
-        p.set_all(settings(params)?).map_err(setting_error)?;
-        let params = p;
-        let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
+        let params: RecognizerParams = params_from(params)?;
+        let progress = progress_of(progress);
         let frames = Frames::new(&videos);
         let inner = guarded(py, || {
             ActionRecognizer::train(&frames.videos()?, &labels, &params, &progress)
@@ -129,30 +130,14 @@ persisted_pymethods! {
     }
 
     /// (raw (F,) uint32, smoothed (F,) uint32, scores (F, actions) float64) for a gray video.
-    #[allow(clippy::type_complexity)]
-    fn predict<'py>(
-        &self,
-        py: Python<'py>,
-        video: PyReadonlyArray3<'py, u8>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<u32>>,
-        Bound<'py, PyArray1<u32>>,
-        Bound<'py, PyArray2<f64>>,
-    )> {
-        let n = video.shape()[0];
+    fn predict<'py>(&self, py: Python<'py>, video: PyReadonlyArray3<'py, u8>) -> PyResult<Prediction<'py>> {
         let one = [video];
         let frames = Frames::new(&one);
         let r = guarded(py, || self.inner.predict(&frames.videos()?[0]))?;
-        let a = self.inner.labels.len();
-        Ok((
-            vector(py, r.raw),
-            vector(py, r.smoothed),
-            matrix(py, n, a, r.scores),
-        ))
+        Ok(prediction(py, r, self.inner.labels.len()))
     }
 
     /// Raw and smoothed confusion counts (actions, actions) uint64 over labelled videos.
-    #[allow(clippy::type_complexity)]
     #[pyo3(signature = (videos, labels, progress=None))]
     fn evaluate<'py>(
         &self,
@@ -160,17 +145,11 @@ persisted_pymethods! {
         videos: Vec<PyReadonlyArray3<'py, u8>>,
         labels: Vec<Vec<Option<String>>>,
         progress: Option<PyRef<'py, PyProgress>>,
-    ) -> PyResult<(Bound<'py, PyArray2<u64>>, Bound<'py, PyArray2<u64>>)> {
-        let progress = progress.map(|p| p.inner.clone()).unwrap_or_default();
+    ) -> PyResult<Confusions<'py>> {
+        let progress = progress_of(progress);
         let frames = Frames::new(&videos);
-        let (raw, smoothed) = guarded(py, || {
-            self.inner.evaluate(&frames.videos()?, &labels, &progress)
-        })?;
-        let a = self.inner.labels.len();
-        Ok((
-            matrix(py, a, a, raw.counts),
-            matrix(py, a, a, smoothed.counts),
-        ))
+        let counts = guarded(py, || self.inner.evaluate(&frames.videos()?, &labels, &progress))?;
+        Ok(confusions(py, counts, self.inner.labels.len()))
     }
 
     /// Per-frame PCA features (F, feature_dim) float32 of a gray video.

@@ -8,7 +8,9 @@
 use rayon::prelude::*;
 
 use super::error::{invalid, BehaviourError};
-use super::prob::{argmax, categorical, check_rows, logs, normalize, FLUSH};
+use super::prob::{
+    argmax, categorical, check_rows, check_sequence, check_sequences, logs, normalize, FLUSH,
+};
 use crate::rng::SplitMix64;
 
 /// A discrete HMM with `n` hidden states and `m` observation symbols (row-major matrices).
@@ -138,43 +140,7 @@ impl Hmm {
         })
     }
 
-    /// Number of hidden states.
-    pub fn n_states(&self) -> usize {
-        self.n
-    }
-
-    /// Number of observation symbols.
-    pub fn n_symbols(&self) -> usize {
-        self.m
-    }
-
-    /// Start probabilities (n).
-    pub fn start(&self) -> &[f64] {
-        &self.start
-    }
-
-    /// Transition matrix (n x n, row-major).
-    pub fn transitions(&self) -> &[f64] {
-        &self.trans
-    }
-
-    /// Emission matrix (n x m, row-major).
-    pub fn emissions(&self) -> &[f64] {
-        &self.emit
-    }
-
-    fn check(&self, obs: &[usize], index: usize) -> Result<(), BehaviourError> {
-        if obs.is_empty() {
-            return Err(invalid(format!("sequence {index} is empty")));
-        }
-        if let Some(t) = obs.iter().position(|&o| o >= self.m) {
-            return Err(invalid(format!(
-                "sequence {index}, frame {t}: symbol {} is not below {}",
-                obs[t], self.m
-            )));
-        }
-        Ok(())
-    }
+    chain_accessors!("Transition matrix (n x n, row-major).");
 
     /// Scaled forward pass; `Err(t)` when the frame `t` has probability zero.
     fn forward(&self, obs: &[usize]) -> Result<Forward, usize> {
@@ -218,7 +184,7 @@ impl Hmm {
 
     /// Log-likelihood of one sequence (`-inf` when it is impossible under the model).
     pub fn log_likelihood_of(&self, obs: &[usize]) -> Result<f64, BehaviourError> {
-        self.check(obs, 0)?;
+        check_sequence(self.m, obs, 0)?;
         Ok(match self.forward(obs) {
             Ok(f) => f.log_scale.iter().sum(),
             Err(_) => f64::NEG_INFINITY,
@@ -227,12 +193,7 @@ impl Hmm {
 
     /// Total log-likelihood of several sequences.
     pub fn log_likelihood(&self, sequences: &[Vec<usize>]) -> Result<f64, BehaviourError> {
-        if sequences.is_empty() {
-            return Err(invalid("no sequences"));
-        }
-        for (k, s) in sequences.iter().enumerate() {
-            self.check(s, k)?;
-        }
+        check_sequences(self.m, sequences)?;
         let parts: Vec<f64> = sequences
             .par_iter()
             .map(|s| match self.forward(s) {
@@ -314,7 +275,7 @@ impl Hmm {
 
     /// Posterior state probabilities of one sequence (T x n).
     pub fn posteriors(&self, obs: &[usize]) -> Result<Vec<f64>, BehaviourError> {
-        self.check(obs, 0)?;
+        check_sequence(self.m, obs, 0)?;
         let n = self.n;
         let fwd = self.forward(obs).map_err(|t| {
             BehaviourError::Impossible(format!("probability zero under the model at frame {t}"))
@@ -361,12 +322,7 @@ impl Hmm {
         sequences: &[Vec<usize>],
         options: &HmmFitOptions,
     ) -> Result<HmmFit, BehaviourError> {
-        if sequences.is_empty() {
-            return Err(invalid("no sequences"));
-        }
-        for (k, s) in sequences.iter().enumerate() {
-            self.check(s, k)?;
-        }
+        check_sequences(self.m, sequences)?;
         let mut model = self.clone();
         let mut history = Vec::new();
         let mut converged = false;
@@ -419,7 +375,7 @@ impl Hmm {
     /// Most likely state path (Viterbi, log space) and its joint log-probability; an error when
     /// every path has probability zero.
     pub fn viterbi(&self, obs: &[usize]) -> Result<(f64, Vec<usize>), BehaviourError> {
-        self.check(obs, 0)?;
+        check_sequence(self.m, obs, 0)?;
         let (n, m, len) = (self.n, self.m, obs.len());
         let log_start = logs(&self.start);
         let log_trans = logs(&self.trans);

@@ -21,7 +21,10 @@
 use rayon::prelude::*;
 
 use super::error::{invalid, BehaviourError};
-use super::prob::{check_rows, check_values, logs, normalize, FLUSH, ROW_TOLERANCE};
+use super::prob::{
+    check_rows, check_sequence, check_sequences, check_values, logs, normalize, FLUSH,
+    ROW_TOLERANCE,
+};
 
 /// After each M-step, segment lengths whose expected count over all training data is below
 /// this (in segments) get probability zero, and the distribution is renormalised and trimmed:
@@ -36,11 +39,12 @@ pub const DURATION_FLOOR: f64 = 1e-6;
 pub struct Hsmm {
     n: usize,
     m: usize,
+    /// Duration distributions and their survivals, per state (see [`Hsmm::durations`]).
+    dur: Vec<Vec<f64>>,
+    surv: Vec<Vec<f64>>,
     start: Vec<f64>,
     trans: Vec<f64>,
     emit: Vec<f64>,
-    dur: Vec<Vec<f64>>,
-    surv: Vec<Vec<f64>>,
 }
 
 /// EM settings for [`Hsmm::fit`].
@@ -243,20 +247,20 @@ impl Hsmm {
             let keep = d.iter().rposition(|&v| v > 0.0).map_or(0, |i| i + 1);
             dur.push(d[..keep].to_vec());
         }
-        Ok(Self::from_parts(n, n_symbols, start, trans, emit, dur))
+        Ok(Self::from_parts(start, trans, emit, n_symbols, dur))
     }
 
+    /// A model from parameters already checked; `n` is the length of `start`.
     pub(crate) fn from_parts(
-        n: usize,
-        m: usize,
         start: Vec<f64>,
         trans: Vec<f64>,
         emit: Vec<f64>,
+        m: usize,
         dur: Vec<Vec<f64>>,
     ) -> Self {
         let surv = dur.iter().map(|d| survival(d)).collect();
         Hsmm {
-            n,
+            n: start.len(),
             m,
             start,
             trans,
@@ -266,30 +270,7 @@ impl Hsmm {
         }
     }
 
-    /// Number of hidden states.
-    pub fn n_states(&self) -> usize {
-        self.n
-    }
-
-    /// Number of observation symbols.
-    pub fn n_symbols(&self) -> usize {
-        self.m
-    }
-
-    /// Start probabilities (n).
-    pub fn start(&self) -> &[f64] {
-        &self.start
-    }
-
-    /// Transition matrix (n x n, row-major, zero diagonal).
-    pub fn transitions(&self) -> &[f64] {
-        &self.trans
-    }
-
-    /// Emission matrix (n x m, row-major).
-    pub fn emissions(&self) -> &[f64] {
-        &self.emit
-    }
+    chain_accessors!("Transition matrix (n x n, row-major, zero diagonal).");
 
     /// Duration distributions: `durations()[j][d - 1] = P(segment of j lasts d frames)`.
     pub fn durations(&self) -> &[Vec<f64>] {
@@ -299,19 +280,6 @@ impl Hsmm {
     /// Survival of the duration distributions: `[j][d - 1] = P(segment of j lasts >= d)`.
     pub fn survivals(&self) -> &[Vec<f64>] {
         &self.surv
-    }
-
-    fn check(&self, obs: &[usize], index: usize) -> Result<(), BehaviourError> {
-        if obs.is_empty() {
-            return Err(invalid(format!("sequence {index} is empty")));
-        }
-        if let Some(t) = obs.iter().position(|&o| o >= self.m) {
-            return Err(invalid(format!(
-                "sequence {index}, frame {t}: symbol {} is not below {}",
-                obs[t], self.m
-            )));
-        }
-        Ok(())
     }
 
     /// Scaled forward pass; `Err(t)` when frame `t` has probability zero.
@@ -383,7 +351,7 @@ impl Hsmm {
 
     /// Log-likelihood of one sequence (`-inf` when it is impossible under the model).
     pub fn log_likelihood_of(&self, obs: &[usize]) -> Result<f64, BehaviourError> {
-        self.check(obs, 0)?;
+        check_sequence(self.m, obs, 0)?;
         Ok(self
             .forward(obs)
             .map_or(f64::NEG_INFINITY, |f| f.log_likelihood))
@@ -391,12 +359,7 @@ impl Hsmm {
 
     /// Total log-likelihood of several sequences (`-inf` if one is impossible).
     pub fn log_likelihood(&self, sequences: &[Vec<usize>]) -> Result<f64, BehaviourError> {
-        if sequences.is_empty() {
-            return Err(invalid("no sequences"));
-        }
-        for (k, s) in sequences.iter().enumerate() {
-            self.check(s, k)?;
-        }
+        check_sequences(self.m, sequences)?;
         let parts: Vec<f64> = sequences
             .par_iter()
             .map(|s| {
@@ -409,7 +372,7 @@ impl Hsmm {
 
     /// The E-step of one sequence: expected start, transition and duration counts.
     pub fn expected_counts(&self, obs: &[usize], index: usize) -> Result<Counts, BehaviourError> {
-        self.check(obs, index)?;
+        check_sequence(self.m, obs, index)?;
         let (n, m, len) = (self.n, self.m, obs.len());
         let fwd = self.forward(obs).map_err(|t| {
             BehaviourError::Impossible(format!(
@@ -544,7 +507,7 @@ impl Hsmm {
             .zip(&self.dur)
             .map(|(c, old)| duration_pmf(c).unwrap_or_else(|| old.clone()))
             .collect();
-        Self::from_parts(n, self.m, start, trans, self.emit.clone(), dur)
+        Self::from_parts(start, trans, self.emit.clone(), self.m, dur)
     }
 
     /// Exact log-space parameters (zeros become `-inf`).
@@ -561,7 +524,7 @@ impl Hsmm {
     /// Most likely segmentation (semi-Markov Viterbi, log space): the state of every frame and
     /// the joint log-probability; an error when every segmentation has probability zero.
     pub fn viterbi(&self, obs: &[usize]) -> Result<(f64, Vec<usize>), BehaviourError> {
-        self.check(obs, 0)?;
+        check_sequence(self.m, obs, 0)?;
         viterbi(&self.log_params(), self.n, self.m, obs).ok_or_else(|| {
             BehaviourError::Impossible("every segmentation has probability zero".into())
         })

@@ -15,6 +15,38 @@
 //! [`DECODE_FLOOR`] (1e-12).
 
 #![allow(clippy::needless_range_loop)] // HMM recursions read as the maths: index loops over states.
+
+/// The accessors [`Hmm`] and [`Hsmm`] share, over their fields `n`, `m`, `start`, `trans`
+/// and `emit`; the argument documents the transition matrix.
+macro_rules! chain_accessors {
+    ($transitions:literal) => {
+        /// Number of hidden states.
+        pub fn n_states(&self) -> usize {
+            self.n
+        }
+
+        /// Number of observation symbols.
+        pub fn n_symbols(&self) -> usize {
+            self.m
+        }
+
+        /// Start probabilities (n).
+        pub fn start(&self) -> &[f64] {
+            &self.start
+        }
+
+        #[doc = $transitions]
+        pub fn transitions(&self) -> &[f64] {
+            &self.trans
+        }
+
+        /// Emission matrix (n x m, row-major).
+        pub fn emissions(&self) -> &[f64] {
+            &self.emit
+        }
+    };
+}
+
 mod error;
 mod hmm;
 mod hsmm;

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{invalid, BehaviourError};
 use super::hsmm::{survival, viterbi, Hsmm, HsmmFitOptions, LogParams};
-use super::persist::{exact, plain, quote_numbers, Count, Exact};
+use super::persist::{exact, plain, quote_numbers, Count, Exact, Textual};
 use super::prob::{categorical, normalize};
 use super::readings::Readings;
 use crate::rng::SplitMix64;
@@ -632,8 +632,8 @@ impl BehaviourModel {
         let s = &self.summary;
         let saved = Saved {
             format: FORMAT.into(),
-            version: Count(u64::from(FORMAT_VERSION)),
-            fps: Exact(self.fps),
+            version: Textual(u64::from(FORMAT_VERSION)),
+            fps: Textual(self.fps),
             plain: self.plain,
             labels: self.labels.clone(),
             observed: self.observed.clone(),
@@ -646,9 +646,9 @@ impl BehaviourModel {
                 frames: rows(r.frame(), m),
             }),
             fit: SavedFit {
-                sequences: Count(s.sequences as u64),
-                frames: Count(s.frames as u64),
-                iterations: Count(s.iterations as u64),
+                sequences: Textual(s.sequences as u64),
+                frames: Textual(s.frames as u64),
+                iterations: Textual(s.iterations as u64),
                 converged: s.converged,
                 history: exact(&s.history),
             },

@@ -4,31 +4,39 @@
 //! every number token is first turned into a string and parsed with `str::parse::<f64>`, which
 //! rounds correctly.
 
+use std::str::FromStr;
+
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// An `f64` that reads back bit for bit (see the module notes).
+/// A number that reads back bit for bit (see the module notes): written as a JSON number, read
+/// from a number or from its quoted text (what [`quote_numbers`] makes).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Exact(pub f64);
+pub(crate) struct Textual<T>(pub T);
 
-impl Serialize for Exact {
+/// An `f64` that reads back bit for bit.
+pub(crate) type Exact = Textual<f64>;
+/// A count that also reads from a quoted number.
+pub(crate) type Count = Textual<u64>;
+
+impl<T: Serialize> Serialize for Textual<T> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_f64(self.0)
+        self.0.serialize(s)
     }
 }
 
-impl<'de> Deserialize<'de> for Exact {
+impl<'de, T: Deserialize<'de> + FromStr> Deserialize<'de> for Textual<T> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         #[derive(Deserialize)]
         #[serde(untagged)]
-        enum Raw {
+        enum Raw<T> {
             Text(String),
-            Number(f64),
+            Number(T),
         }
-        match Raw::deserialize(d)? {
-            Raw::Number(v) => Ok(Exact(v)),
+        match Raw::<T>::deserialize(d)? {
+            Raw::Number(v) => Ok(Textual(v)),
             Raw::Text(t) => t
-                .parse::<f64>()
-                .map(Exact)
+                .parse::<T>()
+                .map(Textual)
                 .map_err(|_| serde::de::Error::custom(format!("not a number: {t:?}"))),
         }
     }
@@ -73,38 +81,10 @@ pub(crate) fn quote_numbers(text: &str) -> String {
 
 /// Values as [`Exact`].
 pub(crate) fn exact(values: &[f64]) -> Vec<Exact> {
-    values.iter().map(|&v| Exact(v)).collect()
+    values.iter().map(|&v| Textual(v)).collect()
 }
 
 /// Values from [`Exact`].
 pub(crate) fn plain(values: &[Exact]) -> Vec<f64> {
     values.iter().map(|v| v.0).collect()
-}
-
-/// A count (`u64`) that also reads from a quoted number.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Count(pub u64);
-
-impl Serialize for Count {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_u64(self.0)
-    }
-}
-
-impl<'de> Deserialize<'de> for Count {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Raw {
-            Text(String),
-            Number(u64),
-        }
-        match Raw::deserialize(d)? {
-            Raw::Number(v) => Ok(Count(v)),
-            Raw::Text(t) => t
-                .parse::<u64>()
-                .map(Count)
-                .map_err(|_| serde::de::Error::custom(format!("not a count: {t:?}"))),
-        }
-    }
 }

@@ -12,6 +12,31 @@ pub const FLUSH: f64 = 1e-250;
 pub const ROW_TOLERANCE: f64 = 1e-6;
 
 /// Checks that every value is finite and not negative.
+/// Sequence `index` is not empty and its symbols are below `m`.
+pub(crate) fn check_sequence(m: usize, obs: &[usize], index: usize) -> Result<(), BehaviourError> {
+    if obs.is_empty() {
+        return Err(invalid(format!("sequence {index} is empty")));
+    }
+    if let Some(t) = obs.iter().position(|&o| o >= m) {
+        return Err(invalid(format!(
+            "sequence {index}, frame {t}: symbol {} is not below {m}",
+            obs[t]
+        )));
+    }
+    Ok(())
+}
+
+/// At least one sequence, each as [`check_sequence`] wants.
+pub(crate) fn check_sequences(m: usize, sequences: &[Vec<usize>]) -> Result<(), BehaviourError> {
+    if sequences.is_empty() {
+        return Err(invalid("no sequences"));
+    }
+    for (k, s) in sequences.iter().enumerate() {
+        check_sequence(m, s, k)?;
+    }
+    Ok(())
+}
+
 pub(crate) fn check_values(values: &[f64], what: &str) -> Result<(), BehaviourError> {
     match values.iter().position(|v| !v.is_finite() || *v < 0.0) {
         Some(i) => Err(invalid(format!(

@@ -82,7 +82,7 @@ impl Readings {
                 dur_x.push(dur[a].clone());
             }
         }
-        Hsmm::from_parts(nx, self.m, start_x, trans_x, emit_x, dur_x)
+        Hsmm::from_parts(start_x, trans_x, emit_x, self.m, dur_x)
     }
 
     /// EM with the pair parameters tied (see the module notes), from action-level `init`.
@@ -130,6 +130,6 @@ impl Readings {
             .zip(old.durations())
             .map(|(c, o)| duration_pmf(c).unwrap_or_else(|| o.clone()))
             .collect();
-        Hsmm::from_parts(n, old.n_symbols(), start, trans, self.marginal(), dur)
+        Hsmm::from_parts(start, trans, self.marginal(), old.n_symbols(), dur)
     }
 }

@@ -273,6 +273,16 @@ mod tests {
         (-2.0..2.0f64, -2.0..2.0f64, -2.0..2.0f64).prop_map(|(x, y, z)| DVec3::new(x, y, z))
     }
 
+    /// A leg (hip, knee, ankle) with bones longer than 0.05, and a unit direction from the hip.
+    fn leg_and_direction() -> impl Strategy<Value = (DVec3, DVec3, DVec3, DVec3)> {
+        (vec3(), vec3(), vec3(), vec3())
+            .prop_filter(
+                "bones and direction longer than 0.05",
+                |(_, d1, d2, dir)| d1.length() > 0.05 && d2.length() > 0.05 && dir.length() > 0.05,
+            )
+            .prop_map(|(hip, d1, d2, dir)| (hip, hip + d1, hip + d1 + d2, dir.normalize()))
+    }
+
     /// Side of the knee relative to the hip-target line: the knee offset's projection on
     /// the old knee's offset from that line.
     fn pole_side(hip: DVec3, knee: DVec3, dir: DVec3, new_knee: DVec3) -> f64 {
@@ -284,15 +294,14 @@ mod tests {
     proptest! {
         #[test]
         fn foot_ik_reaches_reachable_targets_keeping_lengths_and_pole(
-            hip in vec3(), d1 in vec3(), d2 in vec3(), dir in vec3(), frac in 0.05..0.95f64,
+            (hip, knee, ankle, dir) in leg_and_direction(), frac in 0.05..0.95f64,
         ) {
-            let (knee, ankle) = (hip + d1, hip + d1 + d2);
+            let (d1, d2) = (knee - hip, ankle - knee);
             let (l1, l2) = (d1.length(), d2.length());
-            prop_assume!(l1 > 0.05 && l2 > 0.05 && dir.length() > 0.05);
             // Bent leg: knee off the hip-ankle line, so the pole is defined.
             prop_assume!(d1.cross(d2).length() > 0.05 * l1 * l2);
             let (lo, hi) = ((l1 - l2).abs(), l1 + l2);
-            let target = hip + dir.normalize() * (lo + frac * (hi - lo));
+            let target = hip + dir * (lo + frac * (hi - lo));
             let (k2, a2) = two_bone_ik(hip, knee, ankle, target).unwrap();
             prop_assert!((a2 - target).length() <= 1e-6 * hi, "miss {}", (a2 - target).length());
             prop_assert!(((k2 - hip).length() - l1).abs() <= 1e-9 * hi);
@@ -305,12 +314,10 @@ mod tests {
 
         #[test]
         fn foot_ik_straightens_towards_unreachable_targets(
-            hip in vec3(), d1 in vec3(), d2 in vec3(), dir in vec3(), extra in 0.01..5.0f64,
+            (hip, knee, ankle, dir) in leg_and_direction(), extra in 0.01..5.0f64,
         ) {
-            let (knee, ankle) = (hip + d1, hip + d1 + d2);
-            let (l1, l2) = (d1.length(), d2.length());
-            prop_assume!(l1 > 0.05 && l2 > 0.05 && dir.length() > 0.05);
-            let target = hip + dir.normalize() * (l1 + l2 + extra);
+            let (l1, l2) = ((knee - hip).length(), (ankle - knee).length());
+            let target = hip + dir * (l1 + l2 + extra);
             let (k2, a2) = two_bone_ik(hip, knee, ankle, target).unwrap();
             let to = (target - hip).normalize();
             prop_assert!((a2 - (hip + to * (l1 + l2))).length() <= 1e-9 * (l1 + l2));

@@ -131,16 +131,17 @@ pub struct MotionGraph {
     active: GraphStructure,
 }
 
-/// The fields of a version 1 file (no augmented transitions).
+/// A version 1 file: the first six fields of [`MotionGraph`], in order (no augmented
+/// transitions; postcard lays a tuple struct out as it does a struct).
 #[derive(serde::Deserialize)]
-struct StoredV1 {
-    db: ClipDatabase,
-    window: usize,
-    weights: Vec<f64>,
-    graph: GraphStructure,
-    histogram: Histogram,
-    summary: Summary,
-}
+struct StoredV1(
+    ClipDatabase,
+    usize,
+    Vec<f64>,
+    GraphStructure,
+    Histogram,
+    Summary,
+);
 
 /// Magic tag of the graph's own layout (versions 1 to 3, read only).
 const LEGACY_MAGIC: &[u8; 8] = b"AUGMGGRF";
@@ -778,14 +779,15 @@ impl MotionGraph {
             |e: postcard::Error| GraphError::Invalid(format!("{shown}: corrupt motion graph: {e}"));
         Ok(match version {
             1 => {
-                let v1: StoredV1 = postcard::from_bytes(&bytes[12..]).map_err(corrupt)?;
+                let StoredV1(db, window, weights, graph, histogram, summary) =
+                    postcard::from_bytes(&bytes[12..]).map_err(corrupt)?;
                 MotionGraph {
-                    db: v1.db,
-                    window: v1.window,
-                    weights: v1.weights,
-                    graph: v1.graph,
-                    histogram: v1.histogram,
-                    summary: v1.summary,
+                    db,
+                    window,
+                    weights,
+                    graph,
+                    histogram,
+                    summary,
                     augmented: Vec::new(),
                     next_id: 0,
                     active: GraphStructure::default(),

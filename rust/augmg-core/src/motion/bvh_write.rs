@@ -23,12 +23,20 @@ pub fn write_bvh(motion: &Motion, path: &Path) -> Result<(), MotionError> {
 
 /// The BVH text of `motion`.
 pub fn bvh_string(motion: &Motion) -> String {
-    let layouts = channel_layouts(motion);
-    let order = depth_first(motion);
+    let layout = Layout {
+        order: depth_first(motion),
+        channels: channel_layouts(motion),
+    };
     let mut out = String::new();
-    write_hierarchy(motion, &order, &layouts, &mut out);
-    write_rows(motion, &order, &layouts, &mut out);
+    layout.write_hierarchy(motion, &mut out);
+    layout.write_rows(motion, &mut out);
     out
+}
+
+/// How the text lists a motion: joints depth-first as (index, depth), and each joint's channels.
+struct Layout {
+    order: Vec<(usize, usize)>,
+    channels: Vec<Vec<Channel>>,
 }
 
 /// The channels written for each joint.
@@ -103,91 +111,85 @@ fn depth_first(motion: &Motion) -> Vec<(usize, usize)> {
     order
 }
 
-fn write_hierarchy(
-    motion: &Motion,
-    order: &[(usize, usize)],
-    layouts: &[Vec<Channel>],
-    out: &mut String,
-) {
-    let joints = motion.skeleton().joints();
-    out.push_str("HIERARCHY\n");
-    let close = |out: &mut String, depth: usize| {
-        let _ = writeln!(out, "{}}}", "\t".repeat(depth));
-    };
-    let mut open: Vec<usize> = Vec::new(); // depths of joints not yet closed
-    for &(j, depth) in order {
-        while open.last().is_some_and(|&d| d >= depth) {
-            close(out, open.pop().expect("open joint"));
-        }
-        let pad = "\t".repeat(depth);
-        let joint = &joints[j];
-        let keyword = if joint.parent.is_none() {
-            "ROOT"
-        } else {
-            "JOINT"
+impl Layout {
+    /// The HIERARCHY section and the MOTION header.
+    fn write_hierarchy(&self, motion: &Motion, out: &mut String) {
+        let joints = motion.skeleton().joints();
+        out.push_str("HIERARCHY\n");
+        let close = |out: &mut String, depth: usize| {
+            let _ = writeln!(out, "{}}}", "\t".repeat(depth));
         };
-        let o = joint.offset;
-        let _ = writeln!(out, "{pad}{keyword} {}\n{pad}{{", joint.name);
-        let _ = writeln!(out, "{pad}\tOFFSET {:.6} {:.6} {:.6}", o.x, o.y, o.z);
-        let names: Vec<&str> = layouts[j].iter().map(|c| c.name()).collect();
-        if !names.is_empty() {
-            let _ = writeln!(out, "{pad}\tCHANNELS {} {}", names.len(), names.join(" "));
-        }
-        for e in &joint.end_sites {
-            let _ = writeln!(
-                out,
-                "{pad}\tEnd Site\n{pad}\t{{\n{pad}\t\tOFFSET {:.6} {:.6} {:.6}\n{pad}\t}}",
-                e.x, e.y, e.z
-            );
-        }
-        open.push(depth);
-    }
-    while let Some(depth) = open.pop() {
-        close(out, depth);
-    }
-    let _ = writeln!(
-        out,
-        "MOTION\nFrames: {}\nFrame Time: {:.10}",
-        motion.frame_count(),
-        1.0 / motion.fps()
-    );
-}
-
-fn write_rows(
-    motion: &Motion,
-    order: &[(usize, usize)],
-    layouts: &[Vec<Channel>],
-    out: &mut String,
-) {
-    let joints = motion.skeleton().joints();
-    let mut previous: Vec<Option<Vec<f64>>> = vec![None; joints.len()];
-    let mut row: Vec<String> = Vec::new();
-    for f in 0..motion.frame_count() {
-        row.clear();
-        let translations = motion.frame_translations(f);
-        let rotations = motion.frame_rotations(f);
-        for &(j, _) in order {
-            let joint = &joints[j];
-            let d = translations[j] - joint.offset;
-            let axes: Vec<Channel> = layouts[j]
-                .iter()
-                .copied()
-                .filter(|c| c.is_rotation())
-                .collect();
-            let angles = continuous_angles(&axes, rotations[j], previous[j].as_deref());
-            let mut k = 0;
-            for c in &layouts[j] {
-                if c.is_rotation() {
-                    row.push(format!("{:.6}", angles[k]));
-                    k += 1;
-                } else {
-                    row.push(format!("{:.6}", d[c.axis()]));
-                }
+        let mut open: Vec<usize> = Vec::new(); // depths of joints not yet closed
+        for &(j, depth) in &self.order {
+            while open.last().is_some_and(|&d| d >= depth) {
+                close(out, open.pop().expect("open joint"));
             }
-            previous[j] = Some(angles);
+            let pad = "\t".repeat(depth);
+            let joint = &joints[j];
+            let keyword = if joint.parent.is_none() {
+                "ROOT"
+            } else {
+                "JOINT"
+            };
+            let o = joint.offset;
+            let _ = writeln!(out, "{pad}{keyword} {}\n{pad}{{", joint.name);
+            let _ = writeln!(out, "{pad}\tOFFSET {:.6} {:.6} {:.6}", o.x, o.y, o.z);
+            let names: Vec<&str> = self.channels[j].iter().map(|c| c.name()).collect();
+            if !names.is_empty() {
+                let _ = writeln!(out, "{pad}\tCHANNELS {} {}", names.len(), names.join(" "));
+            }
+            for e in &joint.end_sites {
+                let _ = writeln!(
+                    out,
+                    "{pad}\tEnd Site\n{pad}\t{{\n{pad}\t\tOFFSET {:.6} {:.6} {:.6}\n{pad}\t}}",
+                    e.x, e.y, e.z
+                );
+            }
+            open.push(depth);
         }
-        out.push_str(&row.join(" "));
-        out.push('\n');
+        while let Some(depth) = open.pop() {
+            close(out, depth);
+        }
+        let _ = writeln!(
+            out,
+            "MOTION\nFrames: {}\nFrame Time: {:.10}",
+            motion.frame_count(),
+            1.0 / motion.fps()
+        );
+    }
+
+    /// One line of channel values a frame.
+    fn write_rows(&self, motion: &Motion, out: &mut String) {
+        let joints = motion.skeleton().joints();
+        let mut previous: Vec<Option<Vec<f64>>> = vec![None; joints.len()];
+        let mut row: Vec<String> = Vec::new();
+        for f in 0..motion.frame_count() {
+            row.clear();
+            let translations = motion.frame_translations(f);
+            let rotations = motion.frame_rotations(f);
+            for &(j, _) in &self.order {
+                let joint = &joints[j];
+                let d = translations[j] - joint.offset;
+                let axes: Vec<Channel> = self.channels[j]
+                    .iter()
+                    .copied()
+                    .filter(|c| c.is_rotation())
+                    .collect();
+                let angles = continuous_angles(&axes, rotations[j], previous[j].as_deref());
+                let mut k = 0;
+                for c in &self.channels[j] {
+                    if c.is_rotation() {
+                        row.push(format!("{:.6}", angles[k]));
+                        k += 1;
+                    } else {
+                        row.push(format!("{:.6}", d[c.axis()]));
+                    }
+                }
+                previous[j] = Some(angles);
+            }
+            out.push_str(&row.join(" "));
+            out.push('\n');
+        }
     }
 }
 

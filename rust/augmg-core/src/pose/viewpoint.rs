@@ -272,27 +272,21 @@ mod tests {
 
     #[test]
     fn front_back_and_sides() {
-        // Upright person, left side on the image right: front.
-        let front = pose(&[
-            ("left_shoulder", 120.0, 100.0),
-            ("right_shoulder", 80.0, 100.0),
-            ("left_hip", 110.0, 170.0),
-            ("right_hip", 90.0, 170.0),
-        ]);
-        assert_eq!(
-            estimate_viewpoint(&front).unwrap().viewpoint,
-            Viewpoint::Front
-        );
-        let back = pose(&[
-            ("left_shoulder", 80.0, 100.0),
-            ("right_shoulder", 120.0, 100.0),
-            ("left_hip", 90.0, 170.0),
-            ("right_hip", 110.0, 170.0),
-        ]);
-        assert_eq!(
-            estimate_viewpoint(&back).unwrap().viewpoint,
-            Viewpoint::Back
-        );
+        // Upright person, left side on the image right: front; mirrored: back.
+        let torso = |left_x: f64, right_x: f64| {
+            pose(&[
+                ("left_shoulder", left_x, 100.0),
+                ("right_shoulder", right_x, 100.0),
+                ("left_hip", (left_x + 100.0) / 2.0, 170.0),
+                ("right_hip", (right_x + 100.0) / 2.0, 170.0),
+            ])
+        };
+        for (torso, expected) in [
+            (torso(120.0, 80.0), Viewpoint::Front),
+            (torso(80.0, 120.0), Viewpoint::Back),
+        ] {
+            assert_eq!(estimate_viewpoint(&torso).unwrap().viewpoint, expected);
+        }
         // Side: shoulders overlap, toes point image-left -> the camera sees the left side.
         let left = pose(&[
             ("left_shoulder", 101.0, 100.0),

@@ -39,6 +39,21 @@ impl RecognitionError {
     }
 }
 
+/// One label list per input (`what` names the inputs: videos, tracks, clips).
+pub(crate) fn check_label_lists(
+    what: &str,
+    inputs: usize,
+    lists: usize,
+) -> Result<(), RecognitionError> {
+    if inputs == lists {
+        Ok(())
+    } else {
+        Err(RecognitionError::Invalid(format!(
+            "{inputs} {what} but {lists} label lists"
+        )))
+    }
+}
+
 /// Refuses a working rate no recogniser can run at (the saved model would keep it).
 pub(crate) fn check_rate(fps: f64) -> Result<(), RecognitionError> {
     if fps > 0.0 && fps <= crate::motion::MAX_FPS {

@@ -18,7 +18,7 @@ pub use error::RecognitionError;
 pub use joint_track::{
     estimate_joint_track, mocap_joints, project_orthographic, JointTrack, TRACK_JOINTS,
 };
-pub use params::{RecognizerParams, SettingError, SettingValue};
+pub use params::{RecognizerParams, SettingError, SettingValue, Settings};
 pub use pose_features::{feature_dim, window_features};
 pub use pose_params::PoseParams;
 pub use pose_recognizer::{LabelledTracks, PoseRecognizer, POSE_RECOGNIZER_VERSION};

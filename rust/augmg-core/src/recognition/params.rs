@@ -84,10 +84,34 @@ pub enum SettingError {
     Invalid(String),
 }
 
-impl RecognizerParams {
-    /// The settings [`RecognizerParams::set`] accepts by name (see `python/augmg/recognition.py`
+/// Settings set by name from a table of names (the recognisers' parameters).
+pub trait Settings {
+    /// The names [`Settings::set`] accepts, in the order [`Settings::set_all`] applies them.
+    const SETTINGS: &'static [&'static str];
+
+    /// Sets one setting by its name in [`Settings::SETTINGS`].
+    fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError>;
+
+    /// Sets several settings by name, in the order of [`Settings::SETTINGS`] whatever order
+    /// they come in.
+    fn set_all(
+        &mut self,
+        settings: impl IntoIterator<Item = (String, SettingValue)>,
+    ) -> Result<(), SettingError> {
+        let rank = |name: &str| Self::SETTINGS.iter().position(|s| *s == name);
+        let mut all: Vec<(String, SettingValue)> = settings.into_iter().collect();
+        // Unknown names last, for `set` to refuse.
+        all.sort_by_key(|(name, _)| rank(name).unwrap_or(usize::MAX));
+        all.into_iter()
+            .try_for_each(|(name, value)| self.set(&name, value))
+    }
+}
+
+impl Settings for RecognizerParams {
+    /// The settings `set` accepts by name, in the order `set_all` applies them: `person`
+    /// before the `person_*` settings that refine it (see `python/augmg/recognition.py`
     /// for their meaning).
-    pub const SETTINGS: &'static [&'static str] = &[
+    const SETTINGS: &'static [&'static str] = &[
         "fps",
         "person",
         "person_size",
@@ -117,18 +141,7 @@ impl RecognizerParams {
         "smoothing_window",
     ];
 
-    /// Sets several settings by name, in the order of [`RecognizerParams::SETTINGS`] whatever
-    /// order they come in (`person` before the `person_*` settings that refine it).
-    pub fn set_all(
-        &mut self,
-        settings: impl IntoIterator<Item = (String, SettingValue)>,
-    ) -> Result<(), SettingError> {
-        in_table_order(Self::SETTINGS, settings)
-            .try_for_each(|(name, value)| self.set(&name, value))
-    }
-
-    /// Sets one setting by its name in [`RecognizerParams::SETTINGS`].
-    pub fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
+    fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
         let v = Setting { name, value };
         match name {
             "fps" => self.fps = v.rate()?,
@@ -195,7 +208,9 @@ impl RecognizerParams {
         }
         Ok(())
     }
+}
 
+impl RecognizerParams {
     /// The person-view settings, for a setting that refines them (set `person` first).
     fn person_mut(&mut self, name: &str) -> Result<&mut PersonParams, SettingError> {
         self.person.as_mut().ok_or_else(|| {
@@ -219,17 +234,6 @@ pub(super) fn set_svm(svm: &mut SvmParams, v: &Setting<'_>) -> Result<(), Settin
         _ => svm.strategy = Strategy::parse(v.text()?).map_err(SettingError::Invalid)?,
     }
     Ok(())
-}
-
-/// `settings` sorted by their place in `table` (unknown names last, for `set` to refuse).
-pub(super) fn in_table_order(
-    table: &[&str],
-    settings: impl IntoIterator<Item = (String, SettingValue)>,
-) -> impl Iterator<Item = (String, SettingValue)> {
-    let rank = |name: &str| table.iter().position(|s| *s == name);
-    let mut all: Vec<(String, SettingValue)> = settings.into_iter().collect();
-    all.sort_by_key(|(name, _)| rank(name).unwrap_or(usize::MAX));
-    all.into_iter()
 }
 
 /// A named value being read as one kind.

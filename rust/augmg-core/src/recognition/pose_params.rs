@@ -1,6 +1,6 @@
 //! Settings of the pose recogniser ([`super::PoseRecognizer`]), by field and by name.
 
-use super::params::{in_table_order, set_svm, Setting};
+use super::params::{set_svm, Setting, Settings};
 use super::{SettingError, SettingValue};
 use crate::learn::{SvmParams, DEFAULT_SMOOTHING_WINDOW};
 
@@ -69,26 +69,6 @@ impl Default for PoseParams {
 }
 
 impl PoseParams {
-    /// The settings [`PoseParams::set`] accepts by name.
-    pub const SETTINGS: &'static [&'static str] = &[
-        "fps",
-        "window",
-        "window_step",
-        "scale_window",
-        "symmetric",
-        "azimuth_step",
-        "elevation_max",
-        "elevation_step",
-        "mirror",
-        "noise",
-        "seed",
-        "svm_c",
-        "svm_gamma",
-        "svm_strategy",
-        "svm_sample",
-        "smoothing_window",
-    ];
-
     /// Frame offsets of the feature window.
     pub fn offsets(&self) -> Vec<i32> {
         let (w, s) = (self.window as i32, self.window_step.max(1));
@@ -106,18 +86,30 @@ impl PoseParams {
             .collect();
         az.flat_map(|a| el.iter().map(move |&e| (a, e))).collect()
     }
+}
 
-    /// Sets several settings by name.
-    pub fn set_all(
-        &mut self,
-        settings: impl IntoIterator<Item = (String, SettingValue)>,
-    ) -> Result<(), SettingError> {
-        in_table_order(Self::SETTINGS, settings)
-            .try_for_each(|(name, value)| self.set(&name, value))
-    }
+impl Settings for PoseParams {
+    /// The settings `set` accepts by name.
+    const SETTINGS: &'static [&'static str] = &[
+        "fps",
+        "window",
+        "window_step",
+        "scale_window",
+        "symmetric",
+        "azimuth_step",
+        "elevation_max",
+        "elevation_step",
+        "mirror",
+        "noise",
+        "svm_c",
+        "svm_gamma",
+        "svm_strategy",
+        "svm_sample",
+        "smoothing_window",
+        "seed",
+    ];
 
-    /// Sets one setting by its name in [`PoseParams::SETTINGS`].
-    pub fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
+    fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
         let v = Setting { name, value };
         let within = |x: f64, lo: f64, hi: f64| {
             if (lo..=hi).contains(&x) {

@@ -3,6 +3,7 @@
 //! smoothing; trained on labelled tracks (a detector's keypoints) and on labelled mocap seen
 //! by virtual cameras, so no rendering is needed.
 
+use super::error::{check_label_lists, check_rate};
 use super::joint_track::{mocap_joints, project_orthographic, JointTrack};
 use super::pose_features::{feature_dim, window_features};
 use super::pose_params::MAX_FRAMES;
@@ -57,14 +58,8 @@ impl PoseRecognizer {
         if tracks.is_empty() {
             return Err(RecognitionError::Invalid("no training tracks".into()));
         }
-        super::error::check_rate(params.fps)?;
-        if tracks.len() != labels.len() {
-            return Err(RecognitionError::Invalid(format!(
-                "{} tracks but {} label lists",
-                tracks.len(),
-                labels.len()
-            )));
-        }
+        check_rate(params.fps)?;
+        check_label_lists("tracks", tracks.len(), labels.len())?;
         let names = action_names(labels)?;
         let offsets = params.offsets();
         let dim = feature_dim(&offsets);
@@ -133,13 +128,7 @@ impl PoseRecognizer {
         labels: &[Vec<Option<String>>],
         params: &PoseParams,
     ) -> Result<LabelledTracks, RecognitionError> {
-        if motions.len() != labels.len() {
-            return Err(RecognitionError::Invalid(format!(
-                "{} clips but {} label lists",
-                motions.len(),
-                labels.len()
-            )));
-        }
+        check_label_lists("clips", motions.len(), labels.len())?;
         let views = params.views();
         let (mut tracks, mut out_labels) = (Vec::new(), Vec::new());
         for (i, (m, l)) in motions.iter().zip(labels).enumerate() {
@@ -197,11 +186,7 @@ impl PoseRecognizer {
     /// Recognises every frame of `track`.
     pub fn predict(&self, track: &JointTrack) -> Result<Recognition, RecognitionError> {
         if track.is_empty() {
-            return Ok(Recognition {
-                raw: Vec::new(),
-                smoothed: Vec::new(),
-                scores: Vec::new(),
-            });
+            return Ok(Recognition::default());
         }
         let x = self.features(track)?;
         classify(&self.svm, &x, self.labels.len(), self.smoothing_window)
@@ -216,7 +201,7 @@ impl PoseRecognizer {
         progress: &Progress,
     ) -> Result<(ConfusionCounts, ConfusionCounts), RecognitionError> {
         let lengths: Vec<usize> = tracks.iter().map(|t| t.len()).collect();
-        tally_all(&self.labels, &lengths, labels, progress, |i| {
+        tally_all("tracks", &self.labels, &lengths, labels, progress, |i| {
             self.predict(&tracks[i])
                 .map_err(|e| RecognitionError::Invalid(format!("track {i}: {e}")))
         })
@@ -350,15 +335,19 @@ mod tests {
         vec![Some(action.to_string()); n]
     }
 
+    /// A model with default settings trained on `n` frames each of an upright wave and kick.
+    fn trained_on_wave_and_kick(n: usize) -> PoseRecognizer {
+        let tracks = [
+            figure("wave", n, 0.0, 1.0, 0.0),
+            figure("kick", n, 0.0, 1.0, 0.0),
+        ];
+        let labels = [labelled("wave", n), labelled("kick", n)];
+        PoseRecognizer::train(&tracks, &labels, &PoseParams::default(), &Progress::new()).unwrap()
+    }
+
     #[test]
     fn it_reads_actions_whatever_the_place_size_and_side() {
-        let tracks = [
-            figure("wave", 60, 0.0, 1.0, 0.0),
-            figure("kick", 60, 0.0, 1.0, 0.0),
-        ];
-        let labels = [labelled("wave", 60), labelled("kick", 60)];
-        let params = PoseParams::default();
-        let model = PoseRecognizer::train(&tracks, &labels, &params, &Progress::new()).unwrap();
+        let model = trained_on_wave_and_kick(60);
         assert_eq!(model.labels, vec!["kick", "wave"]);
         // Unseen: larger, travelling, another phase, and mirrored.
         let wave = figure("wave", 40, 1.5, 2.5, 1.0);
@@ -380,14 +369,7 @@ mod tests {
 
     #[test]
     fn missing_points_are_bridged_and_saved_models_predict_alike() {
-        let tracks = [
-            figure("wave", 50, 0.0, 1.0, 0.0),
-            figure("kick", 50, 0.0, 1.0, 0.0),
-        ];
-        let labels = [labelled("wave", 50), labelled("kick", 50)];
-        let model =
-            PoseRecognizer::train(&tracks, &labels, &PoseParams::default(), &Progress::new())
-                .unwrap();
+        let model = trained_on_wave_and_kick(50);
         let back = PoseRecognizer::from_bytes(&model.to_bytes()).unwrap();
         assert_eq!(back, model);
         let mut pts = figure("wave", 30, 0.5, 1.2, 0.3).points().to_vec();

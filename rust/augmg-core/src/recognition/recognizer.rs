@@ -1,5 +1,6 @@
 //! [`ActionRecognizer`]: the trained pipeline from gray frames to per-frame action labels.
 
+use super::error::{check_label_lists, check_rate};
 use super::{ConfusionCounts, RecognitionError, RecognizerParams};
 use crate::features::{
     extract, frame_histograms, person_view, ExtractParams, GrayVideo, PersonParams, Vocabulary,
@@ -17,7 +18,7 @@ use std::path::Path;
 pub const RECOGNIZER_VERSION: u32 = 2;
 
 /// The labels a recogniser gives one video.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Recognition {
     /// Class index (into [`ActionRecognizer::labels`]) of every frame, straight from the SVMs.
     pub raw: Vec<u32>,
@@ -149,19 +150,14 @@ pub(super) fn known_classes(
 /// Raw and smoothed confusion counts of `predict(i)` against `labels[i]` for inputs of
 /// `lengths[i]` frames (`None` labels skipped); one unit of `progress` per input.
 pub(super) fn tally_all(
+    what: &str,
     names: &[String],
     lengths: &[usize],
     labels: &[Vec<Option<String>>],
     progress: &Progress,
     predict: impl Fn(usize) -> Result<Recognition, RecognitionError>,
 ) -> Result<(ConfusionCounts, ConfusionCounts), RecognitionError> {
-    if lengths.len() != labels.len() {
-        return Err(RecognitionError::Invalid(format!(
-            "{} videos but {} label lists",
-            lengths.len(),
-            labels.len()
-        )));
-    }
+    check_label_lists(what, lengths.len(), labels.len())?;
     progress.add_total(lengths.len() as u64);
     let a = names.len();
     let (mut raw, mut smoothed) = (
@@ -207,14 +203,8 @@ impl ActionRecognizer {
         if videos.is_empty() {
             return Err(RecognitionError::Invalid("no training videos".into()));
         }
-        super::error::check_rate(params.fps)?;
-        if videos.len() != labels.len() {
-            return Err(RecognitionError::Invalid(format!(
-                "{} videos but {} label lists",
-                videos.len(),
-                labels.len()
-            )));
-        }
+        check_rate(params.fps)?;
+        check_label_lists("videos", videos.len(), labels.len())?;
         for (i, (v, l)) in videos.iter().zip(labels).enumerate() {
             if v.len() != l.len() {
                 return Err(RecognitionError::Invalid(format!(
@@ -380,11 +370,7 @@ impl ActionRecognizer {
     /// Recognises every frame of `video`.
     pub fn predict(&self, video: &GrayVideo<'_>) -> Result<Recognition, RecognitionError> {
         if video.is_empty() {
-            return Ok(Recognition {
-                raw: Vec::new(),
-                smoothed: Vec::new(),
-                scores: Vec::new(),
-            });
+            return Ok(Recognition::default());
         }
         let x = self.features(video)?;
         classify(&self.svm, &x, self.labels.len(), self.smoothing_window)
@@ -399,7 +385,7 @@ impl ActionRecognizer {
         progress: &Progress,
     ) -> Result<(ConfusionCounts, ConfusionCounts), RecognitionError> {
         let lengths: Vec<usize> = videos.iter().map(|v| v.len()).collect();
-        tally_all(&self.labels, &lengths, labels, progress, |i| {
+        tally_all("videos", &self.labels, &lengths, labels, progress, |i| {
             self.predict(&videos[i])
         })
     }
@@ -505,6 +491,15 @@ mod tests {
         (videos, labels)
     }
 
+    /// A vocabulary of branching 3 and the given depth (quick to train).
+    fn small_vocabulary(depth: usize) -> VocabularyParams {
+        VocabularyParams {
+            branching: 3,
+            depth,
+            ..VocabularyParams::default()
+        }
+    }
+
     #[test]
     fn person_settings_are_saved_and_version_1_files_load_without_them() {
         let clips = [figure("slide", 40), figure("bob", 40)];
@@ -514,11 +509,7 @@ mod tests {
                 size: 32,
                 ..PersonParams::default()
             }),
-            vocabulary: VocabularyParams {
-                branching: 3,
-                depth: 1,
-                ..VocabularyParams::default()
-            },
+            vocabulary: small_vocabulary(1),
             ..RecognizerParams::default()
         };
         let model = ActionRecognizer::train(&videos, &labels, &params, &Progress::new()).unwrap();
@@ -543,11 +534,7 @@ mod tests {
         let clips = [figure("slide", 30), figure("bob", 30)];
         let (videos, labels) = labelled(&clips);
         let params = RecognizerParams {
-            vocabulary: VocabularyParams {
-                branching: 3,
-                depth: 2,
-                ..VocabularyParams::default()
-            },
+            vocabulary: small_vocabulary(2),
             ..RecognizerParams::default()
         };
         let model = ActionRecognizer::train(&videos, &labels, &params, &Progress::new()).unwrap();

@@ -19,14 +19,26 @@ pub enum Fit {
 }
 
 impl Fit {
-    /// Parses `"letterbox"` or `"stretch"`.
+    /// The names [`Fit::parse`] reads (any case).
+    pub const NAMES: [(&'static str, Fit); 4] = [
+        ("letterbox", Fit::Letterbox),
+        ("fit", Fit::Letterbox),
+        ("stretch", Fit::Stretch),
+        ("fill", Fit::Stretch),
+    ];
+
+    /// Parses one of [`Fit::NAMES`].
     pub fn parse(name: &str) -> Option<Fit> {
-        match name.to_ascii_lowercase().as_str() {
-            "letterbox" | "fit" => Some(Fit::Letterbox),
-            "stretch" | "fill" => Some(Fit::Stretch),
-            _ => None,
-        }
+        by_name(&Self::NAMES, name)
     }
+}
+
+/// The value `table` gives `name`, ASCII case ignored.
+fn by_name<T: Copy>(table: &[(&str, T)], name: &str) -> Option<T> {
+    table
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(name))
+        .map(|&(_, v)| v)
 }
 
 /// Which decoder reads containers (image sequences always go through the `image` crate).
@@ -42,14 +54,20 @@ pub enum Backend {
 }
 
 impl Backend {
-    /// Parses `"auto"`, `"native"` or `"cli"`.
+    /// The names [`Backend::parse`] reads (any case).
+    pub const NAMES: [(&'static str, Backend); 7] = [
+        ("auto", Backend::Auto),
+        ("", Backend::Auto),
+        ("native", Backend::Native),
+        ("ffmpeg-next", Backend::Native),
+        ("libav", Backend::Native),
+        ("cli", Backend::Cli),
+        ("subprocess", Backend::Cli),
+    ];
+
+    /// Parses one of [`Backend::NAMES`].
     pub fn parse(name: &str) -> Option<Backend> {
-        match name.to_ascii_lowercase().as_str() {
-            "auto" | "" => Some(Backend::Auto),
-            "native" | "ffmpeg-next" | "libav" => Some(Backend::Native),
-            "cli" | "subprocess" => Some(Backend::Cli),
-            _ => None,
-        }
+        by_name(&Self::NAMES, name)
     }
 }
 
