@@ -319,7 +319,8 @@ class ActionRecognizer(SavedNative):
         if len(tracks) != len(labels):
             raise ValueError(f"{len(tracks)} tracks but {len(labels)} labels entries")
         arrays = [_track_array(t) for t in tracks]
-        return cls(_native.PoseRecognizer.train(arrays, _per_frame(labels, arrays), params, progress))
+        per_frame = _per_frame(labels, arrays)
+        return cls(_native.PoseRecognizer.train(arrays, per_frame, params, progress))
 
     @classmethod
     def train_mocap(
