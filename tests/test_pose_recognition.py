@@ -5,6 +5,7 @@ API (save/load, evaluate, errors) and on a real clip through BlazePose."""
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import augmg
@@ -122,6 +123,26 @@ def test_bad_tracks_and_settings_are_refused(model: ActionRecognizer) -> None:
         )
     with pytest.raises(ValueError, match="method 'optical'"):
         ActionRecognizer.train([np.ones((5, 14, 2))], [["a"] * 5], method="optical")
+
+
+def test_blazepose_follows_the_performer_once_the_tracker_box_is_lost(data_dir: Path) -> None:
+    """foreign_dev front: the tracker's box is right on frame 0 only, then a 4 px box in the
+    top-left corner. The network follows the performer from its own landmarks, so the pelvis
+    it finds stays within 3 px of the true one (the person is ~26 px tall) in most frames."""
+    from augmg.pose import pose_model_path
+
+    truth, _ = foreign_tracks(data_dir)[0]
+    n = 60
+    video = augmg.load_video(data_dir / "foreign_dev" / "actorE_perf5_front.mp4", gray=False)
+    frames = np.ascontiguousarray(video.frames[:n])
+    assert frames.shape[1:] == (120, 160, 3)  # the renders' own size: no rescaling
+    x0, y0 = truth[0].min(axis=0)
+    x1, y1 = truth[0].max(axis=0)
+    boxes = np.tile([1.0, 1.0, 5.0, 5.0], (n, 1))
+    boxes[0] = (x0 - 4, y0 - 8, x1 + 4, y1 + 4)
+    track = _native.estimate_joint_track_rgb(os.fspath(pose_model_path("full")), frames, boxes)
+    error = np.linalg.norm(track[:, 1] - truth[:n, 1], axis=1)
+    assert np.mean(error < 3.0) >= 0.8, np.round(error, 1)
 
 
 def test_a_real_clip_is_read_through_blazepose(model: ActionRecognizer, data_dir: Path) -> None:

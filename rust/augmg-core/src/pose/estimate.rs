@@ -80,13 +80,8 @@ pub struct PoseEstimate {
     pub chosen: usize,
 }
 
-/// Runs the landmark network on `image` around `bbox` (whole frame when `None`).
-pub fn estimate_pose(
-    model: &LandmarkModel,
-    image: &RgbImage<'_>,
-    bbox: Option<BBox>,
-    opts: &PoseOptions,
-) -> Result<PoseEstimate, PoseError> {
+/// Refuses an image whose bytes are not `width x height x 3`.
+fn check_image(image: &RgbImage<'_>) -> Result<(), PoseError> {
     if image.width == 0 || image.height == 0 || image.data.len() != image.width * image.height * 3 {
         return Err(PoseError::Invalid(format!(
             "image of {} bytes is not {}x{}x3",
@@ -95,6 +90,17 @@ pub fn estimate_pose(
             image.width
         )));
     }
+    Ok(())
+}
+
+/// Runs the landmark network on `image` around `bbox` (whole frame when `None`).
+pub fn estimate_pose(
+    model: &LandmarkModel,
+    image: &RgbImage<'_>,
+    bbox: Option<BBox>,
+    opts: &PoseOptions,
+) -> Result<PoseEstimate, PoseError> {
+    check_image(image)?;
     let b = bbox.unwrap_or(BBox {
         x0: 0.0,
         y0: 0.0,
@@ -105,7 +111,31 @@ pub fn estimate_pose(
         return Err(PoseError::Invalid(format!("empty or non-finite box {b:?}")));
     }
     let scale = if bbox.is_some() { opts.box_scale } else { 1.0 };
-    let mut rect = CropRect::around(&b, scale);
+    estimate_pose_from(model, image, CropRect::around(&b, scale), opts)
+}
+
+/// Runs the landmark network on `image` starting from the crop `rect` (for a video: the
+/// previous frame's [`PoseEstimate::next_crop`]), then refines as [`estimate_pose`] does.
+pub fn estimate_pose_from(
+    model: &LandmarkModel,
+    image: &RgbImage<'_>,
+    rect: CropRect,
+    opts: &PoseOptions,
+) -> Result<PoseEstimate, PoseError> {
+    check_image(image)?;
+    if !(rect.side > 0.0
+        && [rect.cx, rect.cy, rect.side, rect.angle]
+            .iter()
+            .all(|v| v.is_finite()))
+    {
+        return Err(PoseError::Invalid(format!(
+            "empty or non-finite crop {rect:?}"
+        )));
+    }
+    // A refinement is kept only when its crop is plausible for this image.
+    let longest = image.width.max(image.height) as f64;
+    let usable = |r: &CropRect| r.side.is_finite() && r.side > 8.0 && r.side < 4.0 * longest;
+    let mut rect = rect;
     let mut passes = Vec::new();
     for pass in 0..=opts.refine_passes {
         let input = sample_crop(image, &rect, INPUT_SIZE);
@@ -114,10 +144,7 @@ pub fn estimate_pose(
         let next =
             CropRect::from_alignment(p.image_point(33), p.image_point(34), opts.alignment_scale);
         passes.push(p);
-        let longest = image.width.max(image.height) as f64;
-        if pass == opts.refine_passes
-            || !(next.side.is_finite() && next.side > 8.0 && next.side < 4.0 * longest)
-        {
+        if pass == opts.refine_passes || !usable(&next) {
             break;
         }
         rect = next;
@@ -134,4 +161,18 @@ pub fn estimate_pose(
         passes,
         chosen,
     })
+}
+
+impl PoseEstimate {
+    /// The network's person probability in the chosen pass's crop.
+    pub fn person_score(&self) -> f64 {
+        self.passes[self.chosen].output.person as f64
+    }
+
+    /// The crop the chosen pass's alignment points give: where the person is, for the next
+    /// frame of a video.
+    pub fn next_crop(&self, opts: &PoseOptions) -> CropRect {
+        let p = &self.passes[self.chosen];
+        CropRect::from_alignment(p.image_point(33), p.image_point(34), opts.alignment_scale)
+    }
 }

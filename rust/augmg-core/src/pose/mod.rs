@@ -19,7 +19,7 @@ pub use body::{
 };
 pub use crop::{motion_box, sample_crop, BBox, CropRect, MotionBoxParams, RgbImage};
 pub use error::PoseError;
-pub use estimate::{estimate_pose, PoseEstimate, PoseOptions, PosePass};
+pub use estimate::{estimate_pose, estimate_pose_from, PoseEstimate, PoseOptions, PosePass};
 pub use formats::{parse_keypoints, read_keypoints};
 pub use keypoints::{KeypointFormat, Keypoints, COCO17, MEDIAPIPE33, OPENPOSE18, OPENPOSE25};
 pub use landmarks::{

@@ -4,7 +4,8 @@
 use super::RecognitionError;
 use crate::motion::Motion;
 use crate::pose::{
-    estimate_pose, BBox, Keypoints, LandmarkModel, PoseOptions, RgbImage, SkeletonBodyMap,
+    estimate_pose, estimate_pose_from, BBox, CropRect, Keypoints, LandmarkModel, PoseEstimate,
+    PoseOptions, RgbImage, SkeletonBodyMap,
 };
 use crate::progress::Progress;
 use crate::rng::SplitMix64;
@@ -205,10 +206,23 @@ impl JointTrack {
     }
 }
 
-/// The joint track of an RGB video from the BlazePose network: one estimate per frame in the
-/// performer's box of that frame (from a person tracker), then a 3-frame median over time.
-/// A frame whose estimate fails keeps its joints missing; `progress` gets one unit per frame
-/// and cancelling stops with [`RecognitionError::Cancelled`].
+/// A person probability at or above which the next frame starts from this frame's landmarks
+/// (the network follows the performer) instead of the person tracker's box.
+pub const FOLLOW_SCORE: f64 = 0.5;
+
+/// The person tracker's boxes are grown (about their centre) to at least this share of the
+/// frame height before the network sees them: a box that has lost part of the performer (a
+/// moving camera, a cluttered floor) still holds the body, and the refinement passes close in.
+pub const MIN_BOX_SHARE: f64 = 0.5;
+
+/// The joint track of an RGB video from the BlazePose network, then a 3-frame median over
+/// time. The person tracker's box of each frame (grown to [`MIN_BOX_SHARE`] of the frame
+/// height) says who the performer is; the network follows them: after a frame whose person
+/// probability is at least [`FOLLOW_SCORE`], the next starts from the crop that frame's
+/// landmarks give, and keeps it when it finds the person again with the body centre inside
+/// the box. Otherwise the frame starts from the box: kept when it finds a person, else the
+/// surer of the two starts. A frame whose estimate fails keeps its joints missing; `progress` gets one unit per
+/// frame and cancelling stops with [`RecognitionError::Cancelled`].
 pub fn estimate_joint_track(
     model: &LandmarkModel,
     frames: &[RgbImage<'_>],
@@ -216,25 +230,73 @@ pub fn estimate_joint_track(
     options: &PoseOptions,
     progress: &Progress,
 ) -> Result<JointTrack, RecognitionError> {
-    if frames.len() != boxes.len() {
-        return Err(RecognitionError::Invalid(format!(
-            "{} frames but {} boxes",
-            frames.len(),
-            boxes.len()
-        )));
-    }
+    check_box_count(frames.len(), boxes.len())?;
     progress.add_total(frames.len() as u64);
     let mut keypoints = Vec::with_capacity(frames.len());
+    let mut follow: Option<CropRect> = None;
     for (t, (image, b)) in frames.iter().zip(boxes).enumerate() {
         if progress.is_cancelled() {
             return Err(RecognitionError::Cancelled);
         }
-        let kp = estimate_pose(model, image, Some(*b), options)
-            .map_err(|e| RecognitionError::Invalid(format!("frame {t}: {e}")))?;
-        keypoints.push(kp.keypoints);
+        let failed =
+            |e: crate::pose::PoseError| RecognitionError::Invalid(format!("frame {t}: {e}"));
+        let tracked = grown(b, image.height as f64);
+        let from_box = || estimate_pose(model, image, Some(tracked), options).map_err(failed);
+        let est = match follow {
+            Some(rect) => {
+                let followed = estimate_pose_from(model, image, rect, options).map_err(failed)?;
+                let centre = followed.next_crop(options);
+                if followed.person_score() >= FOLLOW_SCORE
+                    && tracked.contains(centre.cx, centre.cy, 0.0)
+                {
+                    followed
+                } else {
+                    let boxed = from_box()?;
+                    if boxed.person_score() >= FOLLOW_SCORE {
+                        boxed
+                    } else {
+                        surer(followed, boxed)
+                    }
+                }
+            }
+            None => from_box()?,
+        };
+        follow = (est.person_score() >= FOLLOW_SCORE).then(|| est.next_crop(options));
+        keypoints.push(est.keypoints);
         progress.advance(1);
     }
     Ok(JointTrack::from_keypoints(&keypoints).median_filtered(1))
+}
+
+/// Frames and boxes pair up.
+fn check_box_count(frames: usize, boxes: usize) -> Result<(), RecognitionError> {
+    if frames == boxes {
+        return Ok(());
+    }
+    Err(RecognitionError::Invalid(format!(
+        "{frames} frames but {boxes} boxes"
+    )))
+}
+
+/// `b` grown about its centre to a square of at least [`MIN_BOX_SHARE`] of `frame_height`.
+fn grown(b: &BBox, frame_height: f64) -> BBox {
+    let side = b.width().max(b.height()).max(MIN_BOX_SHARE * frame_height);
+    let (cx, cy) = (0.5 * (b.x0 + b.x1), 0.5 * (b.y0 + b.y1));
+    BBox {
+        x0: cx - side / 2.0,
+        y0: cy - side / 2.0,
+        x1: cx + side / 2.0,
+        y1: cy + side / 2.0,
+    }
+}
+
+/// The estimate with the higher person probability (`a` on a tie).
+fn surer(a: PoseEstimate, b: PoseEstimate) -> PoseEstimate {
+    if b.person_score() > a.person_score() {
+        b
+    } else {
+        a
+    }
 }
 
 /// Euclidean distance of two 2D points.
