@@ -30,8 +30,9 @@ labelled frames the SVMs see (evenly subsampled, ``svm_sample``):
 - ``recogniser``: ``augmg.ActionRecognizer.train`` (``--quick``: a smaller vocabulary);
 - ``pose``: ``augmg.ActionRecognizer.train_mocap`` on the DeepMimic clips the train takes
   show (virtual cameras all around, no rendering; the recogniser's pose settings, ``--pose-set``
-  overrides them), reading each test video's ``augmg.recognition.joint_track`` (person box,
-  BlazePose; cached as ``<video>.track.npy`` beside renders, ``DIR/tracks`` for shared data);
+  overrides them; ``--pose-renders``: and on the train takes' own joint tracks), reading each
+  test video's ``augmg.recognition.joint_track`` (person box, BlazePose following the
+  performer; cached as ``<video>.track.npy`` beside renders, ``DIR/tracks`` for shared data);
 - ``motion_energy``: the baseline, implemented here: frame differences thresholded (as the
   recogniser's silhouettes, 15), over frames t-k..t+k a motion-energy image (any motion) and two
   motion-history images (recency-weighted, past and future), cropped to the moving region's
@@ -312,25 +313,43 @@ class MotionEnergyBaseline:
 class PoseMethod:
     """The pose recogniser trained on mocap, reading cached joint tracks of the test videos."""
 
-    def __init__(self, library: dict[str, list[Any]], settings: dict[str, Any], cache: Path):
+    def __init__(
+        self,
+        library: dict[str, list[Any]],
+        settings: dict[str, Any],
+        cache: Path,
+        renders: Videos | None = None,
+    ):
+        """``renders``: labelled videos whose joint tracks train it too (the train takes)."""
         from augmg.recognition import ActionRecognizer
 
         motions = [m for clips in library.values() for m in clips]
         names = [a for a, clips in library.items() for _ in clips]
-        self.model = ActionRecognizer.train_mocap(motions, names, **settings)
-        self.labels = self.model.labels
         self.cache = cache
+        fps = float(settings.get("fps", 20.0))
+        tracks = [self.track(p, fps) for p in renders.paths] if renders else []
+        labels = (
+            [lab[: len(t)] for lab, t in zip(renders.labels, tracks, strict=True)]
+            if renders
+            else []
+        )
+        self.model = ActionRecognizer.train_mocap(
+            motions, names, videos=tracks, video_labels=labels, **settings
+        )
+        self.labels = self.model.labels
 
-    def track(self, video: Path) -> np.ndarray:
+    def track(self, video: Path, fps: float | None = None) -> np.ndarray:
         """The video's joint track, from the cache when it is newer than the video."""
         from augmg.recognition import joint_track
+
+        fps = self.model.fps if fps is None else fps
 
         kept = video.with_suffix(".track.npy")
         if not os.access(video.parent, os.W_OK):
             kept = self.cache / f"{video.parent.name}_{video.stem}.track.npy"
         if kept.is_file() and kept.stat().st_mtime >= video.stat().st_mtime:
             return np.load(kept)
-        kp = joint_track(video, fps=self.model.fps)
+        kp = joint_track(video, fps=fps)
         kept.parent.mkdir(parents=True, exist_ok=True)
         np.save(kept, kp)
         return kp
@@ -418,6 +437,11 @@ def main() -> int:
         "--pose-set", action="append", default=[], metavar="NAME=VALUE", help="pose setting"
     )
     parser.add_argument(
+        "--pose-renders",
+        action="store_true",
+        help="train the pose method on the train takes' joint tracks too (not only mocap)",
+    )
+    parser.add_argument(
         "--methods",
         default="recogniser,pose,motion_energy",
         help="comma-separated methods to train and score",
@@ -476,9 +500,11 @@ def main() -> int:
                 trained = augmg.ActionRecognizer.train(train.frames, train.labels, **settings)
             methods[name] = FramesMethod(trained)
         elif name == "pose":
-            log("train the pose recogniser on the train takes' DeepMimic clips")
+            what = " and their renders' joint tracks" if args.pose_renders else ""
+            log(f"train the pose recogniser on the train takes' DeepMimic clips{what}")
             library = sources.load_source_library("deepmimic", data_root)
-            methods[name] = PoseMethod(library, pose_settings, out / "tracks")
+            renders = train if args.pose_renders else None
+            methods[name] = PoseMethod(library, pose_settings, out / "tracks", renders)
         else:
             sample = int(settings["svm_sample"])
             energy = MotionEnergyBaseline(baseline, smoothing).train(train, sample)
@@ -492,6 +518,7 @@ def main() -> int:
         "methods": wanted,
         "recogniser_settings": settings,
         "pose_settings": pose_settings,
+        "pose_renders": args.pose_renders,
         "baseline_settings": asdict(baseline),
         "train": {"videos": train.names, "labelled_frames": train.scored},
         "train_seconds": seconds,
