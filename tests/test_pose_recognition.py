@@ -145,6 +145,25 @@ def test_blazepose_follows_the_performer_once_the_tracker_box_is_lost(data_dir: 
     assert np.mean(error < 3.0) >= 0.8, np.round(error, 1)
 
 
+def test_absurd_tracker_boxes_give_a_track_or_an_error_naming_the_frame(data_dir: Path) -> None:
+    """Boxes of 1e300 pixels, of one pixel and over black frames: the track comes back (joints
+    missing where nothing is seen), whatever crop the following makes of them; a NaN box is
+    a ValueError that names its frame."""
+    from augmg.pose import pose_model_path
+
+    model = os.fspath(pose_model_path("full"))
+    video = augmg.load_video(data_dir / "foreign_dev" / "actorE_perf5_front.mp4", gray=False)
+    frames = np.ascontiguousarray(video.frames[:12]).copy()
+    frames[6:] = 0
+    boxes = np.tile([0.0, 0.0, 1e300, 1e300], (12, 1))
+    boxes[3:9] = (80.0, 60.0, 81.0, 61.0)
+    track = _native.estimate_joint_track_rgb(model, frames, boxes)
+    assert track.shape == (12, 14, 2)
+    boxes[5] = np.nan
+    with pytest.raises(ValueError, match="frame 5: .*empty or non-finite box"):
+        _native.estimate_joint_track_rgb(model, frames, boxes)
+
+
 def test_a_real_clip_is_read_through_blazepose(model: ActionRecognizer, data_dir: Path) -> None:
     """sports2d: BlazePose in the tracked box of every frame; the pelvis it finds lies in
     that box, and the recogniser reads the clip (what it reads is printed)."""

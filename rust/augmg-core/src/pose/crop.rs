@@ -62,6 +62,15 @@ impl CropRect {
         }
     }
 
+    /// Whether the crop can hold a person in a `width x height` image: finite, more than 8
+    /// pixels and less than 4 times the image's longer side.
+    pub fn plausible(&self, width: usize, height: usize) -> bool {
+        let longest = width.max(height) as f64;
+        [self.cx, self.cy, self.angle].iter().all(|v| v.is_finite())
+            && self.side > 8.0
+            && self.side < 4.0 * longest
+    }
+
     /// Image point of crop pixel (u, v) of an `n x n` crop.
     pub fn to_image(&self, u: f64, v: f64, n: usize) -> (f64, f64) {
         let dx = (u / n as f64 - 0.5) * self.side;

@@ -132,9 +132,6 @@ pub fn estimate_pose_from(
             "empty or non-finite crop {rect:?}"
         )));
     }
-    // A refinement is kept only when its crop is plausible for this image.
-    let longest = image.width.max(image.height) as f64;
-    let usable = |r: &CropRect| r.side.is_finite() && r.side > 8.0 && r.side < 4.0 * longest;
     let mut rect = rect;
     let mut passes = Vec::new();
     for pass in 0..=opts.refine_passes {
@@ -144,7 +141,8 @@ pub fn estimate_pose_from(
         let next =
             CropRect::from_alignment(p.image_point(33), p.image_point(34), opts.alignment_scale);
         passes.push(p);
-        if pass == opts.refine_passes || !usable(&next) {
+        // A refinement is kept only when its crop is plausible for this image.
+        if pass == opts.refine_passes || !next.plausible(image.width, image.height) {
             break;
         }
         rect = next;

@@ -219,10 +219,11 @@ pub const MIN_BOX_SHARE: f64 = 0.5;
 /// time. The person tracker's box of each frame (grown to [`MIN_BOX_SHARE`] of the frame
 /// height) says who the performer is; the network follows them: after a frame whose person
 /// probability is at least [`FOLLOW_SCORE`], the next starts from the crop that frame's
-/// landmarks give, and keeps it when it finds the person again with the body centre inside
-/// the box. Otherwise the frame starts from the box: kept when it finds a person, else the
-/// surer of the two starts. A frame whose estimate fails keeps its joints missing; `progress` gets one unit per
-/// frame and cancelling stops with [`RecognitionError::Cancelled`].
+/// landmarks give (when that crop is plausible), and keeps it when it finds the person again
+/// with the body centre inside the box. Otherwise the frame starts from the box: kept when it
+/// finds a person, else the surer of the two starts. Joints the network does not see stay
+/// missing; a box that is empty or not finite is an error naming its frame. `progress` gets
+/// one unit per frame and cancelling stops with [`RecognitionError::Cancelled`].
 pub fn estimate_joint_track(
     model: &LandmarkModel,
     frames: &[RgbImage<'_>],
@@ -261,7 +262,9 @@ pub fn estimate_joint_track(
             }
             None => from_box()?,
         };
-        follow = (est.person_score() >= FOLLOW_SCORE).then(|| est.next_crop(options));
+        let next = est.next_crop(options);
+        follow = (est.person_score() >= FOLLOW_SCORE && next.plausible(image.width, image.height))
+            .then_some(next);
         keypoints.push(est.keypoints);
         progress.advance(1);
     }
