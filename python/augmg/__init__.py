@@ -23,6 +23,7 @@ from augmg.pose import (
     match_pose,
 )
 from augmg.recognition import ActionRecognizer, Evaluation, Recognition
+from augmg.retarget import Retarget, retarget
 from augmg.video import (  # noqa: F401
     Video,
     VideoError,
@@ -44,6 +45,7 @@ __all__ = [
     "MotionGraph",
     "Progress",
     "Recognition",
+    "Retarget",
     "WORKING_FPS",
     "WORKING_SIZE",
     "Walk",
@@ -55,6 +57,7 @@ __all__ = [
     "load_deepmimic",
     "load_keypoints",
     "match_pose",
+    "retarget",
 ]
 __version__ = "0.1.0"
 

@@ -77,6 +77,22 @@ class Motion:
 def load_bvh(path: str | PathLike[str]) -> Motion: ...
 def load_deepmimic(path: str | PathLike[str], urdf: str | PathLike[str]) -> Motion: ...
 
+RETARGET_ROLES: list[str]
+
+class Retarget:
+    def __init__(
+        self,
+        source: Motion,
+        target: Motion,
+        source_map: dict[str, str] | None = None,
+        target_map: dict[str, str] | None = None,
+        reference_frame: int | None = None,
+    ) -> None: ...
+    def apply(self, motion: Motion) -> Motion: ...
+    def mapping(self) -> list[tuple[str, str]]: ...
+    @property
+    def scale(self) -> float: ...
+
 class Cancelled(Exception):
     """A long computation stopped because its Progress was cancelled."""
 

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from augmg import _args, _native
 from augmg._native import AugmentCandidate, Motion, Progress
 from augmg._saved import SavedNative
+from augmg.retarget import BoneMap, Retarget
 
 # A clip's labels: one name for the whole clip, one name per frame, or segments given as
 # {"start": f, "end": f, "label": name} dicts or (start, end, label) tuples (end exclusive).
@@ -72,12 +73,43 @@ class Walk:
     cost: float
 
 
+def _on_one_skeleton(
+    clips: Sequence[Motion], to: Motion | Literal["first"] | None, bone_map: BoneMap | None
+) -> tuple[list[Motion], list[str]]:
+    """The clips on one skeleton (retargeted where theirs differs) and how each was mapped."""
+    clips = list(clips)
+    if to is None or not clips:
+        return clips, ["as is"] * len(clips)
+    target = clips[0] if isinstance(to, str) and to == "first" else to
+    if not isinstance(target, Motion):
+        raise ValueError(f"retarget_to must be a Motion or 'first', got {to!r}")
+
+    def key(m: Motion) -> tuple[list[str], list[int]]:
+        return list(m.joint_names), list(m.parents)
+
+    out, report = [], []
+    plans: dict[tuple[tuple[str, ...], tuple[int, ...]], Retarget] = {}
+    for m in clips:
+        if key(m) == key(target):
+            out.append(m)
+            report.append("as is")
+            continue
+        k = (tuple(m.joint_names), tuple(m.parents))
+        if k not in plans:
+            plans[k] = Retarget(m, target, bone_map)
+        out.append(plans[k].apply(m))
+        report.append(f"retargeted ({len(m.joint_names)} joints -> {len(target.joint_names)})")
+    return out, report
+
+
 class MotionGraph(SavedNative):
     """A motion graph over labelled clips, pruned to its largest strongly connected
     component so that no walk dead-ends and every label stays reachable."""
 
     _native_class = _native.MotionGraph
     _native: _native.MotionGraph
+    #: Per clip of the last build, how it came onto the graph's skeleton (empty when loaded).
+    retargeted: Sequence[str] = ()
 
     @classmethod
     def build(
@@ -92,8 +124,15 @@ class MotionGraph(SavedNative):
         pair_thresholds: Mapping[tuple[str, str], Threshold] | None = None,
         min_self_gap: int | None = None,
         progress: Progress | None = None,
+        retarget_to: Motion | Literal["first"] | None = None,
+        bone_map: BoneMap | None = None,
     ) -> MotionGraph:
         """Build from clips (one skeleton, Y up) and their labels, resampled to ``fps``.
+
+        ``retarget_to`` mixes skeletons: every clip whose skeleton differs from that motion's
+        (``"first"``: the first clip's) is retargeted onto it (:mod:`augmg.retarget`, with
+        ``bone_map``); ``retargeted`` then says per clip how it was mapped (not saved).
+        Without it, clips of another skeleton are refused.
 
         ``threshold``: an absolute distance, or a percentile string such as ``"25%"`` of
         the local-minimum distances (default ``"25%"``). ``pair_thresholds`` overrides it
@@ -102,6 +141,7 @@ class MotionGraph(SavedNative):
         """
         if len(clips) != len(labels):
             raise ValueError(f"{len(clips)} clips but {len(labels)} label entries")
+        clips, report = _on_one_skeleton(clips, retarget_to, bone_map)
         per_frame = [
             frame_labels(lab, clip.frame_count, clip.name or f"clip {i}")
             for i, (clip, lab) in enumerate(zip(clips, labels, strict=True))
@@ -117,7 +157,9 @@ class MotionGraph(SavedNative):
             None if min_self_gap is None else _args.count("min_self_gap", min_self_gap),
             progress,
         )
-        return cls(native)
+        graph = cls(native)
+        graph.retargeted = report
+        return graph
 
     def transitions(self) -> list[tuple[int, int, int, int, float]]:
         """(clip_a, frame_a, clip_b, frame_b, cost) per kept transition; frames index the

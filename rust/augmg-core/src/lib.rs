@@ -12,6 +12,7 @@ pub mod png;
 pub mod pose;
 pub mod progress;
 pub mod recognition;
+pub mod retarget;
 pub mod rng;
 pub mod video;
 

@@ -16,6 +16,7 @@ mod pose;
 mod pose_recognition;
 mod progress;
 mod recognition;
+mod retarget;
 mod video;
 
 use pyo3::prelude::*;
@@ -38,6 +39,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     behaviour::register(m)?;
     pose::register(m)?;
     recognition::register(m)?;
+    retarget::register(m)?;
     Ok(())
 }
 

@@ -1,0 +1,104 @@
+"""Retargeting: a motion of one skeleton played by another (other names, rest pose, proportions).
+
+Both skeletons are split into the same chains between key joints found by name (CMU, DeepMimic,
+iClone CC, assimp, Mixamo, Rigify and more): every bone on a chain is aimed where the source's
+chain points, the hips and chest take the source's body frame, other bones keep their rest pose,
+and the hips follow the source's path scaled by the ratio of leg lengths. Any role the names
+miss is given in a bone map: ``{"source": {role: joint}, "target": {role: joint}}`` (roles in
+:data:`ROLES`), saved and read as a small JSON file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+from augmg import _args
+from augmg._native import RETARGET_ROLES, Motion
+from augmg._native import Retarget as _Retarget
+
+__all__ = ["ROLES", "BoneMap", "Retarget", "load_bone_map", "retarget", "save_bone_map"]
+
+ROLES: tuple[str, ...] = tuple(RETARGET_ROLES)
+
+BoneMap = Mapping[str, Mapping[str, str]]
+
+
+def _side(bone_map: BoneMap | None, side: str) -> dict[str, str]:
+    if bone_map is None:
+        return {}
+    unknown = set(bone_map) - {"source", "target"}
+    if unknown:
+        raise ValueError(f"bone map: unknown keys {sorted(unknown)}; use 'source' and 'target'")
+    part = bone_map.get(side, {})
+    if not isinstance(part, Mapping) or not all(
+        isinstance(k, str) and isinstance(v, str) for k, v in part.items()
+    ):
+        raise ValueError(f"bone map: {side!r} must map role names to joint names")
+    return dict(part)
+
+
+class Retarget:
+    """A retarget from ``source``'s skeleton to ``target``'s (any motion of each skeleton).
+
+    Bones off the chains keep ``target``'s rest pose, or its pose at ``reference_frame``
+    (a BVH whose rest pose is not a standing one), relative to their parent.
+    """
+
+    def __init__(
+        self,
+        source: Motion,
+        target: Motion,
+        bone_map: BoneMap | None = None,
+        reference_frame: int | None = None,
+    ) -> None:
+        self._native = _Retarget(
+            source,
+            target,
+            _side(bone_map, "source"),
+            _side(bone_map, "target"),
+            None if reference_frame is None else _args.count("reference_frame", reference_frame),
+        )
+
+    def apply(self, motion: Motion) -> Motion:
+        """``motion`` (of the source skeleton) played by the target skeleton: a new Motion."""
+        return self._native.apply(motion)
+
+    def mapping(self) -> list[tuple[str, str]]:
+        """How each target joint moves, in joint order: ``(joint, "forearm.L <- LeftForeArm")``,
+        ``"pelvis frame"``, ``"chest frame"`` or ``"rest"``."""
+        return self._native.mapping()
+
+    @property
+    def scale(self) -> float:
+        """Target legs' length over the source's: the scale of the root's path."""
+        return self._native.scale
+
+
+def retarget(motion: Motion, target: Motion, bone_map: BoneMap | None = None) -> Motion:
+    """``motion`` played by ``target``'s skeleton (see :class:`Retarget`)."""
+    return Retarget(motion, target, bone_map).apply(motion)
+
+
+def save_bone_map(path: str | os.PathLike[str], bone_map: BoneMap) -> Path:
+    """Writes a bone map as JSON; returns the path."""
+    clean = {side: _side(bone_map, side) for side in ("source", "target")}
+    out = Path(path)
+    out.write_text(json.dumps(clean, indent=2, sort_keys=True) + "\n")
+    return out
+
+
+def load_bone_map(path: str | os.PathLike[str]) -> dict[str, dict[str, str]]:
+    """Reads a bone map written by :func:`save_bone_map`; errors name the file."""
+    try:
+        data = json.loads(Path(path).read_text())
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{os.fspath(path)}: not a bone map: {e}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{os.fspath(path)}: a bone map is a JSON object")
+    try:
+        return {side: _side(data, side) for side in ("source", "target")}
+    except ValueError as e:
+        raise ValueError(f"{os.fspath(path)}: {e}") from None

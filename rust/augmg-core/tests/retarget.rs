@@ -1,0 +1,126 @@
+//! Retargeting between the shared skeletons (CMU cgspeed, CMU on iClone CC_Base with both of
+//! its roots, assimp, DeepMimic from BVH and from the URDF): bone directions and the root's
+//! path against the source's own forward kinematics.
+
+mod common;
+
+use augmg_core::motion::{read_bvh, read_deepmimic, Motion};
+use augmg_core::retarget::{BodyKeys, BoneMap, ChainKind, Point, Retarget};
+use glam::DVec3;
+
+/// One clip per shared skeleton, cut to at most 400 frames.
+fn clips() -> Vec<Motion> {
+    let dir = common::data_dir().join("mocap");
+    let cut = |m: Motion| {
+        let n = m.frame_count().min(400);
+        m.slice(0, n).unwrap()
+    };
+    let mut out: Vec<Motion> = [
+        "cmu_cgspeed/01_01.bvh",
+        "cmu_iclone/002_01.bvh",
+        "cmu_iclone/007_02.bvh",
+        "assimp/Boxing_Toes.bvh",
+        "deepmimic/bvh/humanoid3d_walk.bvh",
+    ]
+    .iter()
+    .map(|p| cut(read_bvh(&dir.join(p)).unwrap()))
+    .collect();
+    let dm = dir.join("deepmimic");
+    out.push(cut(read_deepmimic(
+        &dm.join("json/humanoid3d_run.txt"),
+        &dm.join("humanoid.urdf"),
+    )
+    .unwrap()));
+    out
+}
+
+/// World position of a point per frame.
+fn track(m: &Motion, p: Point) -> Vec<DVec3> {
+    let (rot, pos) = m.world_transforms();
+    let n = m.joint_count();
+    (0..m.frame_count())
+        .map(|f| match p {
+            Point::Joint(j) => pos[f * n + j],
+            Point::EndSite(j) => {
+                pos[f * n + j] + rot[f * n + j] * m.skeleton().joints()[j].end_sites[0]
+            }
+        })
+        .collect()
+}
+
+fn keys(m: &Motion) -> BodyKeys {
+    BodyKeys::find(m.skeleton(), &Default::default()).unwrap()
+}
+
+/// The limb chains (one bone each on every skeleton) and their end points.
+fn limbs(k: &BodyKeys) -> Vec<(ChainKind, Point, Point)> {
+    let mut out = Vec::new();
+    for s in 0..2 {
+        out.push((ChainKind::UpperArm(s), k.arm[s][0], k.arm[s][1]));
+        out.push((ChainKind::Forearm(s), k.arm[s][1], k.arm[s][2]));
+        out.push((
+            ChainKind::Thigh(s),
+            Point::Joint(k.leg[s][0]),
+            Point::Joint(k.leg[s][1]),
+        ));
+        out.push((
+            ChainKind::Shin(s),
+            Point::Joint(k.leg[s][1]),
+            Point::Joint(k.leg[s][2]),
+        ));
+        if let Some(t) = k.toe[s] {
+            out.push((ChainKind::Foot(s), Point::Joint(k.leg[s][2]), t));
+        }
+    }
+    out
+}
+
+#[test]
+fn every_mapped_bone_points_within_five_degrees_of_the_source_bone_and_the_root_scales() {
+    let clips = clips();
+    for a in &clips {
+        let ka = keys(a);
+        for b in &clips {
+            if std::ptr::eq(a, b) {
+                continue;
+            }
+            let r = Retarget::new(a.skeleton(), b, None, &BoneMap::default()).unwrap();
+            let out = r.apply(a).unwrap();
+            let kb = keys(b);
+            // Source and target are both Y up here: no turn between them.
+            let targets = limbs(&kb);
+            for (kind, p, q) in limbs(&ka) {
+                let Some(&(_, tp, tq)) = targets.iter().find(|t| t.0 == kind) else {
+                    continue;
+                };
+                let (sp, sq, op, oq) = (track(a, p), track(a, q), track(&out, tp), track(&out, tq));
+                for f in 0..a.frame_count() {
+                    let (u, v) = (sq[f] - sp[f], oq[f] - op[f]);
+                    let angle = u.angle_between(v).to_degrees();
+                    assert!(
+                        angle <= 5.0,
+                        "{} -> {}: {} off by {angle:.1} deg at frame {f}",
+                        a.name,
+                        b.name,
+                        kind.name()
+                    );
+                }
+            }
+            let (sh, oh) = (
+                track(a, Point::Joint(ka.hips)),
+                track(&out, Point::Joint(kb.hips)),
+            );
+            for f in 0..a.frame_count() {
+                let want = sh[f] * r.scale();
+                assert!(
+                    (oh[f] - want).length() <= 1e-6 * want.length().max(1.0),
+                    "{} -> {}: hips at {} for {} at frame {f}",
+                    a.name,
+                    b.name,
+                    oh[f],
+                    want
+                );
+            }
+        }
+    }
+}

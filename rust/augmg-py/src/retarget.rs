@@ -1,0 +1,69 @@
+//! `Retarget`: the Python face of `augmg_core::retarget::Retarget`.
+
+use std::collections::HashMap;
+
+use augmg_core::retarget::{BoneMap, Retarget, ROLES};
+use pyo3::prelude::*;
+
+use crate::errors::guarded;
+use crate::motion::PyMotion;
+
+/// A retarget from the skeleton of one motion to the skeleton of another.
+#[pyclass(name = "Retarget", module = "augmg._native", frozen)]
+pub struct PyRetarget {
+    inner: Retarget,
+}
+
+#[pymethods]
+impl PyRetarget {
+    /// Plans a retarget from `source`'s skeleton to `target`'s, with `target`'s pose at
+    /// `reference_frame` (or its rest pose) as its reference; the maps name roles (`ROLES`)
+    /// the name rules miss, per side.
+    #[new]
+    #[pyo3(signature = (source, target, source_map=None, target_map=None, reference_frame=None))]
+    fn new(
+        py: Python<'_>,
+        source: &PyMotion,
+        target: &PyMotion,
+        source_map: Option<HashMap<String, String>>,
+        target_map: Option<HashMap<String, String>>,
+        reference_frame: Option<usize>,
+    ) -> PyResult<Self> {
+        let map = BoneMap {
+            source: source_map.unwrap_or_default(),
+            target: target_map.unwrap_or_default(),
+        };
+        guarded(py, || {
+            Retarget::new(
+                source.inner.skeleton(),
+                &target.inner,
+                reference_frame,
+                &map,
+            )
+        })
+        .map(|inner| PyRetarget { inner })
+    }
+
+    /// `motion` (of the source skeleton) played by the target skeleton.
+    fn apply(&self, py: Python<'_>, motion: &PyMotion) -> PyResult<PyMotion> {
+        guarded(py, || self.inner.apply(&motion.inner)).map(|inner| PyMotion { inner })
+    }
+
+    /// How each target joint moves: (joint name, rule) in joint order.
+    fn mapping(&self) -> Vec<(String, String)> {
+        self.inner.mapping()
+    }
+
+    /// Target legs' length over the source's (the scale of the root's path).
+    #[getter]
+    fn scale(&self) -> f64 {
+        self.inner.scale()
+    }
+}
+
+/// Registers the retarget class and its role names.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRetarget>()?;
+    m.add("RETARGET_ROLES", ROLES.to_vec())?;
+    Ok(())
+}
