@@ -81,7 +81,7 @@ MIXAMO = {k: "mixamorig:" + k for k in RIGIFY}
 def test_limb_bones_of_a_deepmimic_walk_follow_onto_cmu_within_five_degrees(data_dir: Path) -> None:
     walk = _load(data_dir, "deepmimic")
     cmu = _load(data_dir, "cmu")
-    out = retarget(walk, cmu)
+    out = retarget(walk, cmu, foot_lock=False)
     assert out.joint_names == cmu.joint_names and out.frame_count == walk.frame_count
     pairs = [
         (("left_shoulder", "left_elbow"), ("LeftArm", "LeftForeArm")),
@@ -105,7 +105,7 @@ def test_rigs_named_like_rigify_or_mixamo_are_found_without_a_bone_map(
     assert rules[names["LeftForeArm"]].startswith("forearm.L <- left_elbow")
     assert rules[names["RightUpLeg"]].startswith("thigh.R <- right_hip")
     assert rules[names["Hips"]] == "pelvis frame"
-    out = r.apply(_load(data_dir, "deepmimic"))
+    out = r.apply(_load(data_dir, "deepmimic"), foot_lock=False)
     walk = _load(data_dir, "deepmimic")
     err = _angles(
         _bone(walk, "left_knee", "left_ankle"), _bone(out, names["LeftLeg"], names["LeftFoot"])

@@ -62,9 +62,10 @@ class Retarget:
             None if reference_frame is None else _args.count("reference_frame", reference_frame),
         )
 
-    def apply(self, motion: Motion) -> Motion:
-        """``motion`` (of the source skeleton) played by the target skeleton: a new Motion."""
-        return self._native.apply(motion)
+    def apply(self, motion: Motion, foot_lock: bool = True) -> Motion:
+        """``motion`` (of the source skeleton) played by the target skeleton: a new Motion.
+        ``foot_lock`` holds a target foot where it landed while the source's is planted."""
+        return self._native.apply(motion, bool(foot_lock))
 
     def mapping(self) -> list[tuple[str, str]]:
         """How each target joint moves, in joint order: ``(joint, "forearm.L <- LeftForeArm")``,
@@ -77,9 +78,11 @@ class Retarget:
         return self._native.scale
 
 
-def retarget(motion: Motion, target: Motion, bone_map: BoneMap | None = None) -> Motion:
+def retarget(
+    motion: Motion, target: Motion, bone_map: BoneMap | None = None, foot_lock: bool = True
+) -> Motion:
     """``motion`` played by ``target``'s skeleton (see :class:`Retarget`)."""
-    return Retarget(motion, target, bone_map).apply(motion)
+    return Retarget(motion, target, bone_map).apply(motion, foot_lock)
 
 
 def save_bone_map(path: str | os.PathLike[str], bone_map: BoneMap) -> Path:

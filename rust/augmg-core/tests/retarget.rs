@@ -1,6 +1,6 @@
 //! Retargeting between the shared skeletons (CMU cgspeed, CMU on iClone CC_Base with both of
 //! its roots, assimp, DeepMimic from BVH and from the URDF): bone directions and the root's
-//! path against the source's own forward kinematics.
+//! path against the source's own forward kinematics, and planted feet with the foot lock.
 
 mod common;
 
@@ -85,7 +85,7 @@ fn every_mapped_bone_points_within_five_degrees_of_the_source_bone_and_the_root_
                 continue;
             }
             let r = Retarget::new(a.skeleton(), b, None, &BoneMap::default()).unwrap();
-            let out = r.apply(a).unwrap();
+            let out = r.apply(a, false).unwrap();
             let kb = keys(b);
             // Source and target are both Y up here: no turn between them.
             let targets = limbs(&kb);
@@ -121,6 +121,61 @@ fn every_mapped_bone_points_within_five_degrees_of_the_source_bone_and_the_root_
                     want
                 );
             }
+        }
+    }
+}
+
+/// Mean speed across the up (Y) axis, per second, of the ankles over the frames the source's
+/// ankle is planted (within 3% of the height of its lowest and slower than 15% of the
+/// height per second: stated here, independent of the core's rule), in source units.
+fn skate(source: &Motion, k: &BodyKeys, out: &Motion, ko: &BodyKeys, scale: f64) -> (f64, f64) {
+    let h = source.skeleton().rest_extent(1);
+    let fps = source.fps();
+    let (mut s, mut o, mut n) = (0.0, 0.0, 0usize);
+    for side in 0..2 {
+        let a = track(source, Point::Joint(k.leg[side][2]));
+        let b = track(out, Point::Joint(ko.leg[side][2]));
+        let floor = a.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+        let flat = |v: DVec3| DVec3::new(v.x, 0.0, v.z).length() * fps;
+        for f in 1..a.len() {
+            let speed = flat(a[f] - a[f - 1]);
+            if a[f].y <= floor + 0.03 * h && speed <= 0.15 * h {
+                s += speed;
+                o += flat(b[f] - b[f - 1]) / scale;
+                n += 1;
+            }
+        }
+    }
+    assert!(n > 20, "{}: only {n} planted frames", source.name);
+    (s / n as f64, o / n as f64)
+}
+
+/// CMU 07_02 (a person's walk, on iClone's skeleton) onto every other shared skeleton. Open
+/// (issue 15): DeepMimic's stiff-legged walk onto CMU skates x1.21 of the source, lock or not
+/// (its stance legs are straighter than the lock's reach of 97% of the leg).
+#[test]
+fn with_the_foot_lock_planted_feet_skate_no_more_than_the_source_plus_ten_percent() {
+    let clips = clips();
+    for walk in clips.iter().filter(|c| c.name == "007_02") {
+        let k = keys(walk);
+        for b in &clips {
+            if std::ptr::eq(walk, b) {
+                continue;
+            }
+            let r = Retarget::new(walk.skeleton(), b, None, &BoneMap::default()).unwrap();
+            let (free, locked) = (r.apply(walk, false).unwrap(), r.apply(walk, true).unwrap());
+            let (s, o) = skate(walk, &k, &locked, &keys(b), r.scale());
+            let (_, unlocked) = skate(walk, &k, &free, &keys(b), r.scale());
+            eprintln!(
+                "{} -> {}: source {s:.4}, aimed {unlocked:.4}, locked {o:.4}",
+                walk.name, b.name
+            );
+            assert!(
+                o <= 1.1 * s,
+                "{} -> {}: skate {s:.4} -> {o:.4} (without the lock {unlocked:.4})",
+                walk.name,
+                b.name
+            );
         }
     }
 }

@@ -45,8 +45,9 @@ impl PyRetarget {
     }
 
     /// `motion` (of the source skeleton) played by the target skeleton.
-    fn apply(&self, py: Python<'_>, motion: &PyMotion) -> PyResult<PyMotion> {
-        guarded(py, || self.inner.apply(&motion.inner)).map(|inner| PyMotion { inner })
+    #[pyo3(signature = (motion, foot_lock=true))]
+    fn apply(&self, py: Python<'_>, motion: &PyMotion, foot_lock: bool) -> PyResult<PyMotion> {
+        guarded(py, || self.inner.apply(&motion.inner, foot_lock)).map(|inner| PyMotion { inner })
     }
 
     /// How each target joint moves: (joint name, rule) in joint order.

@@ -22,6 +22,7 @@ use std::collections::HashMap;
 use glam::{DMat3, DQuat, DVec3};
 use rayon::prelude::*;
 
+use crate::graph::lock_feet;
 use crate::motion::{Motion, MotionError, Skeleton};
 use keys::{joint_of, rest_offset};
 
@@ -148,6 +149,43 @@ fn shares(skeleton: &Skeleton, points: &[Point]) -> Vec<f64> {
         });
     }
     out
+}
+
+/// Per frame and foot of `feet`: planted, that is within 3% of the body's height above the
+/// lowest 5% of the feet's heights along `up` and moving slower than 15% of the height per
+/// second across it (the graph's contact rule, along any up axis). `pos` is frame-major.
+pub fn planted(
+    skeleton: &Skeleton,
+    pos: &[DVec3],
+    fps: f64,
+    up: DVec3,
+    feet: &[usize],
+) -> Vec<Vec<bool>> {
+    let n = skeleton.len();
+    let frames = pos.len() / n.max(1);
+    let rest = skeleton.rest_positions();
+    let heights_at_rest = rest.iter().map(|p| p.dot(up));
+    let (lo, hi) = heights_at_rest.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), h| {
+        (a.min(h), b.max(h))
+    });
+    let body = (hi - lo).max(1e-9);
+    let mut heights: Vec<f64> = (0..frames)
+        .flat_map(|f| feet.iter().map(move |&j| pos[f * n + j].dot(up)))
+        .collect();
+    heights.sort_by(f64::total_cmp);
+    let floor = heights.get(heights.len() / 20).copied().unwrap_or(0.0);
+    (0..frames)
+        .map(|f| {
+            feet.iter()
+                .map(|&j| {
+                    let (a, b) = (f.saturating_sub(1), (f + 1).min(frames - 1));
+                    let v = pos[b * n + j] - pos[a * n + j];
+                    let across = (v - v.dot(up) * up).length() * fps / (b - a).max(1) as f64;
+                    pos[f * n + j].dot(up) <= floor + 0.03 * body && across <= 0.15 * body
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// The world axis (signed) nearest to `v`.
@@ -395,8 +433,10 @@ impl Retarget {
     }
 
     /// `motion` (of the source skeleton) played by the target skeleton: a new motion at the
-    /// same rate and length.
-    pub fn apply(&self, motion: &Motion) -> Result<Motion, MotionError> {
+    /// same rate and length. With `foot_lock`, a target ankle is held where it landed while
+    /// the source's ankle is planted ([`planted`]), by two-bone IK on the target's leg
+    /// ([`lock_feet`]; legs whose thigh has other children than the knee are left as aimed).
+    pub fn apply(&self, motion: &Motion, foot_lock: bool) -> Result<Motion, MotionError> {
         let src = motion.skeleton();
         let same = src.len() == self.source.len()
             && src
@@ -429,6 +469,22 @@ impl Retarget {
                 tr.copy_from_slice(&self.reference.2);
                 tr[0] = self.scale * (turn * pose.pos[self.source_keys.hips]) - self.root_to_hips;
             });
+        let out = Motion::new(
+            motion.name.clone(),
+            self.target.clone(),
+            motion.fps(),
+            translations.clone(),
+            rotations.clone(),
+        )?;
+        if !foot_lock {
+            return Ok(out);
+        }
+        let up = self.source_up(&pos);
+        let ankles = self.source_keys.leg.map(|l| l[2]);
+        let contacts = planted(&self.source, &pos, motion.fps(), up, &ankles);
+        let feet = self.target_keys.leg.map(|l| l[2]);
+        let every = vec![true; motion.frame_count()];
+        lock_feet(&out, &feet, &contacts, &every, 0, &mut rotations);
         Motion::new(
             motion.name.clone(),
             self.target.clone(),
