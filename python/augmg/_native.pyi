@@ -79,15 +79,16 @@ def load_deepmimic(path: str | PathLike[str], urdf: str | PathLike[str]) -> Moti
 
 RETARGET_ROLES: list[str]
 
+@final
 class Retarget:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         source: Motion,
         target: Motion,
         source_map: dict[str, str] | None = None,
         target_map: dict[str, str] | None = None,
         reference_frame: int | None = None,
-    ) -> None: ...
+    ) -> Retarget: ...
     def apply(self, motion: Motion, foot_lock: bool = True) -> Motion: ...
     def mapping(self) -> list[tuple[str, str]]: ...
     @property
