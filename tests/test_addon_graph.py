@@ -271,6 +271,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
         "use_fps_scale": True,
         "update_scene_fps": False,
         "update_scene_duration": True,
+        "retarget": False,
     }
     assert {e[1] for e in log if e[0] == "prop"} == set(addon.graph.props.WALK_SETTINGS)
     assert ("label", "Make the target armature active") in log
@@ -853,3 +854,77 @@ def test_action_clips_labelled_by_markers(blank, addon):
     scene.timeline_markers.clear()
     scene.timeline_markers.new("walk", frame=n + 1)
     unchanged(f"no timeline marker lies within its keyed frames 1..{n}")
+
+
+RIGIFY_NAMES = {
+    "Hips": "DEF-spine", "LowerBack": "DEF-spine.001", "Spine": "DEF-spine.002",
+    "Spine1": "DEF-spine.003", "Neck": "DEF-spine.004", "Neck1": "DEF-spine.005",
+    "Head": "DEF-spine.006", "LeftShoulder": "DEF-shoulder.L", "LeftArm": "DEF-upper_arm.L",
+    "LeftForeArm": "DEF-forearm.L", "LeftHand": "DEF-hand.L", "RightShoulder": "DEF-shoulder.R",
+    "RightArm": "DEF-upper_arm.R", "RightForeArm": "DEF-forearm.R", "RightHand": "DEF-hand.R",
+    "LHipJoint": "DEF-pelvis.L", "LeftUpLeg": "DEF-thigh.L", "LeftLeg": "DEF-shin.L",
+    "LeftFoot": "DEF-foot.L", "LeftToeBase": "DEF-toe.L", "RHipJoint": "DEF-pelvis.R",
+    "RightUpLeg": "DEF-thigh.R", "RightLeg": "DEF-shin.R", "RightFoot": "DEF-foot.R",
+    "RightToeBase": "DEF-toe.R",
+}  # fmt: skip
+
+
+def a_posed_rigify_style_character(bpy):
+    """CMU's skeleton imported, its bones renamed the Rigify way and its arms lowered 40 deg
+    into an A pose in edit mode: names, rest pose and proportions no mocap clip has."""
+    assert bpy.ops.augmg.import_mocap(filepath=str(CMU), global_scale=0.07) == {"FINISHED"}
+    obj = bpy.context.view_layer.objects.active
+    import mathutils
+
+    bpy.ops.object.mode_set(mode="EDIT")
+    bones = obj.data.edit_bones
+    for name, sign in (("LeftArm", 1.0), ("RightArm", -1.0)):
+        pivot = bones[name]
+        centre = pivot.head.copy()
+        turn = mathutils.Matrix.Rotation(-sign * math.radians(40), 3, "Y")
+        for b in [pivot, *pivot.children_recursive]:
+            b.head = centre + turn @ (b.head - centre)
+            b.tail = centre + turn @ (b.tail - centre)
+    for old, new in RIGIFY_NAMES.items():
+        bones[old].name = new
+    bpy.ops.object.mode_set(mode="OBJECT")
+    return obj
+
+
+def test_a_walk_retargets_onto_an_a_posed_character_with_its_own_bone_names(blank, addon):
+    bpy = blank
+    add_file_clips(bpy, {"walk": 4, "run": 4})
+    assert bpy.ops.augmg.graph_build() == {"FINISHED"}
+    obj = a_posed_rigify_style_character(bpy)
+    imported = obj.animation_data.action
+    snapshot = action_snapshot(imported)
+    n_actions = len(bpy.data.actions)
+    # By name it cannot land: no bone is called like a DeepMimic joint.
+    with pytest.raises(RuntimeError, match="has no bones named"):
+        bpy.ops.augmg.graph_walk(sequence="walk:4", seed=1)
+    assert len(bpy.data.actions) == n_actions
+    assert bpy.ops.augmg.graph_walk(sequence="walk:4", seed=1, retarget=True) == {
+        "FINISHED"
+    }
+    assert len(bpy.data.actions) == n_actions + 1 and obj.animation_data.action is not imported
+    assert action_snapshot(imported) == snapshot  # the character's own Action is untouched
+    graph = addon.common.store.graphs.in_memory(bpy.context.scene)
+    walk = graph.walk_detailed(["walk"], [4], seed=1)
+    src = walk.motion.world_positions()  # BVH axes: Blender's (x, -z, y)
+    src = np.stack([src[..., 0], -src[..., 2], src[..., 1]], axis=-1)
+    j = {n: i for i, n in enumerate(walk.motion.joint_names)}
+    pairs = [
+        (("left_shoulder", "left_elbow"), "DEF-upper_arm.L"),
+        (("left_hip", "left_knee"), "DEF-thigh.L"),
+        (("right_knee", "right_ankle"), "DEF-shin.R"),
+    ]
+    worst = 0.0
+    for f in range(0, walk.motion.frame_count, 7):
+        bpy.context.scene.frame_set(1 + f)
+        for (a, b), bone in pairs:
+            want = src[f, j[b]] - src[f, j[a]]
+            pb = obj.pose.bones[bone]
+            got = np.array(pb.tail) - np.array(pb.head)
+            cos = want @ got / np.linalg.norm(want) / np.linalg.norm(got)
+            worst = max(worst, math.degrees(math.acos(min(1.0, max(-1.0, cos)))))
+    assert worst <= 5.0, worst

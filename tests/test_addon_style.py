@@ -328,6 +328,7 @@ def test_panels_draw_and_hand_generate_settings_to_the_operator(blank, addon, gr
         "use_fps_scale": True,
         "update_scene_fps": False,
         "update_scene_duration": True,
+        "retarget": False,
         "start": "run",
     }
     assert {e[1] for e in log if e[0] == "prop"} == set(addon.style.props.GENERATE_SETTINGS) | {

@@ -348,6 +348,35 @@ def apply_motion(
     )
 
 
+def rest_motion(obj):
+    """Armature ``obj``'s rest pose as a one-frame Motion in armature space (its bones as
+    joints, parents first; a bone without children ends at its tail): what a retarget
+    aims at. Returns (motion, bone names in joint order)."""
+    names, parents = _bones_parent_first(obj.data)
+    bones = obj.data.bones
+    heads = np.array([bones[n].head_local for n in names], dtype=np.float64).reshape(-1, 3)
+    tails = np.array([bones[n].tail_local for n in names], dtype=np.float64).reshape(-1, 3)
+    parent = np.asarray(parents)
+    offsets = heads.copy()
+    offsets[parent >= 0] -= heads[parent[parent >= 0]]
+    leaves = set(range(len(names))) - set(parents)
+    end_sites = [(j, tuple(float(x) for x in tails[j] - heads[j])) for j in sorted(leaves)]
+    rotations = np.zeros((1, len(names), 4))
+    rotations[..., 0] = 1.0
+    motion = native.augmg().Motion.from_arrays(
+        names, parents, offsets, offsets[None], rotations, 30.0, name=obj.name, end_sites=end_sites
+    )
+    return motion, names
+
+
+def retarget_motion(obj, motion, bone_map=None, foot_lock=True):
+    """``motion`` (BVH axes) played by armature ``obj``'s own bones (other names, rest pose
+    and proportions: ``augmg.retarget``), in Blender space; returns (motion, bone names)."""
+    target, names = rest_motion(obj)
+    out = native.augmg().Retarget(motion, target, bone_map).apply(motion, foot_lock)
+    return out, names
+
+
 # --------------------------------------------------------------------------------------------
 # Action -> Motion
 
@@ -581,8 +610,10 @@ class MotionWriter:
         use_fps_scale=False,
         update_scene_fps=False,
         update_scene_duration=False,
+        retarget=False,
     ):
         self.scene, self.obj, self.frame_start = scene, obj, frame_start
+        self.retarget = retarget
         self.use_fps_scale, self.update_scene_fps = use_fps_scale, update_scene_fps
         self.update_scene_duration = update_scene_duration
         adt = obj.animation_data
@@ -613,14 +644,20 @@ class MotionWriter:
         elif time_scale != 1.0:
             motion = motion.resample(scene_fps(self.scene))
         check_frames(self.frame_start, int(motion.frame_count), f"'{name}'")
-        action = apply_motion(
-            self.obj,
-            motion,
-            frame_start=self.frame_start,
-            name=name,
-            axis_forward=DEFAULT_AXIS_FORWARD,
-            axis_up=DEFAULT_AXIS_UP,
-        )
+        if self.retarget:
+            played, bones = retarget_motion(self.obj, motion)
+            action = apply_motion_blender_space(
+                self.obj, played, bones, frame_start=self.frame_start, name=name
+            )
+        else:
+            action = apply_motion(
+                self.obj,
+                motion,
+                frame_start=self.frame_start,
+                name=name,
+                axis_forward=DEFAULT_AXIS_FORWARD,
+                axis_up=DEFAULT_AXIS_UP,
+            )
         self.actions.append(action)
         self.add_markers(markers.segment_frames(segments, self.frame_start, time_scale))
         last = self.frame_start + int(motion.frame_count) - 1

@@ -72,13 +72,16 @@ def readout(prop, name, **extra):
 
 #: The output options of :func:`output_options`, in the order panels draw them.
 OUTPUT_OPTIONS = ("frame_start", "use_fps_scale", "update_scene_fps", "update_scene_duration")
+#: The output options of the operators that write generated motion (walks, styles): with Retarget.
+WRITE_OPTIONS = OUTPUT_OPTIONS + ("retarget",)
 
 
-def output_options(first, motion, source="", scene=True):
+def output_options(first, motion, source="", scene=True, retarget=False):
     """Where and how a motion is written onto the timeline: its Start Frame and Scale FPS,
     and with ``scene`` Update Scene FPS and Update Scene Duration. ``first`` names the
     motion's first frame ("the walk's first frame"), ``motion`` the motion ("the walk") and
-    ``source`` (with ``scene``) where its frame rate comes from ("the graph")."""
+    ``source`` (with ``scene``) where its frame rate comes from ("the graph"); with
+    ``retarget`` the Retarget option too."""
     options = {
         "frame_start": IntProperty(name="Start Frame", description=f"Frame of {first}", default=1),
         "use_fps_scale": BoolProperty(
@@ -87,6 +90,16 @@ def output_options(first, motion, source="", scene=True):
             default=False,
         ),
     }
+    if retarget:
+        options["retarget"] = BoolProperty(
+            name="Retarget",
+            description=(
+                f"Play {motion} on the armature's own bones (other names, rest pose and "
+                "proportions: bones found by name rules, hips and chest by the hierarchy) instead "
+                "of bones named like the mocap's joints"
+            ),
+            default=False,
+        )
     if scene:
         options["update_scene_fps"] = BoolProperty(
             name="Update Scene FPS",

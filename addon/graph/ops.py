@@ -18,7 +18,7 @@ from ..common.graphs import check_labels
 from ..common.images import image_rgba, write_png
 from ..common.jobs import done, fail
 from ..common.markers import collapse_runs
-from ..common.options import OUTPUT_OPTIONS, with_options
+from ..common.options import WRITE_OPTIONS, with_options
 from ..common.store import graphs
 from ..common.ui import NEED_ARMATURE, NEED_GRAPH, RemoveActiveOperator, chosen_paths, require
 from .jobs import BuildJob, prepare_build, show_graph
@@ -281,7 +281,7 @@ class AUGMG_OT_graph_walk(bpy.types.Operator):
             return fail(self, err)
 
         name = "Walk " + "-".join(collapse_runs(labels))
-        options = {name: getattr(self, name) for name in OUTPUT_OPTIONS}
+        options = {name: getattr(self, name) for name in WRITE_OPTIONS}
         try:
             with actions.writing(scene, obj, **options) as writer:
                 action, motion = writer.write(walk.motion, name, walk.segments)

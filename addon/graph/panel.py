@@ -3,7 +3,7 @@ graph's counts and histogram, and walks onto the active armature."""
 
 import bpy
 
-from ..common.options import OUTPUT_OPTIONS, copy_options
+from ..common.options import WRITE_OPTIONS, copy_options
 from ..common.store import graphs
 from ..common.ui import (
     GridUIList,
@@ -174,7 +174,7 @@ def draw_motion_graph_walk(layout, context):
     """Generate a walk through the graph onto the active armature."""
     split_properties(layout)
     s = context.scene.augmg_graph
-    draw_columns(layout, s, WALK_OPTIONS, OUTPUT_OPTIONS)
+    draw_columns(layout, s, WALK_OPTIONS, WRITE_OPTIONS)
     draw_target_hint(layout, context)
     op = layout.operator(AUGMG_OT_graph_walk.bl_idname, text="Generate Walk", icon="PLAY")
     copy_options(op, s, WALK_SETTINGS)

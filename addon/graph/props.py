@@ -12,7 +12,7 @@ from bpy.props import (
 )
 
 from ..common.options import (
-    OUTPUT_OPTIONS,
+    WRITE_OPTIONS,
     choice,
     count,
     file_path,
@@ -58,7 +58,7 @@ AUGMENTED_USE = (
 #: The walk's own options, as the panel draws them.
 WALK_OPTIONS = ("sequence", "seed", "foot_lock", "augmented")
 #: Settings copied one to one onto ``augmg.graph_walk`` when the panel's button runs it.
-WALK_SETTINGS = WALK_OPTIONS + OUTPUT_OPTIONS
+WALK_SETTINGS = WALK_OPTIONS + WRITE_OPTIONS
 
 
 def walk_options(sequence=""):
@@ -80,7 +80,7 @@ def walk_options(sequence=""):
             AUGMENTED_USE,
             "How the walk uses accepted augmented transitions (Augment section)",
         ),
-        **output_options("the walk's first frame", "the walk", "the graph"),
+        **output_options("the walk's first frame", "the walk", "the graph", retarget=True),
     }
 
 

@@ -13,7 +13,7 @@ from ..common import jobs, native
 from ..common.armature import active_armature
 from ..common.files import FileFilter, WriteOperator
 from ..common.jobs import done, fail
-from ..common.options import OUTPUT_OPTIONS, with_options
+from ..common.options import WRITE_OPTIONS, with_options
 from ..common.store import graphs
 from ..common.ui import NEED_ARMATURE, NEED_GRAPH, require
 from . import props
@@ -76,7 +76,7 @@ class AUGMG_OT_style_generate(_JobOperator, bpy.types.Operator):
         )
 
     def prepare(self, context):
-        options = {name: getattr(self, name) for name in OUTPUT_OPTIONS}
+        options = {name: getattr(self, name) for name in WRITE_OPTIONS}
         return prepare_generate(context, self.start, self.seconds, self.seed, **options)
 
 

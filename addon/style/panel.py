@@ -3,7 +3,7 @@ timeline's action markers, show its transition matrix, save/load it, and generat
 in that style through the motion graph onto the active armature."""
 
 from ..common.markers import marked_segments
-from ..common.options import OUTPUT_OPTIONS, copy_options
+from ..common.options import WRITE_OPTIONS, copy_options
 from ..common.store import graphs
 from ..common.ui import (
     draw_columns,
@@ -152,7 +152,7 @@ def draw_style_generate(layout, context):
     split_properties(layout)
     scene = context.scene
     s = scene.augmg_style
-    draw_columns(layout, s, ("seconds", "start", "seed"), OUTPUT_OPTIONS)
+    draw_columns(layout, s, ("seconds", "start", "seed"), WRITE_OPTIONS)
     draw_target_hint(layout, context)
     if not graphs.available(scene):
         layout.label(text="Build a motion graph (Motion Graph section)", icon="INFO")

@@ -10,7 +10,7 @@ from bpy.props import EnumProperty, IntProperty, PointerProperty, StringProperty
 from ..common import native
 from ..common.markers import PREFIX
 from ..common.options import (
-    OUTPUT_OPTIONS,
+    WRITE_OPTIONS,
     choice,
     duration,
     file_path,
@@ -45,7 +45,7 @@ START_ANY = "__augmg_start_any__"
 
 #: Settings copied one to one onto ``augmg.style_generate`` when the panel's button runs it
 #: (the start action is handed over by :func:`start_action`).
-GENERATE_SETTINGS = ("seconds", "seed") + OUTPUT_OPTIONS
+GENERATE_SETTINGS = ("seconds", "seed") + WRITE_OPTIONS
 
 
 def generate_options():
@@ -57,7 +57,9 @@ def generate_options():
         "seed": IntProperty(
             name="Seed", description="Seed of the sampled actions and of the walk's choices", min=0
         ),
-        **output_options("the generated motion's first frame", "the motion", "the graph"),
+        **output_options(
+            "the generated motion's first frame", "the motion", "the graph", retarget=True
+        ),
     }
 
 

@@ -137,7 +137,8 @@ pub fn aliases(joint: &str) -> Vec<String> {
         out
     } else {
         match joint {
-            "head" => vec!["head".into()],
+            // Rigify and Blender's metarig call the head `spine.006`.
+            "head" => vec!["head".into(), "spine006".into()],
             "nose" => vec!["nose".into()],
             "neck" => vec!["neck".into()],
             "pelvis" => vec!["pelvis".into(), "midhip".into()],
@@ -225,6 +226,18 @@ mod tests {
             JointSource::Point(i) => Some(names[i].clone()),
             JointSource::Mean(a, b) => Some(format!("{}+{}", names[a], names[b])),
         }
+    }
+
+    #[test]
+    fn rigify_head_is_spine_006() {
+        let n = names(&[
+            "DEF-spine",
+            "DEF-spine.005",
+            "DEF-spine.006",
+            "ORG-spine.006",
+        ]);
+        let m = map_names(&n, &HashMap::new());
+        assert_eq!(source_name(&m, &n, "head").unwrap(), "DEF-spine.006");
     }
 
     #[test]
