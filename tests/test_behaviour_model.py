@@ -96,12 +96,13 @@ def empirical_chain(truth: list[list[str]]) -> np.ndarray:
 
 
 def majority(labels: list[str], window: int = 6) -> list[str]:
-    """The thesis's clean-up: majority vote over a sliding window."""
+    """The thesis's clean-up: majority vote over a sliding window (a tie goes to the label
+    seen first in the window, so the vote does not depend on Python's string hashing)."""
     out = []
     half = window // 2
     for t in range(len(labels)):
         w = labels[max(0, t - half) : t + half]
-        out.append(max(set(w), key=w.count))
+        out.append(max(dict.fromkeys(w), key=w.count))
     return out
 
 
