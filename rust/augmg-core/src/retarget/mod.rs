@@ -380,19 +380,9 @@ impl Retarget {
         })
     }
 
-    /// The target skeleton.
-    pub fn target(&self) -> &Skeleton {
-        &self.target
-    }
-
     /// Target legs' length over the source's: the scale of the root's path.
     pub fn scale(&self) -> f64 {
         self.scale
-    }
-
-    /// The key joints found on the source and the target.
-    pub fn keys(&self) -> (&BodyKeys, &BodyKeys) {
-        (&self.source_keys, &self.target_keys)
     }
 
     /// How each target joint moves, by name: `"pelvis frame"`, `"chest frame"`,
