@@ -58,7 +58,9 @@ def foreign_tracks(root: Path) -> list[tuple[np.ndarray, list[str]]]:
 def test_mocap_views_are_the_clips_seen_from_every_camera(data_dir: Path) -> None:
     clip = sources.load_source_library("deepmimic", data_dir)["walk"][0]
     tracks, labels = _native.PoseRecognizer.mocap_tracks(
-        [clip], [["walk"] * clip.frame_count], {"noise": 0.0, "azimuth_step": 90}
+        [clip],
+        [["walk"] * clip.frame_count],
+        {"noise": 0.0, "azimuth_step": 90, "tempo_range": 0.0},
     )
     assert len(tracks) == 4 * 3 and all(lab == labels[0] for lab in labels)
     frames = round(clip.frame_count * augmg.WORKING_FPS / clip.fps)

@@ -65,7 +65,12 @@ Settings of ``method="pose"``:
 ``mirror``            train on mirror images too (1) or not (0)                   1
 ``noise``             jitter on the mocap views' joints, share of the torso       0.2
                       length (a keypoint detector's errors)
-``seed``              seed of that jitter                                         0
+``seed``              seed of that jitter and of the body shapes                  0
+``tempo_range``       mocap clips also played 1 + this times faster and slower    0.25
+                      (people keep their own pace); 0: the clip's tempo only
+``bodies``            extra body shapes per clip, every bone scaled by            0
+                      exp(N(0, ``body_spread``))
+``body_spread``       spread of those bone scales (log)                           0.12
 ``svm_c``             RBF SVM box constraint (``svm_gamma``, ``svm_strategy``,    10
                       ``svm_sample`` and ``smoothing_window`` as for ``sift3d``)
 ====================  ==========================================================  ==========

@@ -7,6 +7,7 @@
 mod confusion;
 mod error;
 mod joint_track;
+mod mocap_variants;
 mod params;
 mod pose_features;
 mod pose_params;

@@ -30,8 +30,16 @@ pub struct PoseParams {
     /// Gaussian jitter on the mocap views' joints, as a share of the torso length (what a
     /// keypoint detector's errors look like).
     pub noise: f64,
-    /// Seed of the jitter.
+    /// Seed of the jitter and of the body shapes.
     pub seed: u64,
+    /// Mocap training tempi: every clip is also played `1 + tempo_range` times faster and
+    /// slower (0: its own tempo only). People perform an action at their own pace.
+    pub tempo_range: f64,
+    /// Mocap training body shapes beyond the clip's own: each scales every bone by
+    /// `exp(N(0, body_spread))` (seeded), so the classifier meets other proportions.
+    pub bodies: usize,
+    /// Standard deviation of a body shape's log bone-length scale.
+    pub body_spread: f64,
     /// The RBF SVMs.
     pub svm: SvmParams,
     /// At most this many labelled frames (an even subsample) train the SVMs.
@@ -58,6 +66,9 @@ impl Default for PoseParams {
             mirror: true,
             noise: 0.2,
             seed: 0,
+            tempo_range: 0.25,
+            bodies: 0,
+            body_spread: 0.12,
             svm: SvmParams {
                 c: 10.0,
                 ..SvmParams::default()
@@ -86,7 +97,20 @@ impl PoseParams {
             .collect();
         az.flat_map(|a| el.iter().map(move |&e| (a, e))).collect()
     }
+
+    /// The play-rate factors of the mocap training clips: 1, then `1 / (1 + r)` and `1 + r`
+    /// for `r = tempo_range > 0`.
+    pub fn tempi(&self) -> Vec<f64> {
+        if self.tempo_range > 0.0 {
+            vec![1.0, 1.0 / (1.0 + self.tempo_range), 1.0 + self.tempo_range]
+        } else {
+            vec![1.0]
+        }
+    }
 }
+
+/// The largest `bodies` setting (each body multiplies the mocap training views).
+pub const MAX_BODIES: usize = 64;
 
 impl Settings for PoseParams {
     /// The settings `set` accepts by name.
@@ -107,6 +131,9 @@ impl Settings for PoseParams {
         "svm_sample",
         "smoothing_window",
         "seed",
+        "tempo_range",
+        "bodies",
+        "body_spread",
     ];
 
     fn set(&mut self, name: &str, value: SettingValue) -> Result<(), SettingError> {
@@ -141,6 +168,9 @@ impl Settings for PoseParams {
                 self.noise = x
             }
             "seed" => self.seed = v.int_in::<u64>()?,
+            "tempo_range" => self.tempo_range = within(v.float()?, 0.0, 3.0)?,
+            "bodies" => self.bodies = within(v.count()? as f64, 0.0, MAX_BODIES as f64)? as usize,
+            "body_spread" => self.body_spread = within(v.float()?, 0.0, 1.0)?,
             "svm_c" | "svm_gamma" | "svm_strategy" => set_svm(&mut self.svm, &v)?,
             "svm_sample" => self.svm_sample = v.count()?,
             "smoothing_window" => self.smoothing_window = frames(v.count()?)?,

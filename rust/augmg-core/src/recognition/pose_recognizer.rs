@@ -5,6 +5,7 @@
 
 use super::error::{check_label_lists, check_rate};
 use super::joint_track::{mocap_joints, project_orthographic, JointTrack};
+use super::mocap_variants;
 use super::pose_features::{feature_dim, window_features};
 use super::pose_params::MAX_FRAMES;
 use super::recognizer::{
@@ -119,10 +120,11 @@ impl PoseRecognizer {
         })
     }
 
-    /// The training tracks of labelled mocap: every clip resampled to `params.fps`, seen by
-    /// an orthographic camera from each of `params.views()` and jittered by `params.noise`
-    /// (seeded by `params.seed`, the clip and the view). `labels[i]` has one entry per frame
-    /// of `motions[i]`.
+    /// The training tracks of labelled mocap: every clip at each of `params.tempi()`, on its
+    /// own body and on `params.bodies` others ([`mocap_variants`]), resampled to
+    /// `params.fps`, seen by an orthographic camera from each of `params.views()` and
+    /// jittered by `params.noise` (seeded by `params.seed`, the clip, the variant and the
+    /// view). `labels[i]` has one entry per frame of `motions[i]`.
     pub fn mocap_tracks(
         motions: &[&Motion],
         labels: &[Vec<Option<String>>],
@@ -132,17 +134,36 @@ impl PoseRecognizer {
         let views = params.views();
         let (mut tracks, mut out_labels) = (Vec::new(), Vec::new());
         for (i, (m, l)) in motions.iter().zip(labels).enumerate() {
-            let (points, frame_labels) = mocap_joints(m, l, params.fps)
-                .map_err(|e| RecognitionError::Invalid(format!("clip {i}: {e}")))?;
-            for (k, &(azimuth, elevation)) in views.iter().enumerate() {
-                let view = project_orthographic(&points, azimuth, elevation);
-                let seed = splitmix64(params.seed ^ ((i as u64) << 24) ^ k as u64);
-                tracks.push(if params.noise > 0.0 {
-                    view.jittered(params.noise, seed)
-                } else {
-                    view
-                });
-                out_labels.push(frame_labels.clone());
+            let invalid =
+                |e: &dyn std::fmt::Display| RecognitionError::Invalid(format!("clip {i}: {e}"));
+            let mut variant = 0u64;
+            for tempo in params.tempi() {
+                let timed = mocap_variants::at_tempo(m, tempo).map_err(|e| invalid(&e))?;
+                for body in 0..=params.bodies {
+                    let shaped = if body == 0 {
+                        timed.clone()
+                    } else {
+                        let seed =
+                            splitmix64(params.seed ^ 0xB0D7 ^ ((i as u64) << 24) ^ body as u64);
+                        mocap_variants::with_body(&timed, params.body_spread, seed)
+                            .map_err(|e| invalid(&e))?
+                    };
+                    let (points, frame_labels) =
+                        mocap_joints(&shaped, l, params.fps).map_err(|e| invalid(&e))?;
+                    for (k, &(azimuth, elevation)) in views.iter().enumerate() {
+                        let view = project_orthographic(&points, azimuth, elevation);
+                        let seed = splitmix64(
+                            params.seed ^ ((i as u64) << 24) ^ (variant << 16) ^ k as u64,
+                        );
+                        tracks.push(if params.noise > 0.0 {
+                            view.jittered(params.noise, seed)
+                        } else {
+                            view
+                        });
+                        out_labels.push(frame_labels.clone());
+                    }
+                    variant += 1;
+                }
             }
         }
         Ok((tracks, out_labels))
