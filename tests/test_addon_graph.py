@@ -903,9 +903,7 @@ def test_a_walk_retargets_onto_an_a_posed_character_with_its_own_bone_names(blan
     with pytest.raises(RuntimeError, match="has no bones named"):
         bpy.ops.augmg.graph_walk(sequence="walk:4", seed=1)
     assert len(bpy.data.actions) == n_actions
-    assert bpy.ops.augmg.graph_walk(sequence="walk:4", seed=1, retarget=True) == {
-        "FINISHED"
-    }
+    assert bpy.ops.augmg.graph_walk(sequence="walk:4", seed=1, retarget=True) == {"FINISHED"}
     assert len(bpy.data.actions) == n_actions + 1 and obj.animation_data.action is not imported
     assert action_snapshot(imported) == snapshot  # the character's own Action is untouched
     graph = addon.common.store.graphs.in_memory(bpy.context.scene)

@@ -12,7 +12,9 @@ from __future__ import annotations
 import inspect
 import json
 import math
+import os
 import time
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
@@ -21,6 +23,9 @@ from ui_recorder import Recorder, draw, icons, labels_in, operators_in
 from tools.render import dataset
 
 PREFIX = "augmg:"
+DATA = Path(
+    os.environ.get("AUGMG_DATA", Path(__file__).resolve().parents[1] / ".." / "shared" / "data")
+)
 
 pytestmark = [pytest.mark.blender]
 
@@ -775,3 +780,59 @@ def test_annotation_markers_are_neither_recognised_nor_labels(blank, addon):
     assert addon.common.markers.is_annotation("augmg:plain blend")
     assert markers.label_markers(scene) == [(1, "walk"), (12, "jump")]
     assert [a for a, _ in addon.common.markers.action_markers(scene, "AUGMG")] == ["run"]
+
+
+def test_every_shared_video_without_the_ffmpeg_program(
+    blank, addon, reference, model_path, tmp_path, monkeypatch
+):
+    """With no ffmpeg or ffprobe on PATH (an artist's Windows or macOS machine), the section
+    decodes through PyAV (bundled with the extension): every shared clip loads, the five train
+    one model from their markers and each is recognised; the reference clip is still read
+    right by a model trained on it."""
+    import augmg
+
+    empty = tmp_path / "no-programs"
+    empty.mkdir()
+    monkeypatch.setenv("PATH", str(empty))
+    for name in ("AUGMG_FFMPEG", "AUGMG_FFPROBE"):
+        monkeypatch.delenv(name, raising=False)
+    info = augmg.video_backends()
+    assert info["cli"] is False and info["default"] == "pyav", info
+
+    bpy = blank
+    scene = bpy.context.scene
+    s = scene.augmg_video
+    videos = sorted((DATA / "video").rglob("*.mp4"))
+    assert len(videos) == 5
+    clips = []
+    for k, path in enumerate(videos):
+        clip = load_clip(bpy, path)
+        clip.frame_start = 1 + 1000 * k
+        half = clip.frame_duration // 2
+        halves = [{"label": "still", "start": 0}, {"label": "moving", "start": half}]
+        mark_segments(bpy, clip, halves)
+        clips.append(clip)
+    s.model_path = str(tmp_path / "shared.augmgrec")
+    assert bpy.ops.augmg.video_train() == {"FINISHED"}
+    model = addon.common.store.recognisers.in_memory(scene)
+    assert model.labels == ["moving", "still"]
+    decoded = sum(augmg.load_video(p).frame_count for p in videos)
+    assert abs(s.model_frames - decoded) <= len(videos)
+    for k, clip in enumerate(clips):
+        s.clip_index = k
+        assert bpy.ops.augmg.video_recognise() == {"FINISHED"}
+        ours = [m.frame for m in scene.timeline_markers if m.name.startswith(PREFIX)]
+        over = [f for f in ours if clip.frame_start <= f < clip.frame_start + 1000]
+        assert over and min(over) == clip.frame_start, (clip.name, ours)
+        assert s.recognised_clip == clip.name
+
+    blank_again = bpy.ops.wm.read_factory_settings(use_empty=True)
+    assert blank_again == {"FINISHED"}
+    scene = bpy.context.scene
+    s = scene.augmg_video
+    clip = load_clip(bpy, reference.path)
+    mark_segments(bpy, clip, reference.info["segments"])
+    assert bpy.ops.augmg.video_model_load(filepath=str(model_path)) == {"FINISHED"}
+    assert bpy.ops.augmg.video_recognise() == {"FINISHED"}
+    got = labels_from_markers(scene, clip, "TIME", len(reference.labels), True)
+    assert agreement(got, reference.labels) > 0.6

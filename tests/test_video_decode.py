@@ -1,11 +1,13 @@
 """Video input through the Python API: frame counts against ffprobe, presentation order
-against ffmpeg's own `select`, resampling, AVI and image sequences, clear errors, GIL."""
+against ffmpeg's own `select`, resampling, AVI and image sequences, clear errors, GIL; PyAV
+(the default where it is installed) with no ffmpeg program against the program's frames."""
 
 from __future__ import annotations
 
 import os
 import shutil
 import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -18,6 +20,7 @@ REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
 VIDEOS = sorted((DATA / "video").rglob("*.mp4"))
 HAVE_FFMPEG = shutil.which("ffmpeg") is not None and shutil.which("ffprobe") is not None
+BACKENDS = ["pyav", "cli"]
 
 pytestmark = pytest.mark.skipif(not HAVE_FFMPEG, reason="needs the ffmpeg and ffprobe programs")
 
@@ -60,10 +63,19 @@ def test_shared_videos_are_there() -> None:
     assert len(VIDEOS) == 5
 
 
+def test_pyav_is_the_default_decoder_here() -> None:
+    """The venvs install PyAV as the Blender extension bundles it, so ``auto`` reads through it."""
+    info = augmg.video_backends()
+    assert info["native"] is False and info["pyav"] == "18.1.1" and info["default"] == "pyav"
+    assert augmg.load_video(VIDEOS[0], size=(16, 12)).source.backend == "pyav"
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("path", VIDEOS, ids=lambda p: p.stem)
-def test_frame_counts_match_ffprobe(path: Path) -> None:
+def test_frame_counts_match_ffprobe(path: Path, backend: str) -> None:
     expected, fps = ffprobe_count(path)
-    native = augmg.load_video(path, size=(32, 24), fps=None)
+    native = augmg.load_video(path, size=(32, 24), fps=None, backend=backend)  # type: ignore[arg-type]
+    assert native.source.backend == {"pyav": "pyav", "cli": "ffmpeg-cli"}[backend]
     assert native.frame_count == expected == native.source.frame_count
     assert native.frames.shape == (expected, 24, 32) and native.frames.dtype == np.uint8
     assert native.source.fps == pytest.approx(fps)
@@ -165,7 +177,8 @@ def test_avi_and_image_sequences(tmp_path: Path) -> None:
     assert np.abs(a.frames.astype(int) - v.frames.astype(int)).mean() < 3.0
 
 
-def test_truncated_and_garbage_files_raise_video_error(tmp_path: Path) -> None:
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_truncated_and_garbage_files_raise_video_error(tmp_path: Path, backend: str) -> None:
     cases = []
     for name in ["pose2sim_single/cam01.mp4", "pose2sim_single/cam02.mp4"]:
         data = (DATA / "video" / name).read_bytes()
@@ -175,20 +188,65 @@ def test_truncated_and_garbage_files_raise_video_error(tmp_path: Path) -> None:
     garbage = tmp_path / "garbage.mp4"
     garbage.write_bytes(np.random.default_rng(0).integers(0, 256, 100_000, np.uint8).tobytes())
     cases += [garbage, tmp_path / "missing.mp4"]
+    b: dict = {"backend": backend}
     for path in cases:
         with pytest.raises(augmg.VideoError) as err:
-            augmg.load_video(path)
+            augmg.load_video(path, **b)
         msg = str(err.value)
         assert str(path) in msg and "frame" in msg, msg
         assert isinstance(err.value, ValueError)
     # cam02 keeps its index at the front: the error names the frame where the data ends.
     with pytest.raises(augmg.VideoError, match=r"frame 5[0-9]"):
-        augmg.load_video(cases[1], fps=None)
+        augmg.load_video(cases[1], fps=None, **b)
     # Frames before the damage can still be read one by one.
-    assert augmg.video_frame_rgb(cases[1], 10).shape == (1920, 1080, 3)
+    assert augmg.video_frame_rgb(cases[1], 10, **b).shape == (1920, 1080, 3)
     small = make(tmp_path, "small.mp4", "-s", "64x48", "-c:v", "libx264")
     with pytest.raises(augmg.VideoError, match="frame 30: out of range"):
-        augmg.video_frame_rgb(small, 30)
+        augmg.video_frame_rgb(small, 30, **b)
+
+
+NO_PROGRAM_DECODE = """
+import shutil, sys
+import numpy as np
+import augmg
+assert shutil.which("ffmpeg") is None and shutil.which("ffprobe") is None
+info = augmg.video_backends()
+assert info["cli"] is False and info["default"] == "pyav", info
+out = {}
+for i, path in enumerate(sys.argv[2:]):
+    gray = augmg.load_video(path)
+    rgb = augmg.load_video(path, gray=False)
+    assert gray.source.backend == rgb.source.backend == "pyav"
+    out[f"gray{i}"], out[f"rgb{i}"] = gray.frames, rgb.frames
+    out[f"idx{i}"] = gray.source_indices
+    out[f"full{i}"] = augmg.video_frames_rgb(path, [0, gray.source.frame_count - 1])
+np.savez(sys.argv[1], **out)
+"""
+
+
+def test_every_shared_video_decodes_through_pyav_without_the_ffmpeg_programs(
+    tmp_path: Path,
+) -> None:
+    """With no ffmpeg/ffprobe on PATH (and no AUGMG_FFMPEG), ``auto`` decodes every shared
+    video through PyAV; its frames are the program's within rounding (same source frames,
+    mean difference under 0.1 level; the native-size RGB frames identical)."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("AUGMG_FF")}
+    env["PATH"] = str(tmp_path / "empty")
+    (tmp_path / "empty").mkdir()
+    out = tmp_path / "frames.npz"
+    paths = [str(p) for p in VIDEOS]
+    subprocess.run([sys.executable, "-c", NO_PROGRAM_DECODE, str(out), *paths], check=True, env=env)
+    got = np.load(out)
+    for i, path in enumerate(paths):
+        for gray in (True, False):
+            ref = augmg.load_video(path, gray=gray, backend="cli")
+            ours = got[f"gray{i}" if gray else f"rgb{i}"]
+            assert ours.shape == ref.frames.shape, path
+            d = np.abs(ours.astype(np.int16) - ref.frames.astype(np.int16))
+            assert d.mean() < 0.1 and d.max() <= 8, (path, gray, d.mean(), d.max())
+        assert np.array_equal(got[f"idx{i}"], ref.source_indices)
+        full = augmg.video_frames_rgb(path, [0, ref.source.frame_count - 1], backend="cli")
+        assert np.array_equal(got[f"full{i}"], full), path
 
 
 def test_bad_arguments() -> None:
@@ -201,8 +259,10 @@ def test_bad_arguments() -> None:
         augmg.load_video(path, size=(0, 10))
     with pytest.raises(augmg.VideoError, match="indices"):
         augmg.video_frames_rgb(path, [-1])
+    with pytest.raises(ValueError, match="backend"):
+        augmg.load_video(path, backend="external")  # type: ignore[arg-type]
     info = augmg.video_backends()
-    assert info["cli"] is True and info["default"] in ("native", "cli")
+    assert info["cli"] is True and info["default"] in ("native", "pyav", "cli")
 
 
 def test_decoding_releases_the_gil() -> None:

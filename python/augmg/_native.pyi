@@ -1,5 +1,6 @@
 """Type stubs for the Rust extension module ``augmg._native``."""
 
+from collections.abc import Callable
 from os import PathLike
 from typing import Any, final
 
@@ -270,11 +271,17 @@ def load_video(
     fit: str = "letterbox",
     sequence_fps: float = 25.0,
     backend: str = "auto",
+    decoder: Callable[[str, int], Any] | None = None,
 ) -> tuple[npt.NDArray[np.uint8], dict[str, Any]]:
-    """Frames (F, H, W) or (F, H, W, 3) uint8 and a dict of facts (fps, source, placement)."""
+    """Frames (F, H, W) or (F, H, W, 3) uint8 and a dict of facts (fps, source, placement);
+    with ``backend="external"``, ``decoder(path, channels)`` opens containers (see
+    ``augmg._pyav.Stream``)."""
 
 def video_frames_rgb(
-    path: str | PathLike[str], indices: list[int], backend: str = "auto"
+    path: str | PathLike[str],
+    indices: list[int],
+    backend: str = "auto",
+    decoder: Callable[[str, int], Any] | None = None,
 ) -> npt.NDArray[np.uint8]:
     """Frames at native size as RGB, (K, H, W, 3) uint8."""
 

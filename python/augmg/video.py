@@ -12,9 +12,11 @@ at a working size (default ``WORKING_SIZE``, 160x120) and rate (default ``WORKIN
   constant-rate source. ``fps=None`` keeps every frame, ``size=None`` the native size.
 
 Containers are decoded by FFmpeg: the linked libraries when the native module was built with
-the ``ffmpeg`` feature, else the ``ffmpeg``/``ffprobe`` programs (``AUGMG_FFMPEG``,
-``AUGMG_FFPROBE`` or ``PATH``); ``video_backends()`` says which. The released wheel uses the
-programs so that one manylinux_2_28 wheel serves every Blender. Decoding releases the GIL.
+the ``ffmpeg`` feature, else PyAV (``av``, whose wheels carry FFmpeg; the Blender extension
+bundles it for every platform), else the ``ffmpeg``/``ffprobe`` programs (``AUGMG_FFMPEG``,
+``AUGMG_FFPROBE`` or ``PATH``); ``backend=`` picks one and ``video_backends()`` says which
+are there. The released wheels link no FFmpeg, so one abi3 wheel per platform serves every
+Blender. Decoding releases the GIL (PyAV takes it back for each frame).
 Errors raise :class:`VideoError` (a ``ValueError``) naming the file and the frame.
 """
 
@@ -28,7 +30,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from augmg import _args, _native
+from augmg import _args, _native, _pyav
 from augmg._native import WORKING_FPS, WORKING_SIZE, VideoError
 
 __all__ = [
@@ -43,7 +45,30 @@ __all__ = [
 ]
 
 _PathLike = str | os.PathLike[str]
-Backend = Literal["auto", "native", "cli"]
+Backend = Literal["auto", "native", "pyav", "cli"]
+
+
+def _decoder(backend: str) -> tuple[str, Any]:
+    """The native backend name and the PyAV decoder (or ``None``) for ``backend``."""
+    if backend == "pyav":
+        if not _pyav.available():
+            raise ValueError("video backend 'pyav' needs the av package (pip install av)")
+        return "external", _pyav.Stream
+    if backend == "auto" and not _linked_ffmpeg() and _pyav.available():
+        return "external", _pyav.Stream
+    if backend == "external":
+        raise ValueError("unknown video backend 'external': use 'auto', 'native', 'pyav' or 'cli'")
+    return backend, None
+
+
+_LINKED: list[bool] = []
+
+
+def _linked_ffmpeg() -> bool:
+    """Whether the native module links FFmpeg (asked once)."""
+    if not _LINKED:
+        _LINKED.append(bool(_native.video_backends()["native"]))
+    return _LINKED[0]
 
 
 @dataclass(frozen=True)
@@ -145,6 +170,7 @@ def load_video(
     """
     if size is not None:
         size = _args.size("size", size)
+    name, decoder = _decoder(backend)
     frames, info = _native.load_video(
         os.fspath(path),
         size,
@@ -152,7 +178,8 @@ def load_video(
         bool(gray),
         fit,
         float(sequence_fps),
-        backend,
+        name,
+        decoder,
     )
     src: dict[str, Any] = dict(info["source"])
     src["path"] = os.fspath(src["path"])
@@ -177,7 +204,8 @@ def video_frames_rgb(
     idx = [int(i) for i in indices]
     if any(i < 0 for i in idx):
         raise VideoError(f"{os.fspath(path)}: frame indices must be >= 0, got {min(idx)}")
-    return _native.video_frames_rgb(os.fspath(path), idx, backend)
+    name, decoder = _decoder(backend)
+    return _native.video_frames_rgb(os.fspath(path), idx, name, decoder)
 
 
 def video_frame_rgb(
@@ -188,9 +216,13 @@ def video_frame_rgb(
 
 
 def video_backends() -> dict[str, Any]:
-    """Which container decoders this build has: ``native`` (linked FFmpeg), ``cli``
-    (``ffmpeg`` program found), ``default`` and the program paths."""
+    """Which container decoders there are: ``native`` (linked FFmpeg), ``pyav`` (PyAV's
+    version, or ``None``), ``cli`` (``ffmpeg`` program found), ``default`` (what ``"auto"``
+    uses) and the program paths."""
     info = dict(_native.video_backends())
     for key in ("ffmpeg", "ffprobe"):
         info[key] = os.fspath(info[key])
+    info["pyav"] = _pyav.version()
+    if not info["native"] and info["pyav"]:
+        info["default"] = "pyav"
     return info

@@ -3,9 +3,12 @@
 //! Decoding runs without the GIL; Rust errors become `VideoError` (a `ValueError`) whose
 //! message names the file and frame, and a panic becomes a `VideoError` too.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use augmg_core::video::{self, Backend, DecodeOptions, Fit, SourceKind};
+use augmg_core::video::{
+    self, Backend, DecodeOptions, ExternalDecoder, ExternalOpener, ExternalStream, Fit, Opened,
+    SourceKind,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,15 +19,99 @@ use crate::errors::{guarded, VideoError};
 fn parse_backend(name: &str) -> PyResult<Backend> {
     Backend::parse(name).ok_or_else(|| {
         PyValueError::new_err(format!(
-            "unknown video backend {name:?}: use 'auto', 'native' or 'cli'"
+            "unknown video backend {name:?}: use 'auto', 'native', 'cli' or 'pyav'"
         ))
     })
+}
+
+/// A Python container decoder (`augmg._pyav.Stream`) as the core's [`ExternalDecoder`]:
+/// the pipeline runs without the GIL and takes it back for each frame.
+struct PyDecoder {
+    stream: Py<PyAny>,
+    info: ExternalStream,
+}
+
+/// The message of a Python exception (with its type unless a `ValueError`).
+fn describe(py: Python<'_>, e: PyErr) -> String {
+    let kind = e
+        .get_type(py)
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_default();
+    if kind == "ValueError" {
+        e.value(py).to_string()
+    } else {
+        format!("{kind}: {}", e.value(py))
+    }
+}
+
+impl PyDecoder {
+    fn open(opener: &Py<PyAny>, path: &Path, channels: usize) -> Opened {
+        Python::attach(|py| {
+            let stream = opener
+                .call1(py, (path, channels))
+                .map_err(|e| describe(py, e))?;
+            let s = stream.bind(py);
+            let get = |name: &str| s.getattr(name).map_err(|e| describe(py, e));
+            let info = ExternalStream {
+                codec: get("codec")?.extract().map_err(|e| describe(py, e))?,
+                width: get("width")?.extract().map_err(|e| describe(py, e))?,
+                height: get("height")?.extract().map_err(|e| describe(py, e))?,
+                fps: get("fps")?.extract().map_err(|e| describe(py, e))?,
+                declared_frames: get("declared_frames")?
+                    .extract()
+                    .map_err(|e| describe(py, e))?,
+                estimated: get("estimated")?.extract().map_err(|e| describe(py, e))?,
+                backend: "pyav",
+            };
+            Ok(Box::new(PyDecoder {
+                stream: stream.clone_ref(py),
+                info,
+            }) as Box<dyn ExternalDecoder>)
+        })
+    }
+}
+
+impl ExternalDecoder for PyDecoder {
+    fn stream(&self) -> &ExternalStream {
+        &self.info
+    }
+
+    fn scale_to(&mut self, size: (u32, u32)) {
+        Python::attach(|py| {
+            // A decoder that cannot scale keeps the native size; the frame-size check
+            // then names the file and frame.
+            let _ = self.stream.call_method1(py, "scale_to", size);
+        })
+    }
+
+    fn next_frame(&mut self) -> Result<Option<(Option<f64>, Vec<u8>)>, String> {
+        Python::attach(|py| {
+            let out = self
+                .stream
+                .call_method0(py, "read")
+                .map_err(|e| describe(py, e))?;
+            if out.is_none(py) {
+                return Ok(None);
+            }
+            let (time, data): (Option<f64>, Vec<u8>) =
+                out.extract(py).map_err(|e| describe(py, e))?;
+            Ok(Some((time, data)))
+        })
+    }
+}
+
+/// The core's opener for the Python `decoder` callable, when given.
+fn opener(decoder: &Option<Py<PyAny>>) -> Option<impl Fn(&Path, usize) -> Opened + Sync + '_> {
+    decoder
+        .as_ref()
+        .map(|d| move |path: &Path, channels: usize| PyDecoder::open(d, path, channels))
 }
 
 /// Decodes a video file, image directory or printf pattern into
 /// `(frames, info)`: frames (F, H, W) or (F, H, W, 3) uint8 and a dict of facts.
 #[pyfunction]
-#[pyo3(signature = (path, size=Some(augmg_core::WORKING_SIZE), fps=Some(augmg_core::WORKING_FPS), gray=true, fit="letterbox", sequence_fps=25.0, backend="auto"))]
+#[pyo3(signature = (path, size=Some(augmg_core::WORKING_SIZE), fps=Some(augmg_core::WORKING_FPS), gray=true, fit="letterbox", sequence_fps=25.0, backend="auto", decoder=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn load_video<'py>(
     py: Python<'py>,
@@ -35,6 +122,7 @@ pub fn load_video<'py>(
     fit: &str,
     sequence_fps: f64,
     backend: &str,
+    decoder: Option<Py<PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
     let fit = Fit::parse(fit).ok_or_else(|| {
         PyValueError::new_err(format!("unknown fit {fit:?}: use 'letterbox' or 'stretch'"))
@@ -47,7 +135,10 @@ pub fn load_video<'py>(
         sequence_fps,
         backend: parse_backend(backend)?,
     };
-    let v = guarded(py, || video::load_video(&path, &opts))?;
+    let open = opener(&decoder);
+    let v = guarded(py, || {
+        video::load_video_with(&path, &opts, open.as_ref().map(|f| f as ExternalOpener<'_>))
+    })?;
     let (n, h, w, c) = (
         v.frame_count(),
         v.height as usize,
@@ -86,15 +177,24 @@ pub fn load_video<'py>(
 /// Frames `indices` (display order) at native size as RGB, stacked (K, H, W, 3) uint8;
 /// the file is decoded once, up to the largest index.
 #[pyfunction]
-#[pyo3(signature = (path, indices, backend="auto"))]
+#[pyo3(signature = (path, indices, backend="auto", decoder=None))]
 pub fn video_frames_rgb<'py>(
     py: Python<'py>,
     path: PathBuf,
     indices: Vec<usize>,
     backend: &str,
+    decoder: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let backend = parse_backend(backend)?;
-    let frames = guarded(py, || video::frames_rgb(&path, &indices, backend))?;
+    let open = opener(&decoder);
+    let frames = guarded(py, || {
+        video::frames_rgb_with(
+            &path,
+            &indices,
+            backend,
+            open.as_ref().map(|f| f as ExternalOpener<'_>),
+        )
+    })?;
     let (h, w) = frames
         .first()
         .map(|f| (f.height as usize, f.width as usize))

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use super::cli::CliReader;
 use super::error::VideoError;
+use super::external::{ExternalOpener, ExternalReader};
 use super::frames::{Backend, DecodeOptions, Placement, RgbFrame, SourceInfo, Video};
 use super::resize::{placement, Resizer};
 use super::sequence::SequenceReader;
@@ -33,6 +34,7 @@ fn open_reader(
     path: &Path,
     channels: usize,
     opts: &DecodeOptions,
+    external: Option<ExternalOpener<'_>>,
 ) -> Result<Box<dyn FrameReader>, VideoError> {
     match classify(path)? {
         Input::Images(files) => Ok(Box::new(SequenceReader::open(
@@ -48,6 +50,14 @@ fn open_reader(
             };
             match backend {
                 Backend::Cli => Ok(Box::new(CliReader::open(&file, channels)?)),
+                Backend::External => match external {
+                    Some(open) => Ok(Box::new(ExternalReader::open(&file, channels, open)?)),
+                    None => Err(VideoError::Backend {
+                        file,
+                        message: "the external backend was asked for but no decoder was given"
+                            .into(),
+                    }),
+                },
                 _ => open_native(&file, channels),
             }
         }
@@ -249,11 +259,21 @@ impl Collector {
 /// Decodes `path` (a video file, a directory of PNG/JPEG images, or a printf pattern such as
 /// `frames/%04d.png`) into frames at the working size and rate of `opts`.
 pub fn load_video(path: impl AsRef<Path>, opts: &DecodeOptions) -> Result<Video, VideoError> {
+    load_video_with(path, opts, None)
+}
+
+/// [`load_video`], with `external` opening containers when `opts.backend` is
+/// [`Backend::External`].
+pub fn load_video_with(
+    path: impl AsRef<Path>,
+    opts: &DecodeOptions,
+    external: Option<ExternalOpener<'_>>,
+) -> Result<Video, VideoError> {
     let path = path.as_ref();
     opts.validate()?;
     guarded(path, || {
         let channels = opts.channels();
-        let mut reader = open_reader(path, channels, opts)?;
+        let mut reader = open_reader(path, channels, opts, external)?;
         let (sw, sh) = (reader.info().width, reader.info().height);
         let out_size = opts.size.unwrap_or((sw, sh));
         let place = placement(sw, sh, out_size.0, out_size.1, opts.fit);
@@ -345,6 +365,17 @@ pub fn frames_rgb(
     indices: &[usize],
     backend: Backend,
 ) -> Result<Vec<RgbFrame>, VideoError> {
+    frames_rgb_with(path, indices, backend, None)
+}
+
+/// [`frames_rgb`], with `external` opening containers when `backend` is
+/// [`Backend::External`].
+pub fn frames_rgb_with(
+    path: impl AsRef<Path>,
+    indices: &[usize],
+    backend: Backend,
+    external: Option<ExternalOpener<'_>>,
+) -> Result<Vec<RgbFrame>, VideoError> {
     let path = path.as_ref();
     guarded(path, || {
         let opts = DecodeOptions {
@@ -354,7 +385,7 @@ pub fn frames_rgb(
         let Some(&max) = indices.iter().max() else {
             return Ok(Vec::new());
         };
-        let mut src = Ordered::new(open_reader(path, 3, &opts)?);
+        let mut src = Ordered::new(open_reader(path, 3, &opts, external)?);
         let mut found: Vec<Option<RgbFrame>> = vec![None; max + 1];
         let mut wanted = vec![false; max + 1];
         for &i in indices {

@@ -51,11 +51,13 @@ pub enum Backend {
     Native,
     /// The `ffmpeg`/`ffprobe` programs as subprocesses (`AUGMG_FFMPEG`, else `PATH`).
     Cli,
+    /// A decoder the caller supplies ([`super::ExternalDecoder`]; the Python bindings' PyAV).
+    External,
 }
 
 impl Backend {
     /// The names [`Backend::parse`] reads (any case).
-    pub const NAMES: [(&'static str, Backend); 7] = [
+    pub const NAMES: [(&'static str, Backend); 8] = [
         ("auto", Backend::Auto),
         ("", Backend::Auto),
         ("native", Backend::Native),
@@ -63,6 +65,7 @@ impl Backend {
         ("libav", Backend::Native),
         ("cli", Backend::Cli),
         ("subprocess", Backend::Cli),
+        ("external", Backend::External),
     ];
 
     /// Parses one of [`Backend::NAMES`].

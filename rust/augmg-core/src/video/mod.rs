@@ -46,7 +46,9 @@
 //! every shared clip; see `tests/video_decode.rs`):
 //! - `linked_ffmpeg`: `ffmpeg-next` linked against the system FFmpeg (docs/DESIGN.md §3), cargo feature
 //!   `ffmpeg`, on by default in this crate, so `cargo test` exercises it;
-//! - `cli`: the `ffmpeg`/`ffprobe` programs as subprocesses ([`cli`]).
+//! - `cli`: the `ffmpeg`/`ffprobe` programs as subprocesses ([`cli`]);
+//! - `external`: a decoder the caller supplies ([`ExternalDecoder`]): the Python bindings
+//!   wrap PyAV, whose per-platform wheels (bundled in the Blender extension) carry FFmpeg.
 //!
 //! The Python wheel is built WITHOUT the `ffmpeg` feature (augmg-py depends on this crate
 //! with `default-features = false`; its own `ffmpeg` feature is off by default), so Python
@@ -72,6 +74,7 @@
 pub mod cli;
 mod decode;
 mod error;
+mod external;
 mod frames;
 #[cfg(feature = "ffmpeg")]
 pub mod linked_ffmpeg;
@@ -80,8 +83,12 @@ mod sequence;
 mod source;
 pub mod timing;
 
-pub use decode::{default_backend, frame_rgb, frames_rgb, has_native_ffmpeg, load_video};
+pub use decode::{
+    default_backend, frame_rgb, frames_rgb, frames_rgb_with, has_native_ffmpeg, load_video,
+    load_video_with,
+};
 pub use error::VideoError;
+pub use external::{ExternalDecoder, ExternalOpener, ExternalStream, Opened};
 pub use frames::{
     Backend, DecodeOptions, Fit, Placement, RgbFrame, SourceInfo, SourceKind, Video, WORKING_FPS,
     WORKING_SIZE,
