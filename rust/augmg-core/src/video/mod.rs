@@ -52,7 +52,8 @@
 //!
 //! The Python wheel is built WITHOUT the `ffmpeg` feature (augmg-py depends on this crate
 //! with `default-features = false`; its own `ffmpeg` feature is off by default), so Python
-//! decodes containers through the `ffmpeg` program. Measured reasons:
+//! decodes containers through PyAV (its wheels carry their own FFmpeg; the Blender extension
+//! bundles one per platform) or, without it, the `ffmpeg` program. Measured reasons:
 //! - `maturin build --release --zig` (the one abi3 manylinux_2_28 wheel for Blender 4.2-5.x)
 //!   fails with the feature on: ffmpeg-sys-next's build script compiles a probe against
 //!   `/usr/include/x86_64-linux-gnu/libav*` with zig's glibc-2.28 headers, which clash with
@@ -62,13 +63,10 @@
 //!   built against glibc 2.36, so the wheel would no longer load on a glibc-2.28 Blender.
 //!   Blender's own FFmpeg is linked statically with hidden symbols (`nm -D` on bpy's
 //!   `__init__.so` shows no `av_*`), so there is nothing to reuse either.
-//! - The program costs little: it pipes frames already scaled to 160x120, so the pipe
-//!   carries ~19 kB a frame; decoding dominates either way.
+//! - PyAV and the program cost little: both hand over frames already scaled to 160x120
+//!   (~19 kB a frame); decoding dominates either way.
 //!
-//! Where `ffmpeg` is not on `PATH` (`AUGMG_FFMPEG` points at one), a development tool decodes
-//! with Blender's own FFmpeg instead: `tools/render/transcode.py` renders a movie strip to a
-//! PNG sequence at the working size, which this module then reads. A
-//! developer who wants the linked decoder in Python builds with
+//! A developer who wants the linked decoder in Python builds with
 //! `maturin develop --features ffmpeg` (no `--zig`).
 
 pub mod cli;
