@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# Builds the Blender extension zip dist/augmg-<version>.zip from addon/ and the freshly built
-# wheel in dist/ (run scripts/setup.sh, or maturin, first), then validates the zip.
-# Uses Blender's own extension CLI from the bpy module in .venv; no Blender binary is needed.
+# Builds the Blender extension zips dist/augmg-<version>-<platform>.zip (linux_x64, windows_x64,
+# macos_arm64, macos_x64) from addon/ and the freshly built wheels in dist/ (run
+# scripts/setup.sh first), then validates each zip.
+# Uses Blender's own extension CLI from the bpy module in .venv; no Blender binary is needed:
+# `build --split-platforms` writes one zip per platform of the manifest, each holding only the
+# wheels of its platform and a manifest whose [build.generated] names that platform.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
 PY="$ROOT/.venv/bin/python"
+MANIFEST=addon/blender_manifest.toml
 shopt -s nullglob
 clis=("$ROOT"/.venv/lib/python3.11/site-packages/bpy/*/scripts/addons_core/bl_pkg/cli/blender_ext.py)
 wheels=(dist/augmg-*.whl)
@@ -16,27 +20,44 @@ if [[ ${#clis[@]} -lt 1 ]]; then
   echo "[extension] error: blender_ext.py not found in .venv's bpy; run scripts/setup.sh" >&2
   exit 1
 fi
-if [[ ${#wheels[@]} -ne 1 ]]; then
-  echo "[extension] error: expected exactly one dist/augmg-*.whl, found ${#wheels[@]}" >&2
-  exit 1
-fi
 CLI="${clis[0]}"
 
-echo "[extension] bundling ${wheels[0]} into addon/wheels/"
-mkdir -p addon/wheels
-rm -f addon/wheels/*.whl
-cp "${wheels[0]}" addon/wheels/
-
-# The manifest names the wheel file; catch a version/tag drift here, not at install time.
-whl_name="$(basename "${wheels[0]}")"
-if ! grep -q "\./wheels/$whl_name" addon/blender_manifest.toml; then
-  echo "[extension] error: addon/blender_manifest.toml does not list ./wheels/$whl_name" >&2
+# The manifest names every wheel file and platform; catch a version/tag drift here, not at
+# install time: each wheel in dist/ must be listed and each listed wheel must be in dist/.
+listed="$("$PY" -c 'import sys, tomllib; print(*tomllib.load(open(sys.argv[1], "rb"))["wheels"], sep="\n")' "$MANIFEST")"
+if [[ ${#wheels[@]} -ne 4 ]]; then
+  echo "[extension] error: expected 4 dist/augmg-*.whl (one per platform), found ${#wheels[@]}" >&2
   exit 1
 fi
+for w in "${wheels[@]}"; do
+  if ! grep -qxF "./wheels/$(basename "$w")" <<<"$listed"; then
+    echo "[extension] error: $MANIFEST does not list ./wheels/$(basename "$w")" >&2
+    exit 1
+  fi
+done
+while read -r entry; do
+  if [[ ! -f "dist/$(basename "$entry")" ]]; then
+    echo "[extension] error: $MANIFEST lists $entry, which is not in dist/" >&2
+    exit 1
+  fi
+done <<<"$listed"
+
+echo "[extension] bundling ${wheels[*]} into addon/wheels/"
+mkdir -p addon/wheels
+rm -f addon/wheels/*.whl
+cp "${wheels[@]}" addon/wheels/
 
 rm -f dist/augmg-*.zip
-echo "[extension] building extension zip"
-"$PY" "$CLI" build --source-dir addon --output-dir dist
-zips=(dist/augmg-*.zip)
-echo "[extension] validating ${zips[0]}"
-"$PY" "$CLI" validate "${zips[0]}"
+echo "[extension] building one extension zip per platform (--split-platforms)"
+"$PY" "$CLI" build --source-dir addon --output-dir dist --split-platforms
+platforms="$("$PY" -c 'import sys, tomllib; print(*tomllib.load(open(sys.argv[1], "rb"))["platforms"])' "$MANIFEST")"
+version="$("$PY" -c 'import sys, tomllib; print(tomllib.load(open(sys.argv[1], "rb"))["version"])' "$MANIFEST")"
+for p in $platforms; do
+  zip="dist/augmg-$version-${p//-/_}.zip"
+  if [[ ! -f "$zip" ]]; then
+    echo "[extension] error: Blender's build made no $zip" >&2
+    exit 1
+  fi
+  echo "[extension] validating $zip"
+  "$PY" "$CLI" validate "$zip"
+done

@@ -3,9 +3,10 @@
 #   1. Debian packages (bpy's headless X/GL/EGL libraries, FFmpeg and clang for the Rust core)
 #   2. .venv (bpy 5.0.1 + tools), .venv-bpy45 (bpy 4.5 LTS) and .venv-bpy53 (bpy 5.3, Python
 #      3.13), each from scripts/requirements-*.txt
-#   3. the augmg wheel (maturin --zig, abi3-py311, manylinux_2_28), installed into every venv
+#   3. the augmg wheels (maturin --zig, abi3-py311) for linux-x64 (manylinux_2_28, installed into
+#      every venv), windows-x64, macos-arm64 and macos-x64
 #   4. the BlazePose landmark model in ~/.cache/augmg/models (once: mediapipe wheel -> tf2onnx)
-#   5. the Blender extension zip (scripts/build_extension.sh)
+#   5. the Blender extension zips, one per platform (scripts/build_extension.sh)
 # Safe to re-run: each step skips what is already in place.
 set -euo pipefail
 
@@ -68,6 +69,17 @@ if ! cargo clippy --version >/dev/null 2>&1 || ! cargo fmt --version >/dev/null 
   rustup component add clippy rustfmt \
     || echo "[setup] warning: 'rustup component add clippy rustfmt' failed; lint steps may fail" >&2
 fi
+# The cross wheels' Rust standard libraries (step 3); zig is their C toolchain and linker.
+CROSS_TARGETS=(x86_64-pc-windows-gnu aarch64-apple-darwin x86_64-apple-darwin)
+installed_targets="$(rustup target list --installed)"
+missing_targets=()
+for t in "${CROSS_TARGETS[@]}"; do
+  grep -qx "$t" <<<"$installed_targets" || missing_targets+=("$t")
+done
+if ((${#missing_targets[@]})); then
+  log "adding rustup targets ${missing_targets[*]}"
+  rustup target add "${missing_targets[@]}"
+fi
 
 # --- 2. Python venvs ----------------------------------------------------------------------
 # make_venv DIR REQUIREMENTS [PYTHON]: create DIR with PYTHON (default Python 3.11) if missing or
@@ -111,25 +123,58 @@ else
   echo "[setup] WARNING: no Python 3.13 found: the bpy 5.3 venv (.venv-bpy53) is not made" >&2
 fi
 
-# --- 3. Wheel -----------------------------------------------------------------------------
+# --- 3. Wheels -----------------------------------------------------------------------------
 # --zig links against an old glibc so the wheel really is manylinux_2_28 (plain
 # `--compatibility manylinux_2_28` fails on this glibc); zig comes from the ziglang pip package.
+# The same zig cross-links the abi3 wheels for Windows (x86_64-pc-windows-gnu: imports only
+# python3.dll, the UCRT and system DLLs) and macOS (arm64, x86_64: only libSystem, libiconv,
+# libcharset; no SDK). Like the Linux wheel they have no linked FFmpeg (augmg-py's `ffmpeg`
+# feature is off). All share Cargo's target dir (target/<triple>/<profile>), so a re-run only
+# rebuilds what changed. scripts/check_wheels.py checks each wheel's binary and import table.
 export PATH="$ROOT/.venv/bin:$PATH"
-# AUGMG_WHEEL_PROFILE: the Cargo profile of the wheel: `ci` (the default: optimised like
+# AUGMG_WHEEL_PROFILE: the Cargo profile of the wheels: `ci` (the default: optimised like
 # release, without link-time optimisation) or `release` (thin LTO, for publishing).
 profile="${AUGMG_WHEEL_PROFILE:-ci}"
-log "building wheel (maturin --profile $profile --zig)"
 mkdir -p dist
 rm -f dist/augmg-*.whl
+log "building wheel linux-x64 (maturin --profile $profile --zig)"
 maturin build --profile "$profile" --zig -o dist --interpreter "$ROOT/.venv/bin/python"
-wheels=(dist/augmg-*.whl)
-if [[ ${#wheels[@]} -ne 1 || ! -f "${wheels[0]}" ]]; then
-  echo "[setup] error: expected exactly one wheel in dist/, found: ${wheels[*]}" >&2
+# Windows: with --zig, maturin (1.16) writes target/maturin/<module-name>.def exporting
+# PyInit_<module-name>, i.e. `PyInit_augmg._native` for our dotted name, a symbol that does not
+# exist, so the link fails. A directory in that file's place makes maturin skip it (it warns
+# "Failed to write .def file"), and scripts/windows_exports.def, given to the linker instead,
+# exports exactly PyInit__native (without any .def zig would export every global symbol).
+# check_wheels.py checks the export table.
+target_dir="${CARGO_TARGET_DIR:-$ROOT/target}"
+maturin_def="$target_dir/maturin/augmg._native.def"
+if [[ ! -d "$maturin_def" ]]; then
+  rm -f "$maturin_def"
+  mkdir -p "$maturin_def"
+fi
+for t in "${CROSS_TARGETS[@]}"; do
+  log "building wheel $t (maturin --profile $profile --zig --target $t)"
+  CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUSTFLAGS="-C link-arg=$ROOT/scripts/windows_exports.def" \
+    maturin build --profile "$profile" --zig --target "$t" -o dist
+done
+# One wheel per platform; only the Linux one is installed here.
+shopt -s nullglob
+for pattern in manylinux_2_28_x86_64 win_amd64 "macosx_*_arm64" "macosx_*_x86_64"; do
+  found=(dist/augmg-*-$pattern.whl)
+  if [[ ${#found[@]} -ne 1 ]]; then
+    echo "[setup] error: expected one dist/augmg-*-$pattern.whl, found: ${found[*]:-none}" >&2
+    exit 1
+  fi
+done
+shopt -u nullglob
+all_wheels=(dist/augmg-*.whl)
+if [[ ${#all_wheels[@]} -ne 4 ]]; then
+  echo "[setup] error: expected 4 wheels in dist/, found: ${all_wheels[*]}" >&2
   exit 1
 fi
+linux_wheel="$(echo dist/augmg-*-manylinux_2_28_x86_64.whl)"
 for v in "${venvs[@]}"; do
-  log "installing ${wheels[0]} into $v"
-  "$v/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps "${wheels[0]}"
+  log "installing $linux_wheel into $v"
+  "$v/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps "$linux_wheel"
 done
 
 # --- 4. BlazePose landmark model ------------------------------------------------------------

@@ -13,6 +13,12 @@ trap 'rc=$?; if ((rc)); then printf "\n======== FAILED (exit %d) after %d s ====
 step "setup (scripts/setup.sh)"
 bash scripts/setup.sh
 
+# Every wheel in dist/ (linux-x64, windows-x64, macos-arm64, macos-x64): binary format and
+# architecture match the platform tag, the import table names only that platform's system
+# libraries (and python3.dll, never python3XY.dll or libpython), PyInit__native is exported.
+step "wheels: scripts/check_wheels.py (format, architecture, import tables of dist/*.whl)"
+.venv/bin/python scripts/check_wheels.py
+
 export PATH="$ROOT/.venv/bin:$PATH"
 
 step "cargo fmt --all --check"

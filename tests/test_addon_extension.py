@@ -1,4 +1,9 @@
-"""Acceptance: the built extension zip installs into a fresh Blender, imports a BVH, disables.
+"""Acceptance: the built extension zip installs into a fresh Blender, imports a BVH, disables;
+and each platform's zip carries exactly that platform's wheel.
+
+scripts/build_extension.sh makes one zip per platform (Blender's ``build --split-platforms``):
+dist/augmg-<version>-{linux_x64,windows_x64,macos_arm64,macos_x64}.zip. The Linux x64 one is
+the one installed here.
 
 Runs in a subprocess (the same Python, so under bpy 5.0 or 4.5) with a fresh Blender user
 directory: the bpy module honours BLENDER_USER_RESOURCES, BLENDER_USER_CONFIG,
@@ -18,14 +23,32 @@ import os
 import subprocess
 import sys
 import textwrap
+import tomllib
+import zipfile
 from pathlib import Path
 
 import pytest
 
+from scripts.check_wheels import platform_from_tag
+
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
-ZIPS = sorted((REPO / "dist").glob("augmg-*.zip"))
 BVH = DATA / "mocap" / "deepmimic" / "bvh" / "humanoid3d_kick.bvh"
+MANIFEST = tomllib.loads((REPO / "addon" / "blender_manifest.toml").read_text())
+PLATFORMS = ("windows-x64", "macos-arm64", "macos-x64", "linux-x64")
+# Blender's build names a platform's zip <id>-<version>-<platform with "_" for "-">.zip.
+ZIPS = {
+    p: REPO / "dist" / f"{MANIFEST['id']}-{MANIFEST['version']}-{p.replace('-', '_')}.zip"
+    for p in PLATFORMS
+}
+LINUX_ZIP = ZIPS["linux-x64"]
+
+
+def wheel_platform(wheel: str) -> str:
+    """The Blender platform of a wheel file name (scripts/check_wheels.py's reading of its
+    platform tag, independent of Blender's own filter that split the zips)."""
+    return platform_from_tag(Path(wheel).stem.split("-")[-1]).name
+
 
 SCRIPT = textwrap.dedent(
     """
@@ -85,9 +108,40 @@ SCRIPT = textwrap.dedent(
 )
 
 
+def test_manifest_declares_every_platform_and_wheel():
+    assert sorted(MANIFEST["platforms"]) == sorted(PLATFORMS)
+    assert sorted(map(wheel_platform, MANIFEST["wheels"])) == sorted(PLATFORMS)
+
+
+@pytest.mark.parametrize("platform", PLATFORMS)
+def test_platform_zip_holds_only_its_wheel(platform):
+    zip_path = ZIPS[platform]
+    assert zip_path.is_file(), f"{zip_path} does not exist: run scripts/build_extension.sh"
+    with zipfile.ZipFile(zip_path) as z:
+        names = z.namelist()
+        manifest = tomllib.loads(z.read("blender_manifest.toml").decode())
+    wheels = [n for n in names if n.endswith(".whl")]
+    assert len(wheels) == 1, wheels
+    [wheel] = wheels
+    assert wheel.startswith("wheels/augmg-") and wheel.endswith(".whl"), wheel
+    assert wheel_platform(wheel) == platform, wheel
+    # The wheel is the one in dist/ (the one scripts/check_wheels.py checked).
+    dist_wheel = REPO / "dist" / Path(wheel).name
+    with zipfile.ZipFile(zip_path) as z:
+        assert z.read(wheel) == dist_wheel.read_bytes()
+    # Blender reads the platforms and wheels of the generated section, not the source's lists.
+    generated = manifest["build"]["generated"]
+    assert generated["platforms"] == [platform], generated
+    assert generated["wheels"] == [f"./{wheel}"], generated
+    assert manifest["platforms"] == MANIFEST["platforms"]  # the source manifest, unchanged
+    assert "__init__.py" in names and not any(n.startswith("wheels/") and n != wheel for n in names)
+
+
 @pytest.mark.blender
 def test_extension_installs_imports_and_disables(tmp_path):
-    assert ZIPS, "dist/augmg-*.zip does not exist: run scripts/setup.sh (or build_extension.sh)"
+    assert LINUX_ZIP.is_file(), (
+        f"{LINUX_ZIP} does not exist: run scripts/setup.sh (or build_extension.sh)"
+    )
     pytest.importorskip("bpy")
     user = tmp_path / "blender_user"
     env = dict(os.environ)
@@ -102,7 +156,7 @@ def test_extension_installs_imports_and_disables(tmp_path):
     script = tmp_path / "install.py"
     script.write_text(SCRIPT)
     proc = subprocess.run(
-        [sys.executable, str(script), str(ZIPS[-1]), str(BVH), str(user)],
+        [sys.executable, str(script), str(LINUX_ZIP), str(BVH), str(user)],
         cwd=tmp_path,  # not the repo: its python/ dir must not shadow anything
         env=env,
         capture_output=True,
