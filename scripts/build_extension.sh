@@ -15,6 +15,9 @@ MANIFEST=addon/blender_manifest.toml
 shopt -s nullglob
 clis=("$ROOT"/.venv/lib/python3.11/site-packages/bpy/*/scripts/addons_core/bl_pkg/cli/blender_ext.py)
 wheels=(dist/augmg-*.whl)
+# The other bundled wheels (PyAV per platform), downloaded by scripts/setup.sh.
+WHEEL_CACHE="${AUGMG_HOME:-$HOME/.cache/augmg}/wheels"
+deps=("$WHEEL_CACHE"/av-*.whl)
 shopt -u nullglob
 if [[ ${#clis[@]} -lt 1 ]]; then
   echo "[extension] error: blender_ext.py not found in .venv's bpy; run scripts/setup.sh" >&2
@@ -35,17 +38,27 @@ for w in "${wheels[@]}"; do
     exit 1
   fi
 done
+bundle=("${wheels[@]}")
 while read -r entry; do
-  if [[ ! -f "dist/$(basename "$entry")" ]]; then
-    echo "[extension] error: $MANIFEST lists $entry, which is not in dist/" >&2
+  name="$(basename "$entry")"
+  if [[ -f "dist/$name" ]]; then
+    continue
+  elif [[ -f "$WHEEL_CACHE/$name" ]]; then
+    bundle+=("$WHEEL_CACHE/$name")
+  else
+    echo "[extension] error: $MANIFEST lists $entry, which is neither in dist/ nor in $WHEEL_CACHE (run scripts/setup.sh)" >&2
     exit 1
   fi
 done <<<"$listed"
+if [[ ${#bundle[@]} -ne 8 ]]; then
+  echo "[extension] error: expected 8 wheels to bundle (augmg and PyAV per platform), found ${#bundle[@]} (cache: ${#deps[@]} PyAV wheels)" >&2
+  exit 1
+fi
 
-echo "[extension] bundling ${wheels[*]} into addon/wheels/"
+echo "[extension] bundling ${bundle[*]} into addon/wheels/"
 mkdir -p addon/wheels
 rm -f addon/wheels/*.whl
-cp "${wheels[@]}" addon/wheels/
+cp "${bundle[@]}" addon/wheels/
 
 rm -f dist/augmg-*.zip
 echo "[extension] building one extension zip per platform (--split-platforms)"

@@ -177,6 +177,29 @@ for v in "${venvs[@]}"; do
   "$v/bin/python" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps "$linux_wheel"
 done
 
+# The wheels the extension bundles beside augmg's (PyAV, one per platform), downloaded once
+# into the cache with the hashes of scripts/requirements-extension.txt; build_extension.sh
+# copies them into addon/wheels/.
+WHEEL_CACHE="${AUGMG_HOME:-$HOME/.cache/augmg}/wheels"
+mkdir -p "$WHEEL_CACHE"
+for tag in win_amd64 macosx_14_0_arm64 macosx_11_0_x86_64 manylinux_2_28_x86_64; do
+  case "$tag" in
+    macosx_14_0_arm64) file=av-18.1.1-cp311-abi3-macosx_14_0_arm64.whl ;;
+    macosx_11_0_x86_64) file=av-18.1.1-cp311-abi3-macosx_11_0_x86_64.whl ;;
+    *) file="av-18.1.1-cp311-abi3-$tag.whl" ;;
+  esac
+  if [[ ! -f "$WHEEL_CACHE/$file" ]]; then
+    log "downloading $file into $WHEEL_CACHE"
+    .venv/bin/python -m pip download -q --disable-pip-version-check --no-deps \
+      --only-binary=:all: --platform "$tag" --python-version 3.11 --implementation cp \
+      --abi abi3 --require-hashes -r scripts/requirements-extension.txt -d "$WHEEL_CACHE"
+  fi
+  if [[ ! -f "$WHEEL_CACHE/$file" ]]; then
+    echo "[setup] error: pip did not download $file into $WHEEL_CACHE" >&2
+    exit 1
+  fi
+done
+
 # --- 4. BlazePose landmark model ------------------------------------------------------------
 # augmg.datasets.fetch_pose_model: the mediapipe wheel's .tflite from PyPI, converted once with
 # tf2onnx in a throwaway venv (TensorFlow is 600 MB) and checked against TFLite's output.

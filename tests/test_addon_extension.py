@@ -13,11 +13,13 @@ A real Blender has no other augmg, but this interpreter's venv does, and on a fi
 Blender appends that directory to the END of sys.path (``addon_utils._extension_sync_wheels``;
 only on the next start does it go first). So the script hides the venv's augmg with a meta-path
 finder, checks that ``import augmg`` fails before the install, and that afterwards it resolves
-to the bundled wheel and the operator works with it.
+to the bundled wheel and the operator works with it. PyAV is hidden the same way: with no
+ffmpeg program on PATH, the extension's own PyAV decodes a shared video.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import subprocess
@@ -34,6 +36,7 @@ from scripts.check_wheels import platform_from_tag
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
 BVH = DATA / "mocap" / "deepmimic" / "bvh" / "humanoid3d_kick.bvh"
+VIDEO = DATA / "video" / "pose2sim_single" / "cam02.mp4"
 MANIFEST = tomllib.loads((REPO / "addon" / "blender_manifest.toml").read_text())
 PLATFORMS = ("windows-x64", "macos-arm64", "macos-x64", "linux-x64")
 # Blender's build names a platform's zip <id>-<version>-<platform with "_" for "-">.zip.
@@ -57,10 +60,10 @@ SCRIPT = textwrap.dedent(
     INTERPRETER_SITE = set(site.getsitepackages())
 
     class HideInterpreterAugmg:
-        # Find augmg anywhere on sys.path except the interpreter's own site-packages.
+        # Find augmg and av anywhere on sys.path except the interpreter's own site-packages.
 
         def find_spec(self, name, path=None, target=None):
-            if name != "augmg":
+            if name not in ("augmg", "av"):
                 return None
             paths = [p for p in sys.path if p not in INTERPRETER_SITE]
             spec = importlib.machinery.PathFinder.find_spec(name, paths)
@@ -73,7 +76,7 @@ SCRIPT = textwrap.dedent(
     import bpy
     import addon_utils
 
-    zip_path, bvh, user = sys.argv[1:4]
+    zip_path, bvh, user, video, empty = sys.argv[1:6]
     out = {"user_extensions": bpy.utils.user_resource("EXTENSIONS")}
     assert out["user_extensions"].startswith(user), out
     try:
@@ -98,6 +101,15 @@ SCRIPT = textwrap.dedent(
     out["action"] = obj.animation_data.action.name
     import augmg
     out["augmg_file"] = augmg.__file__
+    # Reference video with no ffmpeg program: the bundled PyAV decodes it.
+    os.environ["PATH"] = empty
+    os.environ.pop("AUGMG_FFMPEG", None)
+    os.environ.pop("AUGMG_FFPROBE", None)
+    import av
+    out["av_file"] = av.__file__
+    v = augmg.load_video(video)
+    out["video"] = [v.source.backend, v.frame_count, list(v.frames.shape[1:])]
+    out["backends"] = {k: augmg.video_backends()[k] for k in ("cli", "pyav", "default")}
     bpy.ops.preferences.addon_disable(module=module)
     out["enabled_after_disable"] = module in bpy.context.preferences.addons
     out["operator_after_disable"] = "AUGMG_OT_import_mocap" in dir(bpy.types)
@@ -110,31 +122,42 @@ SCRIPT = textwrap.dedent(
 
 def test_manifest_declares_every_platform_and_wheel():
     assert sorted(MANIFEST["platforms"]) == sorted(PLATFORMS)
-    assert sorted(map(wheel_platform, MANIFEST["wheels"])) == sorted(PLATFORMS)
+    for package in ("augmg", "av"):
+        ours = [w for w in MANIFEST["wheels"] if Path(w).name.startswith(f"{package}-")]
+        assert sorted(map(wheel_platform, ours)) == sorted(PLATFORMS), package
+    assert len(MANIFEST["wheels"]) == 2 * len(PLATFORMS)
 
 
 @pytest.mark.parametrize("platform", PLATFORMS)
-def test_platform_zip_holds_only_its_wheel(platform):
+def test_platform_zip_holds_only_its_wheels(platform):
+    """Each zip: the augmg wheel and the PyAV wheel of its platform, nothing else."""
     zip_path = ZIPS[platform]
     assert zip_path.is_file(), f"{zip_path} does not exist: run scripts/build_extension.sh"
     with zipfile.ZipFile(zip_path) as z:
         names = z.namelist()
         manifest = tomllib.loads(z.read("blender_manifest.toml").decode())
-    wheels = [n for n in names if n.endswith(".whl")]
-    assert len(wheels) == 1, wheels
-    [wheel] = wheels
-    assert wheel.startswith("wheels/augmg-") and wheel.endswith(".whl"), wheel
-    assert wheel_platform(wheel) == platform, wheel
-    # The wheel is the one in dist/ (the one scripts/check_wheels.py checked).
-    dist_wheel = REPO / "dist" / Path(wheel).name
+    wheels = sorted(n for n in names if n.endswith(".whl"))
+    assert len(wheels) == 2, wheels
+    ours, av = wheels
+    assert ours.startswith("wheels/augmg-") and av.startswith("wheels/av-18.1.1-"), wheels
+    assert wheel_platform(ours) == wheel_platform(av) == platform, wheels
+    # augmg's is the one in dist/ (the one scripts/check_wheels.py checked), PyAV's the one
+    # setup.sh downloaded with the pinned hash.
+    cache = Path(os.environ.get("AUGMG_HOME", Path.home() / ".cache" / "augmg")) / "wheels"
     with zipfile.ZipFile(zip_path) as z:
-        assert z.read(wheel) == dist_wheel.read_bytes()
+        assert z.read(ours) == (REPO / "dist" / Path(ours).name).read_bytes()
+        digest = hashlib.sha256(z.read(av)).hexdigest()
+    assert digest == hashlib.sha256((cache / Path(av).name).read_bytes()).hexdigest()
+    assert (
+        f"--hash=sha256:{digest}" in (REPO / "scripts" / "requirements-extension.txt").read_text()
+    )
     # Blender reads the platforms and wheels of the generated section, not the source's lists.
     generated = manifest["build"]["generated"]
     assert generated["platforms"] == [platform], generated
-    assert generated["wheels"] == [f"./{wheel}"], generated
+    assert sorted(generated["wheels"]) == [f"./{ours}", f"./{av}"], generated
     assert manifest["platforms"] == MANIFEST["platforms"]  # the source manifest, unchanged
-    assert "__init__.py" in names and not any(n.startswith("wheels/") and n != wheel for n in names)
+    assert "__init__.py" in names
+    assert not any(n.startswith("wheels/") and n not in wheels for n in names)
 
 
 @pytest.mark.blender
@@ -153,10 +176,12 @@ def test_extension_installs_imports_and_disables(tmp_path):
     ):
         env[var] = str(user / sub)
     env.pop("PYTHONPATH", None)
+    empty = tmp_path / "no-programs"  # PATH inside Blender once installed: no ffmpeg
+    empty.mkdir()
     script = tmp_path / "install.py"
     script.write_text(SCRIPT)
     proc = subprocess.run(
-        [sys.executable, str(script), str(LINUX_ZIP), str(BVH), str(user)],
+        [sys.executable, str(script), str(LINUX_ZIP), str(BVH), str(user), str(VIDEO), str(empty)],
         cwd=tmp_path,  # not the repo: its python/ dir must not shadow anything
         env=env,
         capture_output=True,
@@ -177,3 +202,6 @@ def test_extension_installs_imports_and_disables(tmp_path):
     assert Path(out["augmg_file"]).resolve().is_relative_to(extensions), out["augmg_file"]
     assert not out["enabled_after_disable"]
     assert not out["operator_after_disable"] and not out["panel_after_disable"]
+    assert Path(out["av_file"]).resolve().is_relative_to(extensions), out["av_file"]
+    assert out["backends"] == {"cli": False, "pyav": "18.1.1", "default": "pyav"}
+    assert out["video"] == ["pyav", 34, [120, 160]]
