@@ -73,3 +73,68 @@ def test_demo_blend_holds_the_generated_action(report: dict) -> None:
         assert end - start + 1 >= g["frames"] - 1
     finally:
         bpy.ops.wm.read_factory_settings(use_empty=True)
+
+
+def _warm(img: np.ndarray) -> np.ndarray:
+    """Pixels of the figure: warm colours (the floor is grey, the sky blue)."""
+    rgb = img.astype(int)
+    return (rgb[..., 0] - rgb[..., 2] > 35) & (rgb[..., 0] > 60)
+
+
+def _occupies(img: np.ndarray, what: str) -> None:
+    """The figure is in the picture: at least 1% of its pixels, spanning a third of its
+    height."""
+    mask = _warm(img)
+    rows = np.flatnonzero(mask.any(axis=1))
+    assert mask.mean() > 0.01 and rows.size, (what, mask.mean())
+    assert rows[-1] - rows[0] > img.shape[0] / 3, (what, rows[0], rows[-1])
+
+
+def test_demo_pictures(report: dict) -> None:
+    """Acceptance (issue 16): the contact sheet, the MP4 preview, the graph picture and the
+    matrix heat maps exist at their sizes and frame counts, and the figure fills its frames."""
+    from augmg.images import read_png
+
+    p = report["pictures"]
+    g = report["generated"]
+    # Check frames: 320x240, captioned, the figure in each.
+    for path in report["blend"]["check_frames"]:
+        img = read_png(path)
+        assert img.shape == (240, 320, 3)
+        _occupies(img, path)
+    # Contact sheet: 12 tiles of 240x180 in 4 columns over the timeline.
+    sheet = p["contact_sheet"]
+    img = read_png(sheet["path"])
+    assert img.shape == (8 + 14 + 8 + 3 * (180 + 15 + 8) + 14 + 18 + 8 + 7 + 8, 4 * 240 + 5 * 8, 3)
+    frames = sheet["frames"]
+    assert len(frames) == 12 and frames == sorted(frames) and frames[-1] < g["frames"]
+    for k in range(12):
+        r, c = divmod(k, 4)
+        x, y = 8 + c * 248, 30 + r * 203
+        _occupies(img[y : y + 180, x : x + 240], f"tile {k}")
+    # The timeline carries every action of the walk, in the palette's colours.
+    from augmg.pictures import label_colors
+
+    strip = img[img.shape[0] - 41 : img.shape[0] - 23]
+    for label, colour in label_colors([s[0] for s in g["walk_segments"]]).items():
+        assert (strip == colour).all(axis=-1).any(), label
+    # The MP4 preview: every second frame of the walk at half its rate, 320x240.
+    import augmg
+
+    preview = p["preview"]
+    video = augmg.load_video(preview["path"], size=None, fps=None, gray=False)
+    assert video.frame_count == preview["frames"] == len(range(0, g["frames"], 2))
+    assert (video.width, video.height) == (320, 240)
+    assert video.source.fps == pytest.approx(g["fps"] / 2, rel=1e-3)
+    for k in (0, video.frame_count // 2, video.frame_count - 1):
+        _occupies(video.frames[k], f"preview frame {k}")
+    # The graph: a row per clip, the walk's jumps in red.
+    graph = read_png(p["graph"])
+    clips = report["generated"]["graph"]["clips"]
+    assert graph.shape == (8 + 14 + 8 + 24 + 36 * clips + 8 + 7 + 8, 1000, 3)
+    assert (graph == (200, 30, 30)).all(axis=-1).sum() > 200
+    assert (graph == (200, 200, 200)).all(axis=-1).sum() > 200
+    # The heat maps: three 6x6 panels, each with dark cells.
+    heat = read_png(p["transitions"])
+    assert heat.shape[1] > 3 * 6 * 40
+    assert (heat.astype(int).sum(axis=-1) < 200).mean() > 0.01

@@ -17,7 +17,10 @@ Run from the repository root (``scripts/demo.sh`` does).
    performance really contains, with counting and with the frame-confusion model.
 4. Sample 30 s of new behaviour, realise it with a motion graph over the same clips, and
    write it onto an armature as a new Action with one timeline marker per action; save a
-   .blend and Workbench check frames; print and save the report (``report.json``).
+   .blend and captioned Workbench check frames; draw the pictures (``pictures/``: the graph
+   with the walk's path, the learned transitions beside the performed ones and the
+   recognition confusion, a contact sheet over the action timeline, an MP4 preview through
+   Blender's FFmpeg); print and save the report (``report.json``).
 
 The rendering and .blend steps run in Blender's Python (the ``bpy`` module); the .blend step
 imports the motion through the add-on of the same checkout (``addon/``). Everything else is the
@@ -38,6 +41,7 @@ from typing import Any
 import augmg
 import numpy as np
 from augmg.behaviour import BehaviourModel, count_transitions, readings_from
+from augmg.pictures import matrices_png
 from augmg.recognition import Evaluation
 
 from tools import demo_scene
@@ -236,11 +240,35 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     _step(report, "generate 30 s of new motion", t)
 
     t = time.perf_counter()
-    written = demo_scene.write_demo_scene(
-        bvh, walk.segments, out / "demo.blend", out / "check", frames=args.check_frames
+    pictures = out / "pictures"
+    pictures.mkdir(exist_ok=True)
+    graph.save_png(pictures / "graph.png", walk)
+    accuracy = 100 * report["heldout"]["smoothed_accuracy"]
+    matrices_png(
+        pictures / "transitions.png",
+        [
+            ("learned transitions", learned, labels, "from the recognised video, row: from"),
+            ("performed", empirical, labels, f"the take, {len(actions) - 1} transitions"),
+            ("recognition", heldout.smoothed, heldout.labels, f"held-out: {accuracy:.1f}% right"),
+        ],
     )
+    report["pictures"] = {"graph": str(pictures / "graph.png")}
+    report["pictures"]["transitions"] = str(pictures / "transitions.png")
+    _step(report, "graph and matrix pictures", t)
+
+    t = time.perf_counter()
+    written = demo_scene.write_demo_scene(
+        bvh,
+        walk.segments,
+        out / "demo.blend",
+        out / "check",
+        frames=args.check_frames,
+        pictures=pictures,
+    )
+    report["pictures"]["contact_sheet"] = written.pop("contact_sheet")
+    report["pictures"]["preview"] = written.pop("preview")
     report["blend"] = written
-    _step(report, "write .blend and check frames", t)
+    _step(report, "write .blend, check frames, contact sheet and MP4 preview", t)
 
     report["seconds"]["total"] = round(time.perf_counter() - start, 1)
     (out / "report.json").write_text(json.dumps(report, indent=1))

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -71,6 +73,9 @@ class Walk:
     segments: list[tuple[str, int, int]]
     blend_starts: list[int]
     cost: float
+    sources: list[tuple[int, int]]
+    """Per frame, the (clip, frame) of the graph's clips it plays (``clip(i)``; for a blended
+    frame the pose nearer in the blend)."""
 
 
 def _on_one_skeleton(
@@ -196,7 +201,9 @@ class MotionGraph(SavedNative):
             raise ValueError(f"{len(labels)} labels but {len(durations_s)} durations")
         segments = list(zip(labels, map(float, durations_s), strict=True))
         d = self._native.walk(segments, seed, augmented=augmented, foot_lock=foot_lock, **costs)
-        return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
+        return Walk(
+            d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"], d["sources"]
+        )
 
     def transition_clip(self, index: int, lead: int = 10) -> tuple[Motion, int]:
         """Plain transition ``index`` (order of ``transitions()``) with ``lead`` frames of
@@ -343,7 +350,21 @@ class MotionGraph(SavedNative):
     def random_walk(self, seconds: float, seed: int = 0, foot_lock: bool = True) -> Walk:
         """A seeded random walk through the graph (``foot_lock`` as in ``walk_detailed``)."""
         d = self._native.random_walk(seconds, seed, foot_lock)
-        return Walk(d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"])
+        return Walk(
+            d["motion"], d["labels"], d["segments"], d["blend_starts"], d["cost"], d["sources"]
+        )
+
+    def save_png(self, path: str | os.PathLike[str], walk: Walk | None = None) -> Path:
+        """The graph as a picture (:func:`augmg.pictures.graph_png`): each clip a row of
+        frames coloured by label, the transitions as arcs, ``walk``'s path drawn over them."""
+        from augmg.pictures import graph_png
+
+        clips = [(name, self.clip_labels(i)) for i, name in enumerate(self.clip_names)]
+        arcs = [(a, fa, b, fb) for a, fa, b, fb, _ in self.transitions()]
+        title = f"motion graph: {len(clips)} clips, {len(arcs)} transitions"
+        if walk is not None:
+            title += f", a {walk.motion.frame_count / self.fps:.0f} s walk"
+        return graph_png(path, clips, arcs, walk.sources if walk else (), title=title)
 
     def summary(self) -> dict[str, Any]:
         """Counts before and after pruning (``nodes_before`` ...), the threshold and dropped

@@ -149,13 +149,28 @@ def confusion_png(
         raise ValueError("matrix counts must be finite and >= 0")
     if cell < 20:
         raise ValueError(f"cell must be at least 20 px, got {cell}")
-    n = m.shape[0]
     totals = m.sum(axis=1, keepdims=True)
     share = np.divide(m, totals, out=np.zeros_like(m), where=totals > 0)
     total = float(m.sum())
     accuracy = 100.0 * float(np.trace(m)) / total if total > 0 else 0.0
     footer = f"accuracy {accuracy:.1f}% of {round(total)} frames"
+    img = matrix_image(share, labels, title, footer, cell=cell)
+    return write_png(path, img)
+
+
+def matrix_image(
+    share: npt.NDArray[np.float64],
+    labels: Sequence[str],
+    title: str | None,
+    footer: str,
+    *,
+    cell: int = 48,
+) -> Image:
+    """An (A, A) matrix of shares in 0..1 as a picture: cells white (0) to dark blue (1) with
+    their integer percentages, row labels on the left, column labels on top reading upwards,
+    an optional title above and ``footer`` below (the layout of :func:`confusion_png`)."""
     names = [str(label)[:LABEL_CHARS] for label in labels]
+    n = share.shape[0]
     lab = max(text_width(s) for s in names)
     top = 14 + PAD if title else 0
     gx, gy = PAD + lab + PAD, PAD + top + lab + PAD
@@ -188,4 +203,4 @@ def confusion_png(
         img[gy : gy + edge + 1, gx + k * cell] = 190
         img[gy + k * cell, gx : gx + edge + 1] = 190
     draw_text(img, PAD, img.shape[0] - PAD - 7, footer, black)
-    return write_png(path, img)
+    return img

@@ -151,6 +151,7 @@ fn walk_dict<'py>(py: Python<'py>, walk: Walk) -> PyResult<Bound<'py, PyDict>> {
         .collect();
     d.set_item("segments", segments)?;
     d.set_item("blend_starts", walk.blend_starts)?;
+    d.set_item("sources", walk.sources)?;
     d.set_item("cost", walk.cost)?;
     d.set_item("motion", Py::new(py, PyMotion { inner: walk.motion })?)?;
     Ok(d)
@@ -224,7 +225,7 @@ impl PyMotionGraph {
     }
 
     /// Walk through `segments` of (label, seconds): dict with motion, labels, segments,
-    /// blend_starts, cost. `augmented`: "cost", "prefer" or "force" (see `RouteUse`);
+    /// blend_starts, sources, cost. `augmented`: "cost", "prefer" or "force" (see `RouteUse`);
     /// `foot_lock` locks feet in contact on blended frames.
     #[pyo3(signature = (segments, seed=0, mismatch_cost=1.0, transition_cost=0.5, augmented="cost", foot_lock=true))]
     #[allow(clippy::too_many_arguments)]

@@ -110,6 +110,8 @@ pub struct Walk {
     pub labels: Vec<String>,
     pub segments: Vec<Segment>,
     pub blend_starts: Vec<usize>,
+    /// Per frame, the (clip, frame) it plays (for a blend: the pose nearer in the blend).
+    pub sources: Vec<(usize, usize)>,
     pub cost: f64,
 }
 
@@ -606,6 +608,7 @@ impl MotionGraph {
             labels,
             segments,
             blend_starts: out.blend_starts,
+            sources: out.sources,
             cost: plan.cost,
         })
     }
