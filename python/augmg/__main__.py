@@ -4,6 +4,11 @@
   ``[--method sift3d|pose] [--mocap CLIP --mocap-label ACTION_OR_JSON ...]`` (mocap: pose)
 - ``python -m augmg recognize predict --model M VIDEO [--json OUT]``
 - ``python -m augmg recognize evaluate --model M --video V --labels L [...] [--png DIR]``
+- ``python -m augmg graph build CLIP [...] --label ACTION_OR_JSON [...] --out GRAPH``
+  ``[--threshold T] [--window K] [--fps F] [--retarget] [--png PICTURE]``
+
+Training, evaluation and graph builds draw a progress bar on stderr (``--quiet``: none);
+Ctrl-C cancels them.
 """
 
 from __future__ import annotations
@@ -14,6 +19,8 @@ import json
 import sys
 from pathlib import Path
 from typing import Any
+
+from augmg._progress import with_progress
 
 
 def _setting(text: str) -> tuple[str, Any]:
@@ -74,6 +81,8 @@ def _recognize(argv: list[str]) -> int:
     e.add_argument("--labels", action="append")
     e.add_argument("--png", type=Path, help="directory for confusion_raw/smoothed.png")
     e.add_argument("--json", type=Path, help="write the matrices and accuracies here")
+    for q in (t, r, e):
+        q.add_argument("--quiet", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
 
     if args.command == "train":
@@ -82,11 +91,26 @@ def _recognize(argv: list[str]) -> int:
             if args.method != "pose":
                 p.error("--mocap trains the pose method: add --method pose")
             motions, names = _mocap(p, args)
-            model = ActionRecognizer.train_mocap(
-                motions, names, videos=videos, video_labels=labels, **dict(args.set)
+            model = with_progress(
+                "train",
+                lambda pr: ActionRecognizer.train_mocap(
+                    motions,
+                    names,
+                    videos=videos,
+                    video_labels=labels,
+                    progress=pr,
+                    **dict(args.set),
+                ),
+                quiet=args.quiet,
             )
         else:
-            model = ActionRecognizer.train(videos, labels, method=args.method, **dict(args.set))
+            model = with_progress(
+                "train",
+                lambda pr: ActionRecognizer.train(
+                    videos, labels, method=args.method, progress=pr, **dict(args.set)
+                ),
+                quiet=args.quiet,
+            )
         model.save(args.model)
         print(json.dumps(model.summary(), indent=1))
     elif args.command == "predict":
@@ -100,7 +124,9 @@ def _recognize(argv: list[str]) -> int:
     else:
         videos, labels = _pairs(p, args)
         model = ActionRecognizer.load(args.model)
-        ev = model.evaluate(videos, labels)
+        ev = with_progress(
+            "evaluate", lambda pr: model.evaluate(videos, labels, progress=pr), quiet=args.quiet
+        )
         print("raw\n" + ev.table(smoothed=False) + "\n\nsmoothed\n" + ev.table(smoothed=True))
         if args.png:
             args.png.mkdir(parents=True, exist_ok=True)
@@ -111,9 +137,64 @@ def _recognize(argv: list[str]) -> int:
     return 0
 
 
+def _threshold(text: str) -> float | str:
+    return text if text.endswith("%") else float(text)
+
+
+def _graph(argv: list[str]) -> int:
+    import augmg
+
+    p = argparse.ArgumentParser(prog="python -m augmg graph")
+    sub = p.add_subparsers(dest="command", required=True)
+    b = sub.add_parser("build", help="build a motion graph over labelled clips")
+    b.add_argument("clips", nargs="+", help="BVH or DeepMimic JSON clips")
+    b.add_argument("--label", action="append", required=True,
+                   help="per clip, in order: its action, or a labels JSON")  # fmt: skip
+    b.add_argument("--out", required=True, type=Path, help="graph file to write")
+    b.add_argument("--threshold", type=_threshold, help="distance, or a percentile such as 25%%")
+    b.add_argument("--window", type=int, default=10)
+    b.add_argument("--fps", type=float, default=30.0)
+    b.add_argument(
+        "--retarget", action="store_true", help="retarget clips onto the first one's skeleton"
+    )
+    b.add_argument("--png", type=Path, help="also draw the graph here")
+    b.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = p.parse_args(argv)
+    if len(args.clips) != len(args.label):
+        p.error(f"{len(args.clips)} clips but {len(args.label)} --label: give one per clip")
+    motions = [
+        augmg.load_bvh(c) if c.lower().endswith(".bvh") else augmg.load_deepmimic(c)
+        for c in args.clips
+    ]
+    from augmg.recognition import read_labels
+
+    labels = [
+        read_labels(Path(n), m.frame_count) if n.lower().endswith(".json") else n
+        for n, m in zip(args.label, motions, strict=True)
+    ]
+    graph = with_progress(
+        "graph build",
+        lambda pr: augmg.MotionGraph.build(
+            motions,
+            labels,
+            args.window,
+            args.threshold,
+            args.fps,
+            progress=pr,
+            retarget_to="first" if args.retarget else None,
+        ),
+        quiet=args.quiet,
+    )
+    graph.save(args.out)
+    if args.png:
+        graph.save_png(args.png)
+    print(json.dumps(graph.summary(), indent=1))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    commands = {"recognize": _recognize}
+    commands = {"recognize": _recognize, "graph": _graph}
     if not argv or argv[0] not in commands:
         print(__doc__.strip(), file=sys.stderr)
         return 2
