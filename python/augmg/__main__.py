@@ -5,7 +5,7 @@
 - ``python -m augmg recognize predict --model M VIDEO [--json OUT]``
 - ``python -m augmg recognize evaluate --model M --video V --labels L [...] [--png DIR]``
 - ``python -m augmg graph build CLIP [...] --label ACTION_OR_JSON [...] --out GRAPH``
-  ``[--threshold T] [--window K] [--fps F] [--retarget] [--png PICTURE]``
+  ``[--threshold T] [--window K] [--fps F] [--retarget] [--png PICTURE] [--scheduler ADDRESS]``
 
 Training, evaluation and graph builds draw a progress bar on stderr (``--quiet``: none);
 Ctrl-C cancels them.
@@ -158,6 +158,7 @@ def _graph(argv: list[str]) -> int:
         "--retarget", action="store_true", help="retarget clips onto the first one's skeleton"
     )
     b.add_argument("--png", type=Path, help="also draw the graph here")
+    b.add_argument("--scheduler", help="a Dask scheduler's address: its workers build the parts")
     b.add_argument("--quiet", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     if len(args.clips) != len(args.label):
@@ -172,19 +173,31 @@ def _graph(argv: list[str]) -> int:
         read_labels(Path(n), m.frame_count) if n.lower().endswith(".json") else n
         for n, m in zip(args.label, motions, strict=True)
     ]
-    graph = with_progress(
-        "graph build",
-        lambda pr: augmg.MotionGraph.build(
-            motions,
-            labels,
-            args.window,
-            args.threshold,
-            args.fps,
-            progress=pr,
-            retarget_to="first" if args.retarget else None,
-        ),
-        quiet=args.quiet,
-    )
+    client = None
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            p.error("--scheduler needs Dask's distributed package (pip install distributed)")
+        client = Client(args.scheduler)
+    try:
+        graph = with_progress(
+            "graph build",
+            lambda pr: augmg.MotionGraph.build(
+                motions,
+                labels,
+                args.window,
+                args.threshold,
+                args.fps,
+                progress=pr,
+                retarget_to="first" if args.retarget else None,
+                executor=None if client is None else client.get_executor(),
+            ),
+            quiet=args.quiet,
+        )
+    finally:
+        if client is not None:
+            client.close()
     graph.save(args.out)
     if args.png:
         graph.save_png(args.png)

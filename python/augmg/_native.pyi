@@ -108,6 +108,23 @@ class Progress:
     @property
     def cancelled(self) -> bool: ...
     def cancel(self) -> None: ...
+    def add_work(self, units: int) -> None:
+        """Adds ``units`` of work to the total (work driven from Python)."""
+    def advance(self, units: int) -> None:
+        """Marks ``units`` of that work done."""
+
+def graph_build_plan(
+    clips: list[Motion],
+    labels: list[list[str]],
+    window: int = 10,
+    fps: float = 30.0,
+    weights: list[float] | None = None,
+    min_self_gap: int | None = None,
+) -> tuple[bytes, int]:
+    """A build split into parts: (plan bytes, number of parts)."""
+
+def graph_build_part(plan: bytes, clip: int) -> bytes:
+    """Part ``clip`` of a planned build, as bytes."""
 
 def distance_matrix(
     a: Motion, b: Motion, window: int = 10, weights: list[float] | None = None
@@ -168,6 +185,16 @@ class MotionGraph:
         pair_thresholds: dict[tuple[str, str], float | str] | None = None,
         min_self_gap: int | None = None,
         progress: Progress | None = None,
+    ) -> MotionGraph: ...
+    @staticmethod
+    def from_parts(
+        plan: bytes,
+        parts: list[bytes],
+        window: int = 10,
+        threshold: float | str | None = None,
+        weights: list[float] | None = None,
+        pair_thresholds: dict[tuple[str, str], float | str] | None = None,
+        min_self_gap: int | None = None,
     ) -> MotionGraph: ...
     def transitions(self) -> list[tuple[int, int, int, int, float]]: ...
     def transition_quality(self) -> list[dict[str, float]]: ...

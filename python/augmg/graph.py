@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -11,7 +12,7 @@ from typing import Any, Literal
 import numpy as np
 
 from augmg import _args, _native
-from augmg._native import AugmentCandidate, Motion, Progress
+from augmg._native import AugmentCandidate, Cancelled, Motion, Progress
 from augmg._saved import SavedNative
 from augmg.retarget import BoneMap, Retarget
 
@@ -78,6 +79,42 @@ class Walk:
     frame the pose nearer in the blend)."""
 
 
+def _build_part(plan: bytes, clip: int) -> bytes:
+    """One part of a split build (runs on an executor's worker)."""
+    return _native.graph_build_part(plan, clip)
+
+
+def _run_parts(
+    executor: Executor, plan: bytes, count: int, progress: Progress | None
+) -> list[bytes]:
+    """The ``count`` parts of ``plan`` on ``executor``, in order; ``progress`` counts the
+    finished parts and its ``cancel()`` cancels the rest (``augmg.Cancelled``)."""
+    context = getattr(executor, "_mp_context", None)  # a ProcessPoolExecutor's
+    if context is not None and context.get_start_method() == "fork":
+        raise ValueError(
+            "a process pool that forks would hang in the native thread pool: make it with "
+            "mp_context=multiprocessing.get_context('spawn') (or 'forkserver')"
+        )
+    if progress is not None:
+        progress.add_work(count)
+    futures = [executor.submit(_build_part, plan, k) for k in range(count)]
+    pending = set(futures)
+    try:
+        while pending:
+            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            if progress is not None:
+                progress.advance(len(done))
+                if progress.cancelled:
+                    raise Cancelled("the graph build was cancelled")
+            for f in done:
+                f.result()  # a worker's error, raised here
+    except BaseException:
+        for f in pending:
+            f.cancel()
+        raise
+    return [f.result() for f in futures]
+
+
 def _on_one_skeleton(
     clips: Sequence[Motion], to: Motion | Literal["first"] | None, bone_map: BoneMap | None
 ) -> tuple[list[Motion], list[str]]:
@@ -131,8 +168,14 @@ class MotionGraph(SavedNative):
         progress: Progress | None = None,
         retarget_to: Motion | Literal["first"] | None = None,
         bone_map: BoneMap | None = None,
+        executor: Executor | None = None,
     ) -> MotionGraph:
         """Build from clips (one skeleton, Y up) and their labels, resampled to ``fps``.
+
+        ``executor`` (any :class:`concurrent.futures.Executor`: a process pool, Dask's
+        ``Client.get_executor()``, Ray's) runs the build's parts, one per clip (the candidate
+        transitions whose source is that clip), wherever it sends work; the graph is the one
+        the local build makes.
 
         ``retarget_to`` mixes skeletons: every clip whose skeleton differs from that motion's
         (``"first"``: the first clip's) is retargeted onto it (:mod:`augmg.retarget`, with
@@ -151,17 +194,22 @@ class MotionGraph(SavedNative):
             frame_labels(lab, clip.frame_count, clip.name or f"clip {i}")
             for i, (clip, lab) in enumerate(zip(clips, labels, strict=True))
         ]
-        native = _native.MotionGraph.build(
-            list(clips),
-            per_frame,
-            _args.count("window", window),
-            threshold,
-            fps,
-            None if weights is None else list(weights),
-            None if pair_thresholds is None else dict(pair_thresholds),
-            None if min_self_gap is None else _args.count("min_self_gap", min_self_gap),
-            progress,
-        )
+        window = _args.count("window", window)
+        weights = None if weights is None else list(weights)
+        pairs = None if pair_thresholds is None else dict(pair_thresholds)
+        gap = None if min_self_gap is None else _args.count("min_self_gap", min_self_gap)
+        if executor is None:
+            native = _native.MotionGraph.build(
+                list(clips), per_frame, window, threshold, fps, weights, pairs, gap, progress
+            )
+        else:
+            plan, count = _native.graph_build_plan(
+                list(clips), per_frame, window, fps, weights, gap
+            )
+            parts = _run_parts(executor, plan, count, progress)
+            native = _native.MotionGraph.from_parts(
+                plan, parts, window, threshold, weights, pairs, gap
+            )
         graph = cls(native)
         graph.retargeted = report
         return graph

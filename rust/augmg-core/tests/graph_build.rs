@@ -381,3 +381,91 @@ fn every_transition_has_a_quality() {
         assert!(x.foot_skate.is_finite() && x.root_velocity_jump.is_finite());
     }
 }
+
+#[test]
+fn a_build_split_into_parts_per_source_clip_is_the_same_graph() {
+    use augmg_core::graph::{candidate_edges, clip_candidates, find_candidates, merge_candidates};
+    use augmg_core::progress::Progress;
+
+    let names = ["walk", "run", "jump", "punch"];
+    let options = BuildOptions {
+        threshold: Threshold::Percentile(50.0),
+        ..BuildOptions::default()
+    };
+    let whole = MotionGraph::build(real_db(&names), &options).unwrap();
+    let db = real_db(&names);
+    let search = MotionGraph::search_options(&db, &options).unwrap();
+    let edges = candidate_edges(&db, &search).unwrap();
+    // Parts in any order, each from its own copy of the database (as on another machine).
+    let parts: Vec<_> = [2, 0, 3, 1]
+        .into_iter()
+        .map(|a| clip_candidates(&real_db(&names), &search, &edges, a, &Progress::new()).unwrap())
+        .collect();
+    let merged = merge_candidates(edges, parts);
+    let local = find_candidates(&db, &search, &Progress::new()).unwrap();
+    assert_eq!(merged.minima, local.minima);
+    assert_eq!(merged.histogram.all, local.histogram.all);
+    assert_eq!(merged.histogram.minima, local.histogram.minima);
+    let split = MotionGraph::from_candidates(db, &options, merged).unwrap();
+    assert_eq!(split.summary(), whole.summary());
+    assert_eq!(split.structure().transitions, whole.structure().transitions);
+    // Parts that do not fit the database are refused, not trusted.
+    let db = real_db(&names);
+    let mut bad = find_candidates(&db, &search, &Progress::new()).unwrap();
+    bad.minima[0].j = 10_000;
+    let e = MotionGraph::from_candidates(db, &options, bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("outside"), "{e}");
+    assert!(clip_candidates(&real_db(&names), &search, &[1.0; 3], 0, &Progress::new()).is_err());
+}
+
+#[test]
+fn a_build_plan_and_its_parts_travel_as_bytes() {
+    use augmg_core::graph::{BuildPlan, SourceCandidates};
+    use augmg_core::progress::Progress;
+
+    let names = ["walk", "jump", "kick"];
+    let options = BuildOptions::default();
+    let whole = MotionGraph::build(real_db(&names), &options).unwrap();
+    let bytes = BuildPlan::new(real_db(&names), &options)
+        .unwrap()
+        .to_bytes()
+        .unwrap();
+    let parts: Vec<Vec<u8>> = (0..3)
+        .rev()
+        .map(|a| {
+            let plan = BuildPlan::from_bytes(&bytes).unwrap(); // a worker's own copy
+            plan.part(a, &Progress::new()).unwrap().to_bytes().unwrap()
+        })
+        .collect();
+    let decoded: Vec<_> = parts
+        .iter()
+        .map(|p| SourceCandidates::from_bytes(p).unwrap())
+        .collect();
+    let plan = BuildPlan::from_bytes(&bytes).unwrap();
+    let graph = plan.finish(&options, decoded.clone()).unwrap();
+    assert_eq!(graph.summary(), whole.summary());
+    assert_eq!(graph.structure().transitions, whole.structure().transitions);
+    // Missing or repeated parts, damaged bytes and the wrong kind are refused.
+    let plan = || BuildPlan::from_bytes(&bytes).unwrap();
+    let e = plan()
+        .finish(&options, decoded[..2].to_vec())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing"), "{e}");
+    let twice = vec![decoded[0].clone(), decoded[0].clone(), decoded[1].clone()];
+    assert!(plan()
+        .finish(&options, twice)
+        .unwrap_err()
+        .to_string()
+        .contains("repeated"));
+    let mut damaged = parts[0].clone();
+    let last = damaged.len() - 1;
+    damaged[last] ^= 1;
+    assert!(SourceCandidates::from_bytes(&damaged)
+        .unwrap_err()
+        .to_string()
+        .contains("damaged"));
+    assert!(BuildPlan::from_bytes(&parts[0]).is_err());
+}

@@ -6,13 +6,13 @@ use std::sync::{RwLock, RwLockReadGuard, RwLockWriteGuard};
 
 use augmg_core::augment::{self, AugmentOptions, Side};
 use augmg_core::graph::{
-    default_weights, BuildOptions, ClipDatabase, DistanceInputs, FrameLabels, GraphError,
-    MotionGraph, PointCloud, Threshold, Walk, WalkCosts, WalkOptions,
+    default_weights, BuildOptions, BuildPlan, ClipDatabase, DistanceInputs, FrameLabels,
+    GraphError, MotionGraph, PointCloud, SourceCandidates, Threshold, Walk, WalkCosts, WalkOptions,
 };
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 
 use crate::augment::{parse_route_use, quality_dict, PyAugmentCandidate};
 use crate::convert::{matrix, set_fields};
@@ -157,6 +157,94 @@ fn walk_dict<'py>(py: Python<'py>, walk: Walk) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
+/// The build options of `MotionGraph.build`'s keywords.
+fn build_options(
+    window: usize,
+    threshold: Option<Bound<'_, PyAny>>,
+    weights: Option<Vec<f64>>,
+    pair_thresholds: Option<HashMap<(String, String), Bound<'_, PyAny>>>,
+    min_self_gap: Option<usize>,
+) -> PyResult<BuildOptions> {
+    let mut options = BuildOptions {
+        window,
+        weights,
+        min_self_gap,
+        ..Default::default()
+    };
+    if let Some(t) = threshold {
+        options.threshold = parse_threshold(&t)?;
+    }
+    for ((a, b), t) in pair_thresholds.unwrap_or_default() {
+        options.per_label.insert((a, b), parse_threshold(&t)?);
+    }
+    Ok(options)
+}
+
+type Clips = (Vec<augmg_core::motion::Motion>, Vec<Vec<String>>);
+
+/// The motions of `clips`, checked against one label list each.
+fn clips_and_labels(clips: &[PyRef<'_, PyMotion>], labels: Vec<Vec<String>>) -> PyResult<Clips> {
+    if clips.len() != labels.len() {
+        return Err(PyValueError::new_err(format!(
+            "{} clips but {} label lists",
+            clips.len(),
+            labels.len()
+        )));
+    }
+    Ok((clips.iter().map(|c| c.inner.clone()).collect(), labels))
+}
+
+/// The clips resampled to `fps` with their per-frame labels.
+fn database(
+    fps: f64,
+    motions: &[augmg_core::motion::Motion],
+    labels: Vec<Vec<String>>,
+) -> Result<ClipDatabase, GraphError> {
+    let mut db = ClipDatabase::new(fps)?;
+    for (m, l) in motions.iter().zip(labels) {
+        db.add(m, FrameLabels::PerFrame(l))?;
+    }
+    Ok(db)
+}
+
+/// Plans a build split into parts (`MotionGraph.build(executor=...)`): `(plan, parts)`, the
+/// plan as checksummed bytes (the resampled clips, checked search options, bin edges) and
+/// the number of parts (one per clip), each made by `graph_build_part(plan, i)` anywhere.
+#[pyfunction]
+#[pyo3(signature = (clips, labels, window=10, fps=30.0, weights=None, min_self_gap=None))]
+pub fn graph_build_plan<'py>(
+    py: Python<'py>,
+    clips: Vec<PyRef<'py, PyMotion>>,
+    labels: Vec<Vec<String>>,
+    window: usize,
+    fps: f64,
+    weights: Option<Vec<f64>>,
+    min_self_gap: Option<usize>,
+) -> PyResult<(Bound<'py, PyBytes>, usize)> {
+    let options = build_options(window, None, weights, None, min_self_gap)?;
+    let (motions, labels) = clips_and_labels(&clips, labels)?;
+    let (bytes, parts) = guarded(py, move || {
+        let plan = BuildPlan::new(database(fps, &motions, labels)?, &options)?;
+        Ok::<_, GraphError>((plan.to_bytes()?, plan.parts()))
+    })?;
+    Ok((PyBytes::new(py, &bytes), parts))
+}
+
+/// Part `clip` of a planned build (the candidates whose source is that clip), as bytes.
+#[pyfunction]
+pub fn graph_build_part<'py>(
+    py: Python<'py>,
+    plan: Vec<u8>,
+    clip: usize,
+) -> PyResult<Bound<'py, PyBytes>> {
+    let bytes = guarded(py, move || {
+        BuildPlan::from_bytes(&plan)?
+            .part(clip, &augmg_core::progress::Progress::new())?
+            .to_bytes()
+    })?;
+    Ok(PyBytes::new(py, &bytes))
+}
+
 #[pymethods]
 impl PyMotionGraph {
     /// Builds a graph. `labels[c]` holds one label per source frame of `clips[c]`.
@@ -175,33 +263,37 @@ impl PyMotionGraph {
         min_self_gap: Option<usize>,
         progress: Option<PyRef<'_, PyProgress>>,
     ) -> PyResult<PyMotionGraph> {
-        if clips.len() != labels.len() {
-            return Err(PyValueError::new_err(format!(
-                "{} clips but {} label lists",
-                clips.len(),
-                labels.len()
-            )));
-        }
-        let mut options = BuildOptions {
-            window,
-            weights,
-            min_self_gap,
-            ..Default::default()
-        };
-        if let Some(t) = threshold {
-            options.threshold = parse_threshold(&t)?;
-        }
-        for ((a, b), t) in pair_thresholds.unwrap_or_default() {
-            options.per_label.insert((a, b), parse_threshold(&t)?);
-        }
-        let motions: Vec<_> = clips.iter().map(|c| c.inner.clone()).collect();
+        let options = build_options(window, threshold, weights, pair_thresholds, min_self_gap)?;
+        let (motions, labels) = clips_and_labels(&clips, labels)?;
         let progress = progress_of(progress);
         let inner = guarded(py, move || {
-            let mut db = ClipDatabase::new(fps)?;
-            for (m, l) in motions.iter().zip(labels) {
-                db.add(m, FrameLabels::PerFrame(l))?;
-            }
-            MotionGraph::build_with_progress(db, &options, &progress)
+            MotionGraph::build_with_progress(database(fps, &motions, labels)?, &options, &progress)
+        })?;
+        Ok(PyMotionGraph::new(inner))
+    }
+
+    /// The graph of a planned build from all its parts (`graph_build_plan`,
+    /// `graph_build_part`), with `build`'s threshold keywords: the graph `build` makes.
+    #[staticmethod]
+    #[pyo3(signature = (plan, parts, window=10, threshold=None, weights=None, pair_thresholds=None, min_self_gap=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_parts(
+        py: Python<'_>,
+        plan: Vec<u8>,
+        parts: Vec<Vec<u8>>,
+        window: usize,
+        threshold: Option<Bound<'_, PyAny>>,
+        weights: Option<Vec<f64>>,
+        pair_thresholds: Option<HashMap<(String, String), Bound<'_, PyAny>>>,
+        min_self_gap: Option<usize>,
+    ) -> PyResult<PyMotionGraph> {
+        let options = build_options(window, threshold, weights, pair_thresholds, min_self_gap)?;
+        let inner = guarded(py, move || {
+            let parts = parts
+                .iter()
+                .map(|p| SourceCandidates::from_bytes(p))
+                .collect::<Result<Vec<_>, _>>()?;
+            BuildPlan::from_bytes(&plan)?.finish(&options, parts)
         })?;
         Ok(PyMotionGraph::new(inner))
     }

@@ -36,6 +36,17 @@ impl PyProgress {
     fn cancelled(&self) -> bool {
         self.inner.is_cancelled()
     }
+
+    /// Adds `units` of work to the total (for work driven from Python, such as the parts of
+    /// a build on an executor).
+    fn add_work(&self, units: u64) {
+        self.inner.add_total(units)
+    }
+
+    /// Marks `units` of that work done.
+    fn advance(&self, units: u64) {
+        self.inner.advance(units)
+    }
 }
 
 /// The core handle of an optional `progress` argument (a fresh one when none is given).

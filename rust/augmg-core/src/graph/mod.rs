@@ -6,6 +6,7 @@ mod distance;
 mod error;
 mod foot_lock;
 mod motion_graph;
+mod parts;
 mod point_cloud;
 mod quality;
 mod route;
@@ -22,6 +23,7 @@ pub use motion_graph::{
     BuildOptions, MotionGraph, Segment, Summary, Walk, WalkOptions, FORMAT_VERSION,
     MAX_WALK_SECONDS,
 };
+pub use parts::BuildPlan;
 pub use point_cloud::{default_joint_weight, default_weights, FrameSums, PointCloud, WindowSums};
 pub use quality::{assess, foot_joints, ContactRule, TransitionQuality};
 pub use route::{AugmentedTransition, Route, RouteCost};
@@ -30,7 +32,8 @@ pub use synthesis::{
     blend_weight, render_blend, render_path, render_route, FloorTransform, Frames, RouteFrames,
 };
 pub use transitions::{
-    find_candidates, label_pair, select, threshold_value, Candidates, Histogram, SearchOptions,
-    Threshold, Transition, DEFAULT_PERCENTILE,
+    candidate_edges, clip_candidates, find_candidates, label_pair, merge_candidates, select,
+    threshold_value, Candidates, Histogram, SearchOptions, SourceCandidates, Threshold, Transition,
+    DEFAULT_PERCENTILE,
 };
 pub use walk::{plan_walk, random_walk, RouteUse, WalkCosts, WalkPlan};

@@ -17,7 +17,7 @@ use super::route::{AugmentedTransition, Route};
 use super::structure::{EdgeKind, GraphStructure};
 use super::synthesis::{render_blend, render_path, render_route, FloorTransform, Frames};
 use super::transitions::{
-    find_candidates, select, Histogram, SearchOptions, Threshold, Transition,
+    find_candidates, select, Candidates, Histogram, SearchOptions, Threshold, Transition,
 };
 use super::walk::{plan_walk, random_walk, WalkCosts, WalkPlan};
 use crate::container::{self, Refusal};
@@ -52,7 +52,7 @@ impl Default for BuildOptions {
 }
 
 /// Counts that describe a graph before and after pruning.
-#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     pub clips: usize,
     pub frames: usize,
@@ -167,6 +167,18 @@ impl MotionGraph {
         options: &BuildOptions,
         progress: &Progress,
     ) -> Result<MotionGraph, GraphError> {
+        let search = Self::search_options(&db, options)?;
+        let candidates = find_candidates(&db, &search, progress)?;
+        Self::from_candidates(db, options, candidates)
+    }
+
+    /// The candidate search `options` ask for on `db` (window, weights, self gap), checked:
+    /// what [`crate::graph::candidate_edges`] and [`crate::graph::clip_candidates`] take
+    /// when a build is split into parts that run elsewhere.
+    pub fn search_options(
+        db: &ClipDatabase,
+        options: &BuildOptions,
+    ) -> Result<SearchOptions, GraphError> {
         let first = db
             .clips()
             .first()
@@ -194,12 +206,38 @@ impl MotionGraph {
                 "weights: at least one joint needs a positive weight".into(),
             ));
         }
-        let search = SearchOptions {
+        Ok(SearchOptions {
             window: k,
-            weights: weights.clone(),
+            weights,
             min_self_gap: options.min_self_gap.unwrap_or(k),
-        };
-        let candidates = find_candidates(&db, &search, progress)?;
+        })
+    }
+
+    /// The graph from the candidates of its search ([`crate::graph::find_candidates`], or
+    /// [`crate::graph::merge_candidates`] of parts computed anywhere): the threshold, the
+    /// transitions, the pruning; the same graph as `build` when the candidates are.
+    pub fn from_candidates(
+        db: ClipDatabase,
+        options: &BuildOptions,
+        candidates: Candidates,
+    ) -> Result<MotionGraph, GraphError> {
+        let search = Self::search_options(&db, options)?;
+        let (k, weights) = (search.window, search.weights);
+        let frames = |c: usize| db.clips().get(c).map(|c| c.motion.frame_count());
+        if let Some(t) = candidates.minima.iter().find(|t| {
+            !(frames(t.from_clip).is_some_and(|n| t.i < n)
+                && frames(t.to_clip).is_some_and(|n| t.j < n)
+                && t.cost.is_finite())
+        }) {
+            return Err(GraphError::Invalid(format!(
+                "candidate ({}, {}) -> ({}, {}) lies outside the {} clips",
+                t.from_clip,
+                t.i,
+                t.to_clip,
+                t.j,
+                db.clips().len()
+            )));
+        }
         let mut per_label = HashMap::new();
         for ((a, b), th) in &options.per_label {
             let (Some(la), Some(lb)) = (db.label_id(a), db.label_id(b)) else {

@@ -52,7 +52,7 @@ pub struct Candidates {
 }
 
 /// Options for candidate search.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct SearchOptions {
     pub window: usize,
     /// Per-joint weights (all joints of the skeleton).
@@ -72,15 +72,52 @@ pub fn find_candidates(
     options: &SearchOptions,
     progress: &Progress,
 ) -> Result<Candidates, GraphError> {
-    let clouds: Vec<PointCloud> = db
-        .clips()
+    let clouds = point_clouds(db, options);
+    let edges = edges_of(&clouds, options)?;
+    progress.add_total(bands(&clouds, 0..clouds.len()));
+    let parts = (0..clouds.len())
+        .map(|a| source_candidates(&clouds, options, &edges, a, progress))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(merge_candidates(edges, parts))
+}
+
+/// The candidates whose source is one clip: its local minima against every clip and its
+/// rows' histogram counts; the independent unit of work of a distributed build
+/// ([`candidate_edges`], this per clip anywhere, then [`merge_candidates`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SourceCandidates {
+    /// The source clip.
+    pub clip: usize,
+    pub minima: Vec<Transition>,
+    /// Sampled distance entries per histogram bin.
+    pub counts: Vec<u64>,
+}
+
+fn point_clouds(db: &ClipDatabase, options: &SearchOptions) -> Vec<PointCloud> {
+    db.clips()
         .iter()
         .map(|c| PointCloud::new(&c.motion, &options.weights))
-        .collect();
+        .collect()
+}
+
+/// Distance bands of the source clips `sources` against every clip (the progress units).
+fn bands(clouds: &[PointCloud], sources: std::ops::Range<usize>) -> u64 {
+    (clouds[sources]
+        .iter()
+        .map(|c| c.frames.div_ceil(super::distance::BAND))
+        .sum::<usize>()
+        * clouds.len()) as u64
+}
+
+/// The histogram's bin edges, from a coarse sample of the distance entries (every 31st row
+/// and column of every clip pair): the first step of a build, shared by every part.
+pub fn candidate_edges(db: &ClipDatabase, options: &SearchOptions) -> Result<Vec<f64>, GraphError> {
+    edges_of(&point_clouds(db, options), options)
+}
+
+fn edges_of(clouds: &[PointCloud], options: &SearchOptions) -> Result<Vec<f64>, GraphError> {
     let k = options.window;
-    let found = Mutex::new(Vec::new());
     let mut samples: Vec<f64> = Vec::new();
-    // Bin edges from a coarse sample of entries (every 31st row and column).
     for (a, ca) in clouds.iter().enumerate() {
         for (b, cb) in clouds.iter().enumerate() {
             let inputs = DistanceInputs::new(ca, cb, k)?;
@@ -94,70 +131,113 @@ pub fn find_candidates(
             }
         }
     }
-    let edges = log_edges(&samples);
+    Ok(log_edges(&samples))
+}
+
+/// [`SourceCandidates`] of clip `a` against every clip of `db`, with the bin `edges` of
+/// [`candidate_edges`]; `progress` counts its distance bands and cancels.
+pub fn clip_candidates(
+    db: &ClipDatabase,
+    options: &SearchOptions,
+    edges: &[f64],
+    a: usize,
+    progress: &Progress,
+) -> Result<SourceCandidates, GraphError> {
+    if a >= db.clips().len() || edges.len() != BINS + 1 {
+        return Err(GraphError::Invalid(format!(
+            "candidates of clip {a}: the graph has {} clips and needs {} bin edges, got {}",
+            db.clips().len(),
+            BINS + 1,
+            edges.len()
+        )));
+    }
+    let clouds = point_clouds(db, options);
+    progress.add_total(bands(&clouds, a..a + 1));
+    source_candidates(&clouds, options, edges, a, progress)
+}
+
+fn source_candidates(
+    clouds: &[PointCloud],
+    options: &SearchOptions,
+    edges: &[f64],
+    a: usize,
+    progress: &Progress,
+) -> Result<SourceCandidates, GraphError> {
+    let k = options.window;
+    let ca = &clouds[a];
+    let found = Mutex::new(Vec::new());
     let all = Mutex::new(vec![0u64; BINS]);
-    let bands: usize = clouds
-        .iter()
-        .map(|c| c.frames.div_ceil(super::distance::BAND))
-        .sum::<usize>()
-        * clouds.len();
-    progress.add_total(bands as u64);
-    for (a, ca) in clouds.iter().enumerate() {
-        for (b, cb) in clouds.iter().enumerate() {
-            let inputs = DistanceInputs::new(ca, cb, k)?;
-            let (_, nb) = inputs.shape();
-            inputs.for_each_band(|band, rows| {
-                if progress.is_cancelled() {
-                    return;
-                }
-                let mut local = Vec::new();
-                let mut counts = vec![0u64; BINS];
-                for i in rows {
-                    for j in 0..nb {
-                        let d = band.at(i, j);
-                        if !d.is_finite() || (a == b && trivial(i, j, k, options.min_self_gap)) {
-                            continue;
-                        }
-                        if i % HISTOGRAM_ROW_STEP == 0 {
-                            counts[bin(&edges, d)] += 1;
-                        }
-                        if is_local_minimum(band, i, j, d) {
-                            let (cost, alignment) = inputs.entry(i, j).expect("finite entry fits");
-                            local.push(Transition {
-                                from_clip: a,
-                                i,
-                                to_clip: b,
-                                j,
-                                cost,
-                                alignment,
-                            });
-                        }
+    for (b, cb) in clouds.iter().enumerate() {
+        let inputs = DistanceInputs::new(ca, cb, k)?;
+        let (_, nb) = inputs.shape();
+        inputs.for_each_band(|band, rows| {
+            if progress.is_cancelled() {
+                return;
+            }
+            let mut local = Vec::new();
+            let mut counts = vec![0u64; BINS];
+            for i in rows {
+                for j in 0..nb {
+                    let d = band.at(i, j);
+                    if !d.is_finite() || (a == b && trivial(i, j, k, options.min_self_gap)) {
+                        continue;
+                    }
+                    if i % HISTOGRAM_ROW_STEP == 0 {
+                        counts[bin(edges, d)] += 1;
+                    }
+                    if is_local_minimum(band, i, j, d) {
+                        let (cost, alignment) = inputs.entry(i, j).expect("finite entry fits");
+                        local.push(Transition {
+                            from_clip: a,
+                            i,
+                            to_clip: b,
+                            j,
+                            cost,
+                            alignment,
+                        });
                     }
                 }
-                found.lock().expect("no poisoned lock").extend(local);
-                let mut total = all.lock().expect("no poisoned lock");
-                total.iter_mut().zip(&counts).for_each(|(t, c)| *t += c);
-                progress.advance(1);
-            });
-            if progress.is_cancelled() {
-                return Err(GraphError::Cancelled);
             }
+            found.lock().expect("no poisoned lock").extend(local);
+            let mut total = all.lock().expect("no poisoned lock");
+            total.iter_mut().zip(&counts).for_each(|(t, c)| *t += c);
+            progress.advance(1);
+        });
+        if progress.is_cancelled() {
+            return Err(GraphError::Cancelled);
         }
     }
     let mut minima = found.into_inner().expect("no poisoned lock");
     minima.sort_by_key(|t| (t.from_clip, t.i, t.to_clip, t.j));
+    Ok(SourceCandidates {
+        clip: a,
+        minima,
+        counts: all.into_inner().expect("no poisoned lock"),
+    })
+}
+
+/// The candidates of a whole build from its parts (one per source clip, any order): minima
+/// in (source, i, target, j) order and summed histogram counts, as [`find_candidates`] gives.
+pub fn merge_candidates(edges: Vec<f64>, mut parts: Vec<SourceCandidates>) -> Candidates {
+    parts.sort_by_key(|p| p.clip);
+    let mut all = vec![0u64; BINS];
+    let mut minima = Vec::new();
+    for p in parts {
+        all.iter_mut().zip(&p.counts).for_each(|(t, c)| *t += c);
+        minima.extend(p.minima);
+    }
     let mut minima_counts = vec![0u64; BINS];
     for t in &minima {
         minima_counts[bin(&edges, t.cost)] += 1;
     }
-    Ok(Candidates {
+    Candidates {
         minima,
         histogram: Histogram {
             edges,
-            all: all.into_inner().expect("no poisoned lock"),
+            all,
             minima: minima_counts,
         },
-    })
+    }
 }
 
 /// Same-clip pairs that would jump by less than `gap` frames.
