@@ -3,7 +3,9 @@
 - ``write_png`` / ``read_png``: 8-bit RGB PNGs (reading also takes RGBA, dropping alpha);
   ``write_rgba_png`` keeps an alpha channel.
 - ``draw_text`` / ``text_width``: a built-in 5x7 pixel font, clipped at the image borders.
-- ``confusion_png``: a row-normalised confusion matrix with percentages, labels and accuracy.
+- ``confusion_png``: a row-normalised confusion matrix with percentages, labels and accuracy;
+  ``matrix_image`` draws any matrix of shares that way (``augmg.pictures`` puts several side
+  by side).
 """
 
 from __future__ import annotations
