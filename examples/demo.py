@@ -24,7 +24,13 @@ from augmg import datasets
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 import addon  # noqa: E402  (the Blender add-on, imported from the repository)
-from tools.demo_scene import mannequin, render_check_frames  # noqa: E402
+from tools.demo_scene import (  # noqa: E402
+    captions,
+    follow_camera,
+    mannequin,
+    render_check_frames,
+    stage,
+)
 
 
 def main() -> None:
@@ -62,14 +68,12 @@ def main() -> None:
             f"imported: armature {arm.name!r}, {len(arm.data.bones)} bones, "
             f"new Action {action.name!r} frames {tuple(int(v) for v in action.frame_range)}"
         )
+        scene = bpy.context.scene
         mannequin(arm)
-        floor = bpy.data.meshes.new("Floor")
-        corners = [(-30, -30, 0), (30, -30, 0), (30, 30, 0), (-30, 30, 0)]
-        floor.from_pydata(corners, [], [(0, 1, 2, 3)])
-        bpy.context.scene.collection.objects.link(bpy.data.objects.new("Floor", floor))
-        sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-        bpy.context.scene.collection.objects.link(sun)
-        pngs = render_check_frames(bpy.context.scene, arm, out, args.frames)
+        stage(scene, arm)
+        follow_camera(scene, arm)
+        captions(scene)
+        pngs = render_check_frames(scene, arm, out, args.frames)
         blend = out / "demo.blend"
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))
         print(f"saved: {blend}")
