@@ -47,6 +47,7 @@ def test_graph_build_bad_input_is_one_error_line(data_dir: Path, tmp_path: Path)
     for args, words in [
         ((str(bvh), "--label", "walk", "--label", "run"), "1 clips but 2 --label"),
         ((str(bad), "--label", "walk"), str(bad)),
+        ((str(bvh), "--label", "walk", "--window", "100000000000"), "would be empty"),
     ]:
         done = run("graph", "build", *args, "--out", str(tmp_path / "g.augmg"))
         assert done.returncode != 0 and words in done.stderr, done.stderr

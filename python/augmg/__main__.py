@@ -198,6 +198,11 @@ def _graph(argv: list[str]) -> int:
     finally:
         if client is not None:
             client.close()
+    if graph.summary()["nodes"] == 0:
+        raise ValueError(
+            f"no clip of {len(motions)} connects to any (window {args.window} frames, threshold "
+            f"{args.threshold or 'default'}): the graph would be empty; {args.out} is not written"
+        )
     graph.save(args.out)
     if args.png:
         graph.save_png(args.png)
