@@ -600,8 +600,17 @@ def match_pose(
     z: _F64 | None = None,
     mapping: dict[str, str] | None = None,
     length_weight: float = 0.25,
-) -> list[tuple[int, int, float]]:
-    """[(clip index, frame, cost)] of the best-matching projected mocap frames."""
+    context: list[tuple[float, list[str], _F64, _F64, str | None, _F64 | None]] = ...,
+    yaw_step: float = 15.0,
+    pitches: list[float] = ...,
+    swap_sides: bool = True,
+    part_cap: float = 2.0,
+    cost: str = "positions",
+    position_cap: float = 0.3,
+    place_weight: float = 0.1,
+) -> list[tuple[int, int, float, float, float, bool]]:
+    """[(clip index, frame, cost, yaw, pitch, swapped)] of the best-matching projected mocap
+    frames (a search over cameras when neither viewpoint nor camera is given)."""
 
 # --- behaviour model (rust/augmg-py/src/behaviour.rs) ---
 

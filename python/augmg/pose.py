@@ -510,6 +510,50 @@ def draw_keypoints(
 # --- 2D -> 3D matching ------------------------------------------------------------------
 
 
+class PoseMatch(tuple):  # type: ignore[type-arg]
+    """One :func:`match_pose` result: unpacks as ``(clip, frame, cost)``; also holds the
+    camera that matched (``yaw_deg`` from the frame's facing with a search, else an offset;
+    ``pitch_deg``), the ``viewpoint`` class that gives (a search only, else ``None``) and
+    whether the 2D pose matched with its sides ``swapped``."""
+
+    yaw_deg: float
+    pitch_deg: float
+    viewpoint: str | None
+    swapped: bool
+
+    def __new__(
+        cls, clip: int, frame: int, cost: float, yaw: float, pitch: float, swapped: bool,
+        searched: bool,
+    ) -> PoseMatch:  # fmt: skip
+        self = super().__new__(cls, (int(clip), int(frame), float(cost)))
+        self.yaw_deg, self.pitch_deg, self.swapped = float(yaw), float(pitch), bool(swapped)
+        self.viewpoint = _yaw_class(self.yaw_deg) if searched else None
+        return self
+
+    @property
+    def clip(self) -> int:
+        return int(self[0])
+
+    @property
+    def frame(self) -> int:
+        return int(self[1])
+
+    @property
+    def cost(self) -> float:
+        return float(self[2])
+
+
+def _yaw_class(yaw: float) -> str:
+    y = (yaw + 180.0) % 360.0 - 180.0
+    if -45.0 < y <= 45.0:
+        return "front"
+    if 45.0 < y <= 135.0:
+        return "left"
+    if -135.0 < y <= -45.0:
+        return "right"
+    return "back"
+
+
 def match_pose(
     kp: Keypoints | Mapping[str, Sequence[float]],
     clips: Any,
@@ -519,26 +563,49 @@ def match_pose(
     *,
     mapping: Mapping[str, str] | None = None,
     length_weight: float = 0.25,
-) -> list[tuple[int, int, float]]:
-    """The ``top`` mocap frames whose projection best matches a 2D pose (thesis §5.2.3.1):
-    ``[(clip_index, frame, cost)]``, lowest cost first.
+    context: Sequence[tuple[float, Keypoints | Mapping[str, Sequence[float]]]] | None = None,
+    yaw_step: float = 15.0,
+    pitches: Sequence[float] = (0.0, 15.0, 30.0),
+    swap_sides: bool = True,
+    part_cap: float = 2.0,
+    cost: str = "positions",
+    position_cap: float = 0.3,
+    place_weight: float = 0.1,
+) -> list[PoseMatch]:
+    """The ``top`` mocap frames whose projection best matches a 2D pose (thesis §5.2.3.1),
+    lowest cost first: :class:`PoseMatch` items that unpack as ``(clip_index, frame, cost)``.
 
     ``kp`` is a :class:`Keypoints` or a dict ``{joint name: (x, y)}`` in pixels whose names are
     body-model names or the clips' own joint names (mapped by the same rules). ``clips`` is a
     :class:`~augmg.Motion` or a list of them; ``mapping`` ``{body joint: skeleton joint}``
     overrides their automatic mapping. ``camera`` (3x4, the clips' world coordinates) projects
-    every frame as it stands and replaces the viewpoint; else each frame is seen from
-    ``viewpoint`` (estimated from ``kp`` when ``None``) relative to its own facing, with the
-    camera turned by -40..40 degrees in steps of 10 and the best turn kept.
+    every frame as it stands. Else, with a ``viewpoint``, each frame is seen from that side of
+    its own facing, turned by -40..40 degrees in steps of 10; with neither, the camera circles
+    each frame's pelvis in ``yaw_step`` turns at each elevation of ``pitches`` (degrees) and the
+    best camera gives the match's ``viewpoint``.
 
-    Cost: over the 10 body parts present in both, weighted by the 2D scores,
-    ``mean(1 - cos(angle difference)) + length_weight * mean((r2d - r3d)^2)`` with ``r`` a
-    part's projected length over the pose's mean part length. Frames within 0.1 s of a better
-    candidate of the same clip are dropped, so the list holds distinct poses.
+    ``cost="positions"`` (default): the projection is scaled and shifted onto the 2D joints
+    (weighted least squares, the 2D scores as weights), then each joint's distance, in units
+    of the pose's extent (the larger side of its box) and capped at ``position_cap``, is
+    averaged with the same weights; with a ``camera``, ``place_weight`` times the shift
+    (extents) and ``|log scale|`` is added, since a known camera also fixes where and how large
+    each frame appears. ``cost="angles"`` (the thesis' §5.2.3.1): over the 10 body parts
+    present in both, ``mean(min(1 - cos(angle difference), part_cap)) + length_weight *
+    mean((r2d - r3d)^2)`` with ``r`` a part's projected length over the pose's mean part
+    length. Points the network missed (score <= 0.2) are left out. ``swap_sides`` also tries the pose with left and right
+    swapped (networks mislabel sides on back views and faceless heads). ``context`` holds the
+    2D poses of neighbouring video frames as ``(seconds from this frame, keypoints)``: a
+    candidate then costs the mean over its frame and the clip's frames at those offsets, seen
+    by the same camera. Frames within 0.1 s of a better candidate of the same clip are dropped,
+    so the list holds distinct poses.
     """
     k = _as_keypoints(kp)
     motions = list(clips) if isinstance(clips, (list, tuple)) else [clips]
     cam = None if camera is None else np.ascontiguousarray(np.asarray(camera, dtype=np.float64))
+    around = []
+    for dt, other in context or ():
+        o = _as_keypoints(other)
+        around.append((float(dt), o.names, o.xy, o.scores, o.format, o.z))
     found = _native.match_pose(
         k.names,
         k.xy,
@@ -551,5 +618,14 @@ def match_pose(
         k.z,
         dict(mapping) if mapping else None,
         float(length_weight),
+        around,
+        float(yaw_step),
+        [float(p) for p in pitches],
+        bool(swap_sides),
+        float(part_cap),
+        str(cost),
+        float(position_cap),
+        float(place_weight),
     )
-    return [(int(c), int(f), float(cost)) for c, f, cost in found]
+    searched = cam is None and viewpoint is None
+    return [PoseMatch(*m, searched) for m in found]

@@ -360,11 +360,13 @@ pub fn project<'py>(
     Ok(matrix(py, uv.len() / 2, 2, uv))
 }
 
-/// The `top` best mocap frames for a 2D pose: `[(clip index, frame, cost)]`, lowest cost
-/// first. `camera` (3x4) projects every frame as it stands; else the frames are seen from
-/// `viewpoint` (estimated from the pose when `None`) relative to each frame's facing.
+/// The `top` best mocap frames for a 2D pose: `[(clip index, frame, cost, yaw, pitch,
+/// swapped)]`, lowest cost first. `camera` (3x4) projects every frame as it stands; else the
+/// frames are seen from `viewpoint` relative to each frame's facing, or, with neither, from
+/// every turn (`yaw_step`) and elevation (`pitches`) around it. `context`: the poses of
+/// neighbouring frames (see `match_pose_in_context`).
 #[pyfunction]
-#[pyo3(signature = (names, xy, scores, clips, viewpoint=None, camera=None, top=10, format=None, z=None, mapping=None, length_weight=0.25))]
+#[pyo3(signature = (names, xy, scores, clips, viewpoint=None, camera=None, top=10, format=None, z=None, mapping=None, length_weight=0.25, context=Vec::new(), yaw_step=15.0, pitches=vec![0.0, 15.0, 30.0], swap_sides=true, part_cap=2.0, cost="positions", position_cap=0.3, place_weight=0.1))]
 #[allow(clippy::too_many_arguments)]
 pub fn match_pose<'py>(
     py: Python<'py>,
@@ -379,28 +381,60 @@ pub fn match_pose<'py>(
     z: Option<PyReadonlyArray1<'py, f64>>,
     mapping: Option<HashMap<String, String>>,
     length_weight: f64,
-) -> PyResult<Vec<(usize, usize, f64)>> {
+    context: Vec<ContextPose<'py>>,
+    yaw_step: f64,
+    pitches: Vec<f64>,
+    swap_sides: bool,
+    part_cap: f64,
+    cost: &str,
+    position_cap: f64,
+    place_weight: f64,
+) -> PyResult<Vec<(usize, usize, f64, f64, f64, bool)>> {
+    let cost = pose::MatchCost::parse(cost).ok_or_else(|| {
+        PyValueError::new_err(format!("unknown cost {cost:?}: use 'positions' or 'angles'"))
+    })?;
     let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
-    let view = parse_view(camera.as_ref(), viewpoint)?;
+    let around = context
+        .into_iter()
+        .map(|(dt, n, xy, s, f, z)| Ok((dt, kp_from(n, &xy, &s, f.as_deref(), z.as_ref())?)))
+        .collect::<PyResult<Vec<_>>>()?;
+    let view = parse_view(camera.as_ref(), viewpoint)?.unwrap_or(pose::MatchView::Search);
     let motions: Vec<&augmg_core::motion::Motion> = clips.iter().map(|c| &c.inner).collect();
     let overrides = mapping.unwrap_or_default();
     let opts = pose::MatchOptions {
         length_weight,
+        yaw_step,
+        pitches,
+        swap_sides,
+        part_cap,
+        cost,
+        position_cap,
+        place_weight,
         ..pose::MatchOptions::default()
     };
     let found = guarded(py, || {
-        let view = match view {
-            Some(v) => v,
-            None => pose::MatchView::Viewpoint(pose::estimate_viewpoint(&kp)?.viewpoint),
-        };
         let prepared = motions
             .iter()
             .map(|m| pose::MatchClip::new(m, &overrides))
             .collect::<Result<Vec<_>, _>>()?;
-        pose::match_pose(&kp, &prepared, view, top, &opts)
+        pose::match_pose_in_context(&kp, &around, &prepared, view, top, &opts)
     })?;
-    Ok(found.iter().map(|c| (c.clip, c.frame, c.cost)).collect())
+    Ok(found
+        .iter()
+        .map(|c| (c.clip, c.frame, c.cost, c.yaw_offset, c.pitch, c.swapped))
+        .collect())
 }
+
+/// A neighbouring frame's 2D pose for `match_pose`: (seconds from the matched frame, names,
+/// xy, scores, format, z).
+type ContextPose<'py> = (
+    f64,
+    Vec<String>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray1<'py, f64>,
+    Option<String>,
+    Option<PyReadonlyArray1<'py, f64>>,
+);
 
 /// Adds the pose functions to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

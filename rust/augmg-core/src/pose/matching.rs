@@ -7,8 +7,15 @@
 //! and limb length, as the thesis wants; the length term tells a limb pointing at the camera
 //! from one across the image). With only a viewpoint, the camera sits on that side of each
 //! frame's own facing, turned by each of `yaw_offsets` (the class is 90 degrees wide), and the
-//! best offset counts. Neighbouring frames of one clip within `suppress` frames of a better
-//! candidate are dropped, so the list shows distinct poses.
+//! best offset counts. With neither ([`MatchView::Search`]) the camera circles each frame's
+//! pelvis in `yaw_step` turns at every elevation of `pitches`, and the best turn gives the
+//! viewpoint. The pose network's errors are expected: each part's angle term is capped at
+//! `part_cap` (no single wrong wrist decides), missing joints leave their parts out, and the
+//! 2D pose is also tried with its sides swapped (the network mislabels sides on back views).
+//! Keypoints of neighbouring video frames (`context`, seconds from the matched frame) add their
+//! costs against the clip's frames at the same offsets, seen by the same camera. Neighbouring
+//! frames of one clip within `suppress` frames of a better candidate are dropped, so the list
+//! shows distinct poses.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -29,6 +36,30 @@ pub enum MatchView {
     Camera(Camera),
     /// A viewpoint class relative to each frame's facing.
     Viewpoint(Viewpoint),
+    /// No camera and no viewpoint: every turn and elevation of the search is tried.
+    Search,
+}
+
+/// How a 2D pose and a projected mocap frame are compared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MatchCost {
+    /// The thesis' cost: image angles and relative lengths of the 10 body parts.
+    Angles,
+    /// Joint positions after the best scale and shift of the projection onto the pose,
+    /// in units of the pose's extent, each joint's distance capped at `position_cap`; with a
+    /// given camera the shift and scale themselves cost `place_weight`.
+    Positions,
+}
+
+impl MatchCost {
+    /// `"angles"` or `"positions"`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "angles" => Some(MatchCost::Angles),
+            "positions" => Some(MatchCost::Positions),
+            _ => None,
+        }
+    }
 }
 
 /// Settings of [`match_pose`].
@@ -43,6 +74,22 @@ pub struct MatchOptions {
     pub suppress: Option<usize>,
     /// 2D points with a lower score are ignored.
     pub min_score: f64,
+    /// Turn between the cameras of a search ([`MatchView::Search`]), degrees.
+    pub yaw_step: f64,
+    /// Camera elevations of a search, degrees above the pelvis.
+    pub pitches: Vec<f64>,
+    /// Also try the 2D pose with its left and right joints swapped.
+    pub swap_sides: bool,
+    /// Upper bound of one part's angle term (`2` = uncapped).
+    pub part_cap: f64,
+    /// Candidates (best by the matched frame alone) whose context cost is computed.
+    pub context_candidates: usize,
+    /// The comparison.
+    pub cost: MatchCost,
+    /// Upper bound of one joint's distance ([`MatchCost::Positions`]), pose extents.
+    pub position_cap: f64,
+    /// Weight of the projection's shift (pose extents) and log scale with a given camera.
+    pub place_weight: f64,
 }
 
 impl Default for MatchOptions {
@@ -52,6 +99,14 @@ impl Default for MatchOptions {
             length_weight: 0.25,
             suppress: None,
             min_score: 0.2,
+            yaw_step: 15.0,
+            pitches: vec![0.0, 15.0, 30.0],
+            swap_sides: true,
+            part_cap: 2.0,
+            context_candidates: 64,
+            cost: MatchCost::Positions,
+            position_cap: 0.3,
+            place_weight: 0.1,
         }
     }
 }
@@ -73,6 +128,23 @@ impl MatchOptions {
         if self.min_score.is_nan() {
             return bad("min_score must be a number, got NaN".into());
         }
+        if !(self.yaw_step.is_finite() && self.yaw_step >= 1.0 && self.yaw_step <= 180.0) {
+            return bad(format!("yaw_step must be 1..180 degrees, got {}", self.yaw_step));
+        }
+        if self.pitches.is_empty() || self.pitches.len() > 16 {
+            return bad(format!("pitches must hold 1..16 elevations, got {}", self.pitches.len()));
+        }
+        if let Some(p) = self.pitches.iter().find(|p| !(p.is_finite() && p.abs() < 90.0)) {
+            return bad(format!("pitches must be degrees in (-90, 90), got {p}"));
+        }
+        for (name, v) in [("position_cap", self.position_cap), ("place_weight", self.place_weight)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(format!("{name} must be finite and >= 0, got {v}"));
+            }
+        }
+        if !(self.part_cap.is_finite() && self.part_cap > 0.0) {
+            return bad(format!("part_cap must be finite and > 0, got {}", self.part_cap));
+        }
         Ok(())
     }
 }
@@ -86,8 +158,14 @@ pub struct MatchCandidate {
     pub frame: usize,
     /// The matching cost (0 = identical part angles and lengths).
     pub cost: f64,
-    /// The camera turn that matched best (0 with a given camera), degrees.
+    /// The camera turn that matched best (0 with a given camera), degrees: an offset from
+    /// the viewpoint's centre, or with a search the camera's direction from the frame's
+    /// facing (0 front, 90 the person's left).
     pub yaw_offset: f64,
+    /// The camera elevation that matched best (a search), degrees; 0 otherwise.
+    pub pitch: f64,
+    /// Whether the 2D pose matched with its sides swapped.
+    pub swapped: bool,
 }
 
 /// Part angles, relative lengths and weights of a 2D pose.
@@ -132,6 +210,11 @@ pub fn part_features(xy: &[[f64; 2]], scores: &[f64], min_score: f64) -> PartFea
 /// Cost between a 2D pose (`a`, whose weights count) and a projected mocap pose (`b`); parts
 /// of `a` missing from `b` cost the maximum angle term.
 pub fn part_cost(a: &PartFeatures, b: &PartFeatures, length_weight: f64) -> f64 {
+    capped_part_cost(a, b, length_weight, 2.0)
+}
+
+/// [`part_cost`] with each part's angle term at most `cap`.
+pub fn capped_part_cost(a: &PartFeatures, b: &PartFeatures, length_weight: f64, cap: f64) -> f64 {
     let mut wsum = 0.0;
     let mut la = 0.0;
     let mut lb = 0.0;
@@ -156,13 +239,13 @@ pub fn part_cost(a: &PartFeatures, b: &PartFeatures, length_weight: f64) -> f64 
         }
         wsum += w;
         if b.weight[k] > 0.0 {
-            angle += w * (1.0 - (a.angle[k] - b.angle[k]).cos());
+            angle += w * (1.0 - (a.angle[k] - b.angle[k]).cos()).min(cap);
             let d = a.length[k] / ma - b.length[k] / mb;
             length += w * d * d;
         } else {
             // A part the 2D pose shows but the projection lacks (behind the camera) costs
             // as much as one pointing the opposite way.
-            angle += 2.0 * w;
+            angle += 2.0f64.min(cap) * w;
         }
     }
     (angle + length_weight * length) / wsum
@@ -212,7 +295,14 @@ impl MatchClip {
     }
 }
 
-fn projected_features(cam: &Camera, pts: &[DVec3], min_score: f64) -> PartFeatures {
+/// A mocap frame's 15 body joints in the image (NaN behind the camera) and, for the angle
+/// cost, their part features.
+struct Projection {
+    xy: [[f64; 2]; 15],
+    parts: Option<PartFeatures>,
+}
+
+fn project_frame(cam: &Camera, pts: &[DVec3], opts: &MatchOptions) -> Projection {
     let mut xy = [[f64::NAN; 2]; 15];
     let mut scores = [0.0; 15];
     for (k, p) in pts.iter().take(15).enumerate() {
@@ -221,12 +311,250 @@ fn projected_features(cam: &Camera, pts: &[DVec3], min_score: f64) -> PartFeatur
             scores[k] = 1.0;
         }
     }
-    part_features(&xy, &scores, min_score.min(0.5))
+    let parts = (opts.cost == MatchCost::Angles)
+        .then(|| part_features(&xy, &scores, opts.min_score.min(0.5)));
+    Projection { xy, parts }
+}
+
+/// The 15 body joints of a 2D pose with weights (0 = missing) and the pose's extent.
+#[derive(Debug, Clone, Copy)]
+struct Joints2d {
+    xy: [[f64; 2]; 15],
+    weight: [f64; 15],
+    extent: f64,
+}
+
+impl Joints2d {
+    fn new(xy: &[[f64; 2]], scores: &[f64], min_score: f64) -> Self {
+        let mut j = Joints2d {
+            xy: [[0.0; 2]; 15],
+            weight: [0.0; 15],
+            extent: 0.0,
+        };
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for k in 0..15 {
+            let p = xy[k];
+            if scores[k] > min_score && p[0].is_finite() && p[1].is_finite() {
+                j.xy[k] = p;
+                j.weight[k] = scores[k];
+                for a in 0..2 {
+                    lo[a] = lo[a].min(p[a]);
+                    hi[a] = hi[a].max(p[a]);
+                }
+            }
+        }
+        j.extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        j
+    }
+
+    fn count(&self) -> usize {
+        self.weight.iter().filter(|w| **w > 0.0).count()
+    }
+}
+
+/// [`MatchCost::Positions`]: the projection `b` scaled and shifted onto the pose `a` (least
+/// squares over the joints both have, weighted), then the weighted mean of each joint's
+/// distance over the pose's extent, capped at `cap` (a joint the projection lacks costs
+/// `cap`); `place` adds that weight times the shift (extents) and |log scale|.
+fn position_cost(a: &Joints2d, b: &[[f64; 2]; 15], cap: f64, place: Option<f64>) -> f64 {
+    if a.extent <= 0.0 {
+        return f64::INFINITY;
+    }
+    let (mut sw, mut ma, mut mb) = (0.0, [0.0; 2], [0.0; 2]);
+    for k in 0..15 {
+        let w = a.weight[k];
+        if w > 0.0 && b[k][0].is_finite() {
+            sw += w;
+            for c in 0..2 {
+                ma[c] += w * a.xy[k][c];
+                mb[c] += w * b[k][c];
+            }
+        }
+    }
+    if sw <= 0.0 {
+        return f64::INFINITY;
+    }
+    for c in 0..2 {
+        ma[c] /= sw;
+        mb[c] /= sw;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 0..15 {
+        let w = a.weight[k];
+        if w > 0.0 && b[k][0].is_finite() {
+            for c in 0..2 {
+                let (da, db) = (a.xy[k][c] - ma[c], b[k][c] - mb[c]);
+                num += w * da * db;
+                den += w * db * db;
+            }
+        }
+    }
+    if den <= 0.0 || num <= 0.0 {
+        return f64::INFINITY;
+    }
+    let scale = num / den;
+    let (mut total, mut wall) = (0.0, 0.0);
+    for k in 0..15 {
+        let w = a.weight[k];
+        if w <= 0.0 {
+            continue;
+        }
+        wall += w;
+        let d = if b[k][0].is_finite() {
+            let dx = a.xy[k][0] - ma[0] - scale * (b[k][0] - mb[0]);
+            let dy = a.xy[k][1] - ma[1] - scale * (b[k][1] - mb[1]);
+            ((dx * dx + dy * dy).sqrt() / a.extent).min(cap)
+        } else {
+            cap
+        };
+        total += w * d;
+    }
+    let mut cost = total / wall;
+    if let Some(weight) = place {
+        let shift = ((ma[0] - mb[0]).powi(2) + (ma[1] - mb[1]).powi(2)).sqrt() / a.extent;
+        cost += weight * (shift + scale.ln().abs());
+    }
+    cost
 }
 
 /// The `top` best mocap frames for a 2D pose (any layout; mapped to the body model).
 pub fn match_pose(
     kp: &Keypoints,
+    clips: &[MatchClip],
+    view: MatchView,
+    top: usize,
+    opts: &MatchOptions,
+) -> Result<Vec<MatchCandidate>, PoseError> {
+    match_pose_in_context(kp, &[], clips, view, top, opts)
+}
+
+/// One reading of a 2D pose: its part features and joints.
+struct Reading {
+    parts: PartFeatures,
+    joints: Joints2d,
+}
+
+impl Reading {
+    fn new(xy: &[[f64; 2]], scores: &[f64], min_score: f64) -> Self {
+        Reading {
+            parts: part_features(xy, scores, min_score),
+            joints: Joints2d::new(xy, scores, min_score),
+        }
+    }
+
+    fn cost(&self, p: &Projection, opts: &MatchOptions, camera: bool) -> f64 {
+        match (&p.parts, opts.cost) {
+            (Some(parts), MatchCost::Angles) => {
+                capped_part_cost(&self.parts, parts, opts.length_weight, opts.part_cap)
+            }
+            _ => position_cost(
+                &self.joints,
+                &p.xy,
+                opts.position_cap,
+                camera.then_some(opts.place_weight),
+            ),
+        }
+    }
+}
+
+/// A 2D pose read as it is and with its sides swapped.
+struct Target {
+    plain: Reading,
+    swapped: Reading,
+}
+
+impl Target {
+    fn new(kp: &Keypoints, min_score: f64) -> Self {
+        let body = kp.body();
+        let (xy, scores) = (&body.xy[..15], &body.scores[..15]);
+        let mut sxy = xy.to_vec();
+        let mut ss = scores.to_vec();
+        for (k, name) in BODY_JOINTS.iter().enumerate() {
+            if let Some(side) = name.strip_prefix("left_") {
+                let r = BODY_JOINTS
+                    .iter()
+                    .position(|n| *n == format!("right_{side}"))
+                    .expect("a right joint for every left one");
+                sxy.swap(k, r);
+                ss.swap(k, r);
+            }
+        }
+        Target {
+            plain: Reading::new(xy, scores, min_score),
+            swapped: Reading::new(&sxy, &ss, min_score),
+        }
+    }
+
+    /// Parts with both ends found.
+    fn parts(&self) -> usize {
+        self.plain.parts.weight.iter().filter(|w| **w > 0.0).count()
+    }
+
+    /// The lower cost of the two readings against a projection, and whether it was swapped.
+    fn cost(&self, p: &Projection, opts: &MatchOptions, camera: bool) -> (f64, bool) {
+        let plain = self.plain.cost(p, opts, camera);
+        if !opts.swap_sides {
+            return (plain, false);
+        }
+        let swapped = self.swapped.cost(p, opts, camera);
+        if swapped < plain {
+            (swapped, true)
+        } else {
+            (plain, false)
+        }
+    }
+}
+
+/// The cameras tried for one frame: (camera, yaw, pitch).
+fn cameras(
+    clip: &MatchClip,
+    pts: &[DVec3],
+    view: MatchView,
+    opts: &MatchOptions,
+) -> Vec<(Camera, f64, f64)> {
+    let distance = 3.0 * clip.height;
+    let place = |v: Viewpoint, yaw: f64, pitch: f64| {
+        let (s, c) = pitch.to_radians().sin_cos();
+        // Elevation 0 keeps the old camera a tenth of the height above the pelvis.
+        let (d, h) = if pitch == 0.0 {
+            (distance, 0.1 * clip.height)
+        } else {
+            (distance * c, distance * s)
+        };
+        viewpoint_camera(&clip.names, pts, v, yaw, d, h, 500.0, (640, 480))
+            .map(|cam| (cam, yaw, pitch))
+    };
+    match view {
+        MatchView::Camera(cam) => vec![(cam, 0.0, 0.0)],
+        MatchView::Viewpoint(v) => opts
+            .yaw_offsets
+            .iter()
+            .filter_map(|&yaw| place(v, yaw, 0.0))
+            .collect(),
+        MatchView::Search => {
+            let turns = (360.0 / opts.yaw_step).round().max(1.0) as usize;
+            let step = 360.0 / turns as f64;
+            let mut out = Vec::with_capacity(turns * opts.pitches.len());
+            for &pitch in &opts.pitches {
+                for t in 0..turns {
+                    let yaw = t as f64 * step;
+                    let yaw = if yaw > 180.0 { yaw - 360.0 } else { yaw };
+                    out.extend(place(Viewpoint::Front, yaw, pitch));
+                }
+            }
+            out
+        }
+    }
+}
+
+/// [`match_pose`] for a frame of a video whose neighbouring frames' 2D poses are known:
+/// `context` holds `(seconds from the matched frame, keypoints)`; a candidate's cost is the
+/// mean of its own and the context frames' costs (clip frames at the same offsets, clamped
+/// to the clip, seen by the candidate's camera). Context is scored for the
+/// `context_candidates` best candidates of the matched frame alone.
+pub fn match_pose_in_context(
+    kp: &Keypoints,
+    context: &[(f64, Keypoints)],
     clips: &[MatchClip],
     view: MatchView,
     top: usize,
@@ -240,58 +568,73 @@ pub fn match_pose(
             ));
         }
     }
-    let body = kp.body();
-    let target = part_features(&body.xy[..15], &body.scores[..15], opts.min_score);
-    let parts = target.weight.iter().filter(|w| **w > 0.0).count();
-    if parts < 3 {
+    if let Some((dt, _)) = context.iter().find(|(dt, _)| !dt.is_finite()) {
+        return Err(PoseError::Invalid(format!(
+            "context: offsets must be finite seconds, got {dt}"
+        )));
+    }
+    let target = Target::new(kp, opts.min_score);
+    let parts = target.parts();
+    if parts < 3 || target.plain.joints.count() < 4 {
         return Err(PoseError::Invalid(format!(
             "the 2D pose has {parts} body parts with both ends found; matching needs at least 3"
         )));
     }
+    let neighbours: Vec<(f64, Target)> = context
+        .iter()
+        .map(|(dt, k)| (*dt, Target::new(k, opts.min_score)))
+        .filter(|(_, t)| t.parts() >= 3 && t.plain.joints.count() >= 4)
+        .collect();
+    let given = matches!(view, MatchView::Camera(_));
     let mut all: Vec<MatchCandidate> = Vec::new();
     for (ci, clip) in clips.iter().enumerate() {
-        let mut costs: Vec<MatchCandidate> = (0..clip.frames)
-            .into_par_iter()
-            .filter_map(|f| {
-                let pts = clip.frame(f);
-                let best = match view {
-                    MatchView::Camera(cam) => {
-                        let feat = projected_features(&cam, pts, opts.min_score);
-                        (part_cost(&target, &feat, opts.length_weight), 0.0)
+        let best_of = |f: usize| -> Option<(MatchCandidate, Camera)> {
+            let pts = clip.frame(f);
+            let mut best: Option<(MatchCandidate, Camera)> = None;
+            for (cam, yaw, pitch) in cameras(clip, pts, view, opts) {
+                let projection = project_frame(&cam, pts, opts);
+                let (cost, swapped) = target.cost(&projection, opts, given);
+                if cost.is_finite() && best.as_ref().is_none_or(|b| cost < b.0.cost) {
+                    let c = MatchCandidate {
+                        clip: ci,
+                        frame: f,
+                        cost,
+                        yaw_offset: yaw,
+                        pitch,
+                        swapped,
+                    };
+                    best = Some((c, cam));
+                }
+            }
+            best
+        };
+        let mut costs: Vec<(MatchCandidate, Camera)> =
+            (0..clip.frames).into_par_iter().filter_map(best_of).collect();
+        costs.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
+        if !neighbours.is_empty() {
+            costs.truncate(opts.context_candidates.max(top));
+            let last = clip.frames.saturating_sub(1) as f64;
+            costs.par_iter_mut().for_each(|(c, cam)| {
+                let mut total = c.cost;
+                let mut n = 1.0;
+                for (dt, t) in &neighbours {
+                    let g = (c.frame as f64 + dt * clip.fps).round().clamp(0.0, last) as usize;
+                    let projection = project_frame(cam, clip.frame(g), opts);
+                    let (cost, _) = t.cost(&projection, opts, given);
+                    if cost.is_finite() {
+                        total += cost;
+                        n += 1.0;
                     }
-                    MatchView::Viewpoint(v) => opts
-                        .yaw_offsets
-                        .iter()
-                        .filter_map(|&yaw| {
-                            let cam = viewpoint_camera(
-                                &clip.names,
-                                pts,
-                                v,
-                                yaw,
-                                3.0 * clip.height,
-                                0.1 * clip.height,
-                                500.0,
-                                (640, 480),
-                            )?;
-                            let feat = projected_features(&cam, pts, opts.min_score);
-                            Some((part_cost(&target, &feat, opts.length_weight), yaw))
-                        })
-                        .min_by(|a, b| a.0.total_cmp(&b.0))?,
-                };
-                best.0.is_finite().then_some(MatchCandidate {
-                    clip: ci,
-                    frame: f,
-                    cost: best.0,
-                    yaw_offset: best.1,
-                })
-            })
-            .collect();
-        costs.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+                }
+                c.cost = total / n;
+            });
+            costs.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
+        }
         let window = opts
             .suppress
             .unwrap_or_else(|| (clip.fps / 10.0).round().max(1.0) as usize);
         let mut kept: Vec<MatchCandidate> = Vec::new();
-        for c in costs {
+        for (c, _) in costs {
             if kept.len() >= top {
                 break;
             }

@@ -26,8 +26,8 @@ pub use landmarks::{
     sigmoid, Landmark, LandmarkModel, LandmarkOutput, BODY_LANDMARKS, INPUT_SIZE, LANDMARK_COUNT,
 };
 pub use matching::{
-    match_pose, part_cost, part_features, pose_error_3d, MatchCandidate, MatchClip, MatchOptions,
-    MatchView, PartFeatures,
+    capped_part_cost, match_pose, match_pose_in_context, part_cost, part_features, pose_error_3d,
+    MatchCandidate, MatchClip, MatchCost, MatchOptions, MatchView, PartFeatures,
 };
 pub use mocap::{facing, project_body, viewpoint_camera, Camera, SkeletonBodyMap, SkeletonPoint};
 pub use viewpoint::{
