@@ -10,13 +10,18 @@ in ``DIR/<split>``; default ``out/pose_pictures``): one pose of a shared mocap c
 stages and still cameras, the person 96-408 px tall in 640x480, with the frames either side.
 ``dev`` picks settings; ``blind`` (other clips, other draws) is reported, never tuned on.
 
-Per picture: ``augmg.estimate_pose`` (BlazePose) on the centre frame, its box from the moving
-region between the frames either side (``augmg.pose.motion_box``, as a video frame gets it),
-then ``augmg.match_pose`` against every clip of the picture's source at 30 fps, with the
-picture's camera and without (viewpoint settled by the matcher), and the same with the exact
-joints. A top match is right when it is the true clip within 3 frames, or any frame whose
-15 body joints lie within 5% of the body's height of the true pose's after centring on the
-pelvis and the best turn about the vertical. ``--set`` passes ``match_pose`` keywords.
+Per picture: ``augmg.estimate_pose`` (BlazePose) on the centre frame in the performer's box
+as a tracker with a background model gives it (the picture against the empty stage, the
+record's ``plate``: ``augmg.pose.motion_box(plate, picture, plate)``), then
+``augmg.match_pose`` against every clip of the picture's source at 30 fps, with the picture's
+camera and without (viewpoint settled by the matcher's camera search); the same with the
+exact joints; ``no_camera_by_class``: with the viewpoint class of ``estimate_viewpoint``
+instead of the search; ``moving_box_*``: with the box of the region that moves between the
+frames either side (what one video frame gets without a tracker); with ``--context``, with
+the poses of the 6 frames either side (+-0.1 s) as context. A top match is right when it is
+the true clip within 3 frames, or any frame whose 15 body joints lie within 5% of the body's
+height of the true pose's after centring on the pelvis and the best turn about the vertical.
+``--set`` passes ``match_pose`` keywords to every call.
 
 Printed per split: the network's 2D error (mean joint distance in % of the person's height),
 the top-1 match rates, viewpoint accuracy per class for faces and faceless heads (pictures
@@ -87,10 +92,8 @@ def pose_error(a: np.ndarray, b: np.ndarray) -> float:
     s = float((q[:, 2] * p[:, 0] - q[:, 0] * p[:, 2]).sum())
     c = float((q[:, 0] * p[:, 0] + q[:, 2] * p[:, 2]).sum())
     t = np.arctan2(s, c)
-    r = np.stack(
-        [q[:, 0] * np.cos(t) + q[:, 2] * np.sin(t), q[:, 1], -q[:, 0] * np.sin(t) + q[:, 2] * np.cos(t)],
-        axis=1,
-    )  # fmt: skip
+    c, s = np.cos(t), np.sin(t)
+    r = np.stack([q[:, 0] * c + q[:, 2] * s, q[:, 1], -q[:, 0] * s + q[:, 2] * c], axis=1)
     return float(np.linalg.norm(p - r, axis=1).mean())
 
 
@@ -124,8 +127,9 @@ def run_split(
     name: str, records: list[dict[str, Any]], folder: Path, sets: dict[str, Any], context: bool
 ) -> dict[str, Any]:
     libs: dict[str, Library] = {}
-    errors, seconds = [], []
-    keys = ["camera", "no_camera", "no_camera_by_class", "exact_camera", "exact_no_camera"]
+    errors, errors_moving, seconds = [], [], []
+    keys = ["camera", "no_camera", "no_camera_by_class", "moving_box_camera",
+            "moving_box_no_camera", "exact_camera", "exact_no_camera"]  # fmt: skip
     if context:
         keys += ["context_camera", "context_no_camera"]
     hits: dict[str, list[bool]] = {k: [] for k in keys}
@@ -144,15 +148,20 @@ def run_split(
         rec = r["recipe"]
         lib = libs.setdefault(rec["source"], Library(rec["source"]))
         frames = [np.asarray(read_png(folder / p))[..., :3] for p in r["frames"]]
+        plate = gray(np.asarray(read_png(folder / r["plate"]))[..., :3])
         c = r["centre"]
         t0 = time.perf_counter()
-        box = motion_box(gray(frames[0]), gray(frames[c]), gray(frames[-1]))
+        box = motion_box(plate, gray(frames[c]), plate, threshold=25)
         kp = augmg.estimate_pose(np.ascontiguousarray(frames[c]), box)
         top = best(kp, lib)
         seconds.append(time.perf_counter() - t0)
         failed += top is None
+        moving = motion_box(gray(frames[0]), gray(frames[c]), gray(frames[-1]))
+        kp_moving = augmg.estimate_pose(np.ascontiguousarray(frames[c]), moving)
         cam = np.asarray(r["camera"])
         found = {"no_camera": top, "camera": best(kp, lib, camera=cam)}
+        found["moving_box_camera"] = best(kp_moving, lib, camera=cam)
+        found["moving_box_no_camera"] = best(kp_moving, lib)
         try:  # the previous way: the viewpoint class from estimate_viewpoint
             found["no_camera_by_class"] = best(kp, lib, viewpoint=augmg.estimate_viewpoint(kp))
         except ValueError:
@@ -162,7 +171,12 @@ def run_split(
         found["exact_no_camera"] = best(ex, lib)
         if context:
             around = [
-                ((i - c) / 30.0, augmg.estimate_pose(np.ascontiguousarray(f), box))
+                (
+                    (i - c) / 30.0,
+                    augmg.estimate_pose(
+                        np.ascontiguousarray(f), motion_box(plate, gray(f), plate, threshold=25)
+                    ),
+                )
                 for i, f in enumerate(frames)
                 if i != c
             ]
@@ -174,7 +188,9 @@ def run_split(
         truth = np.asarray(r["joints"][c])[:CORE]
         px = max(float(r["person_px"]), 1.0)
         d = np.linalg.norm(body.xy[:CORE] - truth, axis=1)
-        errors.append(float(np.nanmean(np.where(np.isfinite(d), d, np.nan))) / px * 100.0)
+        errors.append(float(np.nanmean(d)) / px * 100.0)
+        d = np.linalg.norm(kp_moving.body().xy[:CORE] - truth, axis=1)
+        errors_moving.append(float(np.nanmean(d)) / px * 100.0)
         off = abs((abs(r["yaw_deg"]) % 90.0) - 45.0)
         if off >= 10.0:
             try:
@@ -184,11 +200,15 @@ def run_split(
             key = (r["face"], r["viewpoint"])
             views.setdefault(key, []).append(guess == r["viewpoint"])
             m = found["context_no_camera" if context else "no_camera"]
-            matched_views.setdefault(key, []).append(m is not None and m.viewpoint == r["viewpoint"])
+            matched_views.setdefault(key, []).append(
+                m is not None and m.viewpoint == r["viewpoint"]
+            )
     out = {
         "pictures": len(records),
         "pose_error_pct_height": float(np.nanmedian(errors)),
         "pose_error_pct_height_mean": float(np.nanmean(errors)),
+        "moving_box_pose_error_pct_height": float(np.nanmedian(errors_moving)),
+        "moving_box_pose_error_pct_height_mean": float(np.nanmean(errors_moving)),
         "match_failed": failed,
         **{f"top1_{k}": float(np.mean(v)) for k, v in hits.items()},
         "viewpoint": {
@@ -204,7 +224,9 @@ def run_split(
     print(f"== {name}: {len(records)} pictures")
     print(
         f"  network 2D error: median {out['pose_error_pct_height']:.1f}% of height "
-        f"(mean {out['pose_error_pct_height_mean']:.1f}%)"
+        f"(mean {out['pose_error_pct_height_mean']:.1f}%); with the moving-region box: median "
+        f"{out['moving_box_pose_error_pct_height']:.1f}% "
+        f"(mean {out['moving_box_pose_error_pct_height_mean']:.1f}%)"
     )
     for k in hits:
         print(f"  top-1 {k:16s} {out['top1_' + k] * 100:5.1f}%")

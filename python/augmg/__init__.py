@@ -16,6 +16,7 @@ from augmg.datasets import load_deepmimic
 from augmg.graph import AugmentCandidate, MotionGraph, Walk, distance_matrix
 from augmg.pose import (
     Keypoints,
+    PoseMatch,
     estimate_pose,
     estimate_pose_in_video,
     estimate_viewpoint,
@@ -57,6 +58,7 @@ __all__ = [
     "load_deepmimic",
     "load_keypoints",
     "match_pose",
+    "PoseMatch",
     "retarget",
 ]
 __version__ = "0.1.0"

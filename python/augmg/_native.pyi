@@ -604,10 +604,12 @@ def match_pose(
     yaw_step: float = 15.0,
     pitches: list[float] = ...,
     swap_sides: bool = True,
+    swap_penalty: float = 0.01,
     part_cap: float = 2.0,
     cost: str = "positions",
     position_cap: float = 0.3,
     place_weight: float = 0.1,
+    motion_weight: float = 0.3,
 ) -> list[tuple[int, int, float, float, float, bool]]:
     """[(clip index, frame, cost, yaw, pitch, swapped)] of the best-matching projected mocap
     frames (a search over cameras when neither viewpoint nor camera is given)."""

@@ -567,10 +567,12 @@ def match_pose(
     yaw_step: float = 15.0,
     pitches: Sequence[float] = (0.0, 15.0, 30.0),
     swap_sides: bool = True,
+    swap_penalty: float = 0.01,
     part_cap: float = 2.0,
     cost: str = "positions",
     position_cap: float = 0.3,
     place_weight: float = 0.1,
+    motion_weight: float = 0.3,
 ) -> list[PoseMatch]:
     """The ``top`` mocap frames whose projection best matches a 2D pose (thesis §5.2.3.1),
     lowest cost first: :class:`PoseMatch` items that unpack as ``(clip_index, frame, cost)``.
@@ -592,12 +594,15 @@ def match_pose(
     each frame appears. ``cost="angles"`` (the thesis' §5.2.3.1): over the 10 body parts
     present in both, ``mean(min(1 - cos(angle difference), part_cap)) + length_weight *
     mean((r2d - r3d)^2)`` with ``r`` a part's projected length over the pose's mean part
-    length. Points the network missed (score <= 0.2) are left out. ``swap_sides`` also tries the pose with left and right
-    swapped (networks mislabel sides on back views and faceless heads). ``context`` holds the
-    2D poses of neighbouring video frames as ``(seconds from this frame, keypoints)``: a
+    length. Points the network missed (score <= 0.2) are left out. ``swap_sides`` also tries
+    the pose with left and right swapped (networks mislabel sides on back views and faceless
+    heads), at ``swap_penalty`` more than the reading as labelled. ``context`` holds the 2D
+    poses of neighbouring video frames as ``(seconds from this frame, keypoints)``: a
     candidate then costs the mean over its frame and the clip's frames at those offsets, seen
-    by the same camera. Frames within 0.1 s of a better candidate of the same clip are dropped,
-    so the list holds distinct poses.
+    by the same camera; without a camera each context frame also pays ``motion_weight`` times
+    how far its shift and scale change against the matched frame's depart from what that
+    camera predicts (one still camera over the window). Frames within 0.1 s of a better
+    candidate of the same clip are dropped, so the list holds distinct poses.
     """
     k = _as_keypoints(kp)
     motions = list(clips) if isinstance(clips, (list, tuple)) else [clips]
@@ -622,10 +627,12 @@ def match_pose(
         float(yaw_step),
         [float(p) for p in pitches],
         bool(swap_sides),
+        float(swap_penalty),
         float(part_cap),
         str(cost),
         float(position_cap),
         float(place_weight),
+        float(motion_weight),
     )
     searched = cam is None and viewpoint is None
     return [PoseMatch(*m, searched) for m in found]

@@ -14,6 +14,8 @@ the frames:
   what :func:`augmg.match_pose` takes as ``camera``;
 - ``joints``: the exact pixel positions of the body-model joints (:data:`augmg.BODY_JOINTS`
   order, the drawn body's proportions) in every frame, for the network's own error;
+- ``plate``: the centre frame's stage without the performer (same effects, another noise
+  draw), the background a still camera's video gives a tracker;
 - ``viewpoint``: the class of the camera's direction relative to the performer's facing
   (``front`` within 45 degrees of the face, ``left`` when it sees the left side) and that
   relative ``yaw_deg``; ``face``: whether the head has a face.
@@ -33,12 +35,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import augmg
-from augmg.pose import body_positions
 import numpy as np
+from augmg.pose import body_positions
 
 from .camera import place_varied_camera
-from .looks import draw_variation, shape_performance
+from .looks import apply_effects, draw_variation, shape_performance
 from .performance import build_performance
 from .sources import SOURCES, load_source_library
 
@@ -61,6 +62,8 @@ MATCH_FPS = 30.0
 PICTURE_SIZE = (640, 480)
 _SPLIT_SEED = {"dev": 14_000, "blind": 14_700}
 _SPLIT_PARITY = {"dev": 0, "blind": 1}
+#: Bumped when a record's contents change: older records are rendered again.
+_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -200,6 +203,7 @@ def render_pictures(
     """Renders the samples (a sample whose record exists is kept) into
     ``out_dir/<name>/<frame>.png`` and writes ``out_dir/pictures.json``; returns its records."""
     from .render import render_reference  # bpy from here on
+    from .transcode import read_frames, write_frames
 
     out = Path(os.fspath(out_dir))
     out.mkdir(parents=True, exist_ok=True)
@@ -209,18 +213,20 @@ def render_pictures(
     records = []
     for s in samples:
         recipe = dataclasses.asdict(s)
-        if s.name in known and known[s.name]["recipe"] == recipe:
+        old = known.get(s.name)
+        if old is not None and old["recipe"] == recipe and old.get("version") == _VERSION:
             records.append(known[s.name])
             continue
         lib = libraries.setdefault(s.source, match_library(s.source, root))
         window = lib[s.clip].slice(s.frame - CONTEXT, s.frame + CONTEXT + 1)
         perf = build_performance([(window, "pose")], fps=MATCH_FPS)
         joints = np.asarray(window.world_positions(), dtype=np.float64)
-        placed = _similarity(joints.reshape(-1, 3), perf.positions[:, : joints.shape[1]].reshape(-1, 3))
-        var = draw_variation(s.seed, 1)
-        draw = dataclasses.replace(
-            var.cameras[0], mode="still", height_fraction=s.height_fraction
+        placed = _similarity(
+            joints.reshape(-1, 3), perf.positions[:, : joints.shape[1]].reshape(-1, 3)
         )
+        var = draw_variation(s.seed, 1)
+        effects = dataclasses.replace(var.effects, blur="none")
+        draw = dataclasses.replace(var.cameras[0], mode="still", height_fraction=s.height_fraction)
         shaped = shape_performance(perf, var.look)
         rescaled = _similarity(perf.positions.reshape(-1, 3), shaped.positions.reshape(-1, 3))
         inflate = max(seg.radius for seg in shaped.segments)
@@ -244,16 +250,23 @@ def render_pictures(
         render_reference(
             perf, folder, views=[s.azimuth_deg], size=PICTURE_SIZE, fps=MATCH_FPS,
             seed=s.seed, video_format="png", camera=[draw], look=var.look, stage=var.stage,
-            effects=dataclasses.replace(var.effects, blur="none"), check_frames=0,
+            effects=effects, check_frames=0, plate_frame=centre,
         )  # fmt: skip
         view_dir = next(p for p in folder.iterdir() if p.is_dir() and p.name != "check")
+        # The empty stage through the same effects (another noise draw).
+        plate_file = next(folder.glob("*_plate.png"))
+        plate = apply_effects(read_frames([plate_file]), dataclasses.replace(
+            effects, noise_seed=effects.noise_seed + 1))  # fmt: skip
+        write_frames(plate, [plate_file])
         frames = sorted(view_dir.glob("*.png"))
         heights = uv[centre, :, 1].max() - uv[centre, :, 1].min()
         records.append(
             {
                 "name": s.name,
+                "version": _VERSION,
                 "recipe": recipe,
                 "frames": [str(p.relative_to(out)) for p in frames],
+                "plate": str(plate_file.relative_to(out)),
                 "centre": centre,
                 "camera": (cam @ rescaled @ placed).tolist(),
                 "joint_names": list(names),
@@ -276,4 +289,3 @@ def load_pictures(out_dir: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """The records of ``out_dir/pictures.json``."""
     data = json.loads((Path(os.fspath(out_dir)) / "pictures.json").read_text())
     return list(data["pictures"])
-

@@ -129,6 +129,7 @@ def render_reference(
     lens_mm: float = 35.0,
     azimuth_jitter_deg: float = 0.0,
     check_frames: int = 3,
+    plate_frame: int | None = None,
     look: Look | None = None,
     stage: Stage | None = None,
     effects: Effects | None = None,
@@ -145,7 +146,9 @@ def render_reference(
     drives ``azimuth_jitter_deg`` (a uniform offset per view; 0 = exact azimuths). The view
     JSON's ``boxes`` hold the performer's pixel box ``[x0, y0, x1, y1]`` per frame (joints
     inflated by their capsules, clipped to the frame; ``boxes_clipped`` counts the frames
-    where that cut something off).
+    where that cut something off). ``plate_frame``: also ``<view>_plate.png``, that frame
+    without the performer (stage, movers and light as they are; no effects), the empty stage
+    a still camera's background model converges to.
 
     Variation (see the module doc): ``look`` (body and clothes), ``stage``, ``camera`` as a
     ``looks.CameraDraw`` (or one per view) instead of ``"fit"``/``"track"``, and ``effects``
@@ -191,6 +194,7 @@ def render_reference(
             objects, matrices = build_mannequin(perf, collection)
         else:
             objects, matrices = build_dressed_mannequin(perf, look, collection)
+        performer = len(objects)
         blockers: list[Any] = []
         if stage is not None:
             blockers, movers = build_stage(stage, perf, collection)
@@ -262,6 +266,9 @@ def render_reference(
                 if check_frames > 0
                 else []
             )
+            plate = None
+            if plate_frame is not None:
+                plate = _render_plate(scene, out, name, objects[:performer], int(plate_frame))
             if effects is not None:
                 view_effects = dataclasses.replace(effects, noise_seed=effects.noise_seed + index)
                 video, check_files, seconds = _render_with_effects(
@@ -282,6 +289,7 @@ def render_reference(
                     "size": [int(size[0]), int(size[1])],
                     "camera": path.json(),
                     "check_frames": check_files,
+                    **({"plate": plate} if plate is not None else {}),
                     "seed": int(seed),
                     "engine": "BLENDER_WORKBENCH",
                     "antialiasing": antialiasing,
@@ -399,6 +407,28 @@ def _render_plain(
             raise RuntimeError(f"expected one movie for view {name}, found {produced}")
         produced[0].replace(out / video)
     return video, check_files, seconds
+
+
+def _render_plate(
+    scene: bpy.types.Scene, out: Path, name: str, objects: list[Any], frame: int
+) -> str:
+    """``<name>_plate.png``: frame ``frame`` with ``objects`` (the performer) hidden."""
+    _png_settings(scene)
+    hidden = [ob.hide_render for ob in objects]
+    span = scene.frame_start, scene.frame_end
+    try:
+        for ob in objects:
+            ob.hide_render = True
+        scene.frame_start = scene.frame_end = frame
+        scene.render.filepath = str(out / f".{name}_plate_####")
+        bpy.ops.render.render(animation=True, scene=scene.name)
+    finally:
+        for ob, h in zip(objects, hidden, strict=True):
+            ob.hide_render = h
+        scene.frame_start, scene.frame_end = span
+    made = out / f".{name}_plate_{frame:04d}.png"
+    made.replace(out / f"{name}_plate.png")
+    return f"{name}_plate.png"
 
 
 def _render_with_effects(

@@ -366,7 +366,7 @@ pub fn project<'py>(
 /// every turn (`yaw_step`) and elevation (`pitches`) around it. `context`: the poses of
 /// neighbouring frames (see `match_pose_in_context`).
 #[pyfunction]
-#[pyo3(signature = (names, xy, scores, clips, viewpoint=None, camera=None, top=10, format=None, z=None, mapping=None, length_weight=0.25, context=Vec::new(), yaw_step=15.0, pitches=vec![0.0, 15.0, 30.0], swap_sides=true, part_cap=2.0, cost="positions", position_cap=0.3, place_weight=0.1))]
+#[pyo3(signature = (names, xy, scores, clips, viewpoint=None, camera=None, top=10, format=None, z=None, mapping=None, length_weight=0.25, context=Vec::new(), yaw_step=15.0, pitches=vec![0.0, 15.0, 30.0], swap_sides=true, swap_penalty=0.01, part_cap=2.0, cost="positions", position_cap=0.3, place_weight=0.1, motion_weight=0.3))]
 #[allow(clippy::too_many_arguments)]
 pub fn match_pose<'py>(
     py: Python<'py>,
@@ -385,13 +385,17 @@ pub fn match_pose<'py>(
     yaw_step: f64,
     pitches: Vec<f64>,
     swap_sides: bool,
+    swap_penalty: f64,
     part_cap: f64,
     cost: &str,
     position_cap: f64,
     place_weight: f64,
-) -> PyResult<Vec<(usize, usize, f64, f64, f64, bool)>> {
+    motion_weight: f64,
+) -> PyResult<Vec<FoundPose>> {
     let cost = pose::MatchCost::parse(cost).ok_or_else(|| {
-        PyValueError::new_err(format!("unknown cost {cost:?}: use 'positions' or 'angles'"))
+        PyValueError::new_err(format!(
+            "unknown cost {cost:?}: use 'positions' or 'angles'"
+        ))
     })?;
     let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
     let around = context
@@ -406,10 +410,12 @@ pub fn match_pose<'py>(
         yaw_step,
         pitches,
         swap_sides,
+        swap_penalty,
         part_cap,
         cost,
         position_cap,
         place_weight,
+        motion_weight,
         ..pose::MatchOptions::default()
     };
     let found = guarded(py, || {
@@ -424,6 +430,9 @@ pub fn match_pose<'py>(
         .map(|c| (c.clip, c.frame, c.cost, c.yaw_offset, c.pitch, c.swapped))
         .collect())
 }
+
+/// One `match_pose` result: (clip, frame, cost, yaw, pitch, swapped).
+type FoundPose = (usize, usize, f64, f64, f64, bool);
 
 /// A neighbouring frame's 2D pose for `match_pose`: (seconds from the matched frame, names,
 /// xy, scores, format, z).

@@ -80,6 +80,9 @@ pub struct MatchOptions {
     pub pitches: Vec<f64>,
     /// Also try the 2D pose with its left and right joints swapped.
     pub swap_sides: bool,
+    /// Added to the cost of the swapped reading: the network's own labels carry its reading
+    /// of the facing, which a free swap would throw away.
+    pub swap_penalty: f64,
     /// Upper bound of one part's angle term (`2` = uncapped).
     pub part_cap: f64,
     /// Candidates (best by the matched frame alone) whose context cost is computed.
@@ -90,6 +93,9 @@ pub struct MatchOptions {
     pub position_cap: f64,
     /// Weight of the projection's shift (pose extents) and log scale with a given camera.
     pub place_weight: f64,
+    /// Without a camera, weight of a context frame's shift and scale change against the
+    /// matched frame's beyond what the candidate's projection predicts.
+    pub motion_weight: f64,
 }
 
 impl Default for MatchOptions {
@@ -102,11 +108,13 @@ impl Default for MatchOptions {
             yaw_step: 15.0,
             pitches: vec![0.0, 15.0, 30.0],
             swap_sides: true,
+            swap_penalty: 0.01,
             part_cap: 2.0,
             context_candidates: 64,
             cost: MatchCost::Positions,
             position_cap: 0.3,
             place_weight: 0.1,
+            motion_weight: 0.3,
         }
     }
 }
@@ -129,21 +137,39 @@ impl MatchOptions {
             return bad("min_score must be a number, got NaN".into());
         }
         if !(self.yaw_step.is_finite() && self.yaw_step >= 1.0 && self.yaw_step <= 180.0) {
-            return bad(format!("yaw_step must be 1..180 degrees, got {}", self.yaw_step));
+            return bad(format!(
+                "yaw_step must be 1..180 degrees, got {}",
+                self.yaw_step
+            ));
         }
         if self.pitches.is_empty() || self.pitches.len() > 16 {
-            return bad(format!("pitches must hold 1..16 elevations, got {}", self.pitches.len()));
+            return bad(format!(
+                "pitches must hold 1..16 elevations, got {}",
+                self.pitches.len()
+            ));
         }
-        if let Some(p) = self.pitches.iter().find(|p| !(p.is_finite() && p.abs() < 90.0)) {
+        if let Some(p) = self
+            .pitches
+            .iter()
+            .find(|p| !(p.is_finite() && p.abs() < 90.0))
+        {
             return bad(format!("pitches must be degrees in (-90, 90), got {p}"));
         }
-        for (name, v) in [("position_cap", self.position_cap), ("place_weight", self.place_weight)] {
+        for (name, v) in [
+            ("position_cap", self.position_cap),
+            ("place_weight", self.place_weight),
+            ("swap_penalty", self.swap_penalty),
+            ("motion_weight", self.motion_weight),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(format!("{name} must be finite and >= 0, got {v}"));
             }
         }
         if !(self.part_cap.is_finite() && self.part_cap > 0.0) {
-            return bad(format!("part_cap must be finite and > 0, got {}", self.part_cap));
+            return bad(format!(
+                "part_cap must be finite and > 0, got {}",
+                self.part_cap
+            ));
         }
         Ok(())
     }
@@ -352,69 +378,156 @@ impl Joints2d {
     }
 }
 
-/// [`MatchCost::Positions`]: the projection `b` scaled and shifted onto the pose `a` (least
-/// squares over the joints both have, weighted), then the weighted mean of each joint's
-/// distance over the pose's extent, capped at `cap` (a joint the projection lacks costs
-/// `cap`); `place` adds that weight times the shift (extents) and |log scale|.
-fn position_cost(a: &Joints2d, b: &[[f64; 2]; 15], cap: f64, place: Option<f64>) -> f64 {
+/// The projection scaled and shifted onto a 2D pose: the mean capped joint distance, the
+/// scale and the two weighted centroids.
+#[derive(Debug, Clone, Copy)]
+struct Fit {
+    cost: f64,
+    scale: f64,
+    pose_centre: [f64; 2],
+    projection_centre: [f64; 2],
+}
+
+/// [`MatchCost::Positions`] without the placement: the projection `b` scaled and shifted
+/// onto the pose `a` (weighted least squares over the trunk, then over every joint that fit
+/// puts within `cap`), then the weighted mean of each joint's distance over the pose's
+/// extent, capped at `cap` (a joint the projection lacks costs `cap`). `None` when no joint
+/// is shared.
+fn position_fit(a: &Joints2d, b: &[[f64; 2]; 15], cap: f64) -> Option<Fit> {
     if a.extent <= 0.0 {
-        return f64::INFINITY;
+        return None;
     }
+    // First the trunk (neck, pelvis, shoulders, hips: what networks find best), then once
+    // more with every joint that trunk fit puts within the cap: a far-off wrist then moves
+    // neither the scale nor the shift.
+    let mut keep = [false; 15];
+    for name in [
+        "neck",
+        "pelvis",
+        "left_shoulder",
+        "right_shoulder",
+        "left_hip",
+        "right_hip",
+    ] {
+        let k = BODY_JOINTS
+            .iter()
+            .position(|j| *j == name)
+            .expect("trunk joint");
+        keep[k] = true;
+    }
+    let trunk = (0..15)
+        .filter(|&k| keep[k] && a.weight[k] > 0.0 && b[k][0].is_finite())
+        .count();
+    if trunk < 3 {
+        keep = [true; 15];
+    }
+    let mut fit = align(a, b, &keep)?;
+    let mut kept = 0;
+    for (k, flag) in keep.iter_mut().enumerate() {
+        *flag = fit.residual[k] < cap;
+        kept += usize::from(*flag && a.weight[k] > 0.0 && b[k][0].is_finite());
+    }
+    if kept >= 4 {
+        fit = align(a, b, &keep)?;
+    }
+    let (mut total, mut wall) = (0.0, 0.0);
+    for (w, r) in a.weight.iter().zip(&fit.residual) {
+        if *w > 0.0 {
+            wall += w;
+            total += w * r.min(cap);
+        }
+    }
+    Some(Fit {
+        cost: total / wall,
+        scale: fit.scale,
+        pose_centre: fit.pose_centre,
+        projection_centre: fit.projection_centre,
+    })
+}
+
+/// A weighted least-squares scale and shift of `b` onto `a` over the joints in `keep`, with
+/// every joint's distance in extents afterwards (infinite where `b` lacks the joint).
+struct Alignment {
+    scale: f64,
+    pose_centre: [f64; 2],
+    projection_centre: [f64; 2],
+    residual: [f64; 15],
+}
+
+fn align(a: &Joints2d, b: &[[f64; 2]; 15], keep: &[bool; 15]) -> Option<Alignment> {
+    let used = |k: usize| a.weight[k] > 0.0 && keep[k] && b[k][0].is_finite();
     let (mut sw, mut ma, mut mb) = (0.0, [0.0; 2], [0.0; 2]);
-    for k in 0..15 {
+    for k in (0..15).filter(|&k| used(k)) {
         let w = a.weight[k];
-        if w > 0.0 && b[k][0].is_finite() {
-            sw += w;
-            for c in 0..2 {
-                ma[c] += w * a.xy[k][c];
-                mb[c] += w * b[k][c];
-            }
+        sw += w;
+        for c in 0..2 {
+            ma[c] += w * a.xy[k][c];
+            mb[c] += w * b[k][c];
         }
     }
     if sw <= 0.0 {
-        return f64::INFINITY;
+        return None;
     }
     for c in 0..2 {
         ma[c] /= sw;
         mb[c] /= sw;
     }
     let (mut num, mut den) = (0.0, 0.0);
-    for k in 0..15 {
+    for k in (0..15).filter(|&k| used(k)) {
         let w = a.weight[k];
-        if w > 0.0 && b[k][0].is_finite() {
-            for c in 0..2 {
-                let (da, db) = (a.xy[k][c] - ma[c], b[k][c] - mb[c]);
-                num += w * da * db;
-                den += w * db * db;
-            }
+        for c in 0..2 {
+            let (da, db) = (a.xy[k][c] - ma[c], b[k][c] - mb[c]);
+            num += w * da * db;
+            den += w * db * db;
         }
     }
-    if den <= 0.0 || num <= 0.0 {
-        return f64::INFINITY;
+    if den <= 0.0 {
+        return None;
     }
-    let scale = num / den;
-    let (mut total, mut wall) = (0.0, 0.0);
-    for k in 0..15 {
-        let w = a.weight[k];
-        if w <= 0.0 {
-            continue;
-        }
-        wall += w;
-        let d = if b[k][0].is_finite() {
+    // A projection that fits only upside down still gets a (poor) finite cost.
+    let scale = (num / den).max(1e-3);
+    let mut residual = [f64::INFINITY; 15];
+    for (k, r) in residual.iter_mut().enumerate() {
+        if b[k][0].is_finite() {
             let dx = a.xy[k][0] - ma[0] - scale * (b[k][0] - mb[0]);
             let dy = a.xy[k][1] - ma[1] - scale * (b[k][1] - mb[1]);
-            ((dx * dx + dy * dy).sqrt() / a.extent).min(cap)
-        } else {
-            cap
-        };
-        total += w * d;
+            *r = (dx * dx + dy * dy).sqrt() / a.extent;
+        }
     }
-    let mut cost = total / wall;
+    Some(Alignment {
+        scale,
+        pose_centre: ma,
+        projection_centre: mb,
+        residual,
+    })
+}
+
+/// [`MatchCost::Positions`]: [`position_fit`]'s cost, plus with `place` that weight times the
+/// shift between the centroids (extents) and |log scale|.
+fn position_cost(a: &Joints2d, b: &[[f64; 2]; 15], cap: f64, place: Option<f64>) -> f64 {
+    let Some(fit) = position_fit(a, b, cap) else {
+        return f64::INFINITY;
+    };
+    let mut cost = fit.cost;
     if let Some(weight) = place {
+        let (ma, mb) = (fit.pose_centre, fit.projection_centre);
         let shift = ((ma[0] - mb[0]).powi(2) + (ma[1] - mb[1]).powi(2)).sqrt() / a.extent;
-        cost += weight * (shift + scale.ln().abs());
+        cost += weight * (shift + fit.scale.ln().abs());
     }
     cost
+}
+
+/// How far a context frame's fit moves from the matched frame's beyond what the projection
+/// predicts (one still camera): the pose's centroid shift against the projection's scaled by
+/// the matched frame's scale (extents of the matched pose), and the change of scale.
+fn motion_cost(centre: &Fit, other: &Fit, extent: f64) -> f64 {
+    let mut d = 0.0;
+    for c in 0..2 {
+        let seen = other.pose_centre[c] - centre.pose_centre[c];
+        let predicted = centre.scale * (other.projection_centre[c] - centre.projection_centre[c]);
+        d += (seen - predicted).powi(2);
+    }
+    d.sqrt() / extent + (other.scale / centre.scale).ln().abs()
 }
 
 /// The `top` best mocap frames for a 2D pose (any layout; mapped to the body model).
@@ -490,13 +603,29 @@ impl Target {
         self.plain.parts.weight.iter().filter(|w| **w > 0.0).count()
     }
 
+    /// The cost of a context frame's projection `p` given the matched frame's fit `centre`:
+    /// the lower of the two readings, each with the motion term (`motion_weight`).
+    fn context_cost(&self, p: &Projection, centre: &Fit, extent: f64, opts: &MatchOptions) -> f64 {
+        let one = |r: &Reading| {
+            position_fit(&r.joints, &p.xy, opts.position_cap).map_or(f64::INFINITY, |fit| {
+                fit.cost + opts.motion_weight * motion_cost(centre, &fit, extent)
+            })
+        };
+        let plain = one(&self.plain);
+        if opts.swap_sides {
+            plain.min(one(&self.swapped) + opts.swap_penalty)
+        } else {
+            plain
+        }
+    }
+
     /// The lower cost of the two readings against a projection, and whether it was swapped.
     fn cost(&self, p: &Projection, opts: &MatchOptions, camera: bool) -> (f64, bool) {
         let plain = self.plain.cost(p, opts, camera);
         if !opts.swap_sides {
             return (plain, false);
         }
-        let swapped = self.swapped.cost(p, opts, camera);
+        let swapped = self.swapped.cost(p, opts, camera) + opts.swap_penalty;
         if swapped < plain {
             (swapped, true)
         } else {
@@ -608,19 +737,37 @@ pub fn match_pose_in_context(
             }
             best
         };
-        let mut costs: Vec<(MatchCandidate, Camera)> =
-            (0..clip.frames).into_par_iter().filter_map(best_of).collect();
+        let mut costs: Vec<(MatchCandidate, Camera)> = (0..clip.frames)
+            .into_par_iter()
+            .filter_map(best_of)
+            .collect();
         costs.sort_by(|a, b| a.0.cost.total_cmp(&b.0.cost));
         if !neighbours.is_empty() {
             costs.truncate(opts.context_candidates.max(top));
             let last = clip.frames.saturating_sub(1) as f64;
             costs.par_iter_mut().for_each(|(c, cam)| {
+                // Without a camera the window still has one: the frames' shifts and scale
+                // changes against the matched frame's must follow the projection's.
+                let reading = if c.swapped {
+                    &target.swapped
+                } else {
+                    &target.plain
+                };
+                let centre = (!given && opts.cost == MatchCost::Positions)
+                    .then(|| {
+                        let p = project_frame(cam, clip.frame(c.frame), opts);
+                        position_fit(&reading.joints, &p.xy, opts.position_cap)
+                    })
+                    .flatten();
                 let mut total = c.cost;
                 let mut n = 1.0;
                 for (dt, t) in &neighbours {
                     let g = (c.frame as f64 + dt * clip.fps).round().clamp(0.0, last) as usize;
                     let projection = project_frame(cam, clip.frame(g), opts);
-                    let (cost, _) = t.cost(&projection, opts, given);
+                    let cost = match &centre {
+                        Some(fit) => t.context_cost(&projection, fit, reading.joints.extent, opts),
+                        None => t.cost(&projection, opts, given).0,
+                    };
                     if cost.is_finite() {
                         total += cost;
                         n += 1.0;
@@ -700,6 +847,61 @@ mod tests {
             })
             .collect();
         assert!(pose_error_3d(&a, &b) < 1e-9, "{}", pose_error_3d(&a, &b));
+    }
+
+    fn joints(xy: &[[f64; 2]; 15]) -> Joints2d {
+        Joints2d::new(xy, &[1.0; 15], 0.1)
+    }
+
+    fn figure() -> [[f64; 2]; 15] {
+        let mut xy = [[0.0; 2]; 15];
+        for (k, p) in xy.iter_mut().enumerate() {
+            *p = [
+                (k as f64 * 1.7).sin() * 40.0 + 200.0,
+                k as f64 * 12.0 + 50.0,
+            ];
+        }
+        xy
+    }
+
+    #[test]
+    fn position_cost_ignores_scale_and_shift_unless_placed() {
+        let a = figure();
+        let mut b = a;
+        for p in &mut b {
+            *p = [p[0] * 0.5 + 30.0, p[1] * 0.5 - 10.0];
+        }
+        let ja = joints(&a);
+        assert!(position_cost(&ja, &a, 0.3, Some(1.0)).abs() < 1e-12);
+        assert!(position_cost(&ja, &b, 0.3, None).abs() < 1e-12);
+        // Placed: the shift (centroids, in extents) and |ln 2| count.
+        let placed = position_cost(&ja, &b, 0.3, Some(1.0));
+        assert!(placed > 2f64.ln(), "{placed}");
+        // One joint far off costs at most the cap, shared over the 15 joints.
+        let mut c = a;
+        c[7] = [5000.0, -4000.0];
+        let one = position_cost(&ja, &c, 0.3, None);
+        assert!(one > 0.0 && one <= 0.3 / 15.0 + 0.05, "{one}");
+        // Upside down: a finite, poor cost.
+        let flipped: [[f64; 2]; 15] = a.map(|p| [400.0 - p[0], 300.0 - p[1]]);
+        let poor = position_cost(&ja, &flipped, 0.3, None);
+        assert!(poor.is_finite() && poor > 0.1, "{poor}");
+    }
+
+    #[test]
+    fn motion_cost_follows_the_projection() {
+        let a = figure();
+        let ja = joints(&a);
+        let centre = position_fit(&ja, &a, 0.3).unwrap();
+        let moved: [[f64; 2]; 15] = a.map(|p| [p[0] + 25.0, p[1]]);
+        let jm = joints(&moved);
+        // The pose and the projection move alike: nothing to pay.
+        let same = position_fit(&jm, &moved, 0.3).unwrap();
+        assert!(motion_cost(&centre, &same, ja.extent) < 1e-12);
+        // The pose moves, the projection stays: the shift in extents.
+        let still = position_fit(&jm, &a, 0.3).unwrap();
+        let d = motion_cost(&centre, &still, ja.extent);
+        assert!((d - 25.0 / ja.extent).abs() < 1e-9, "{d}");
     }
 
     #[test]
