@@ -217,3 +217,77 @@ def test_rendered_crouch_frame_through_blazepose(graph: augmg.MotionGraph, tmp_p
     write_png(tmp_path / "rendered_keypoints.png", draw_keypoints(frame[..., :3].copy(), kp))
     assert aug_err <= 0.05 * height
     assert plain_err > 0.05 * height
+
+
+@pytest.mark.blender
+@pytest.mark.parametrize("shape,azimuth", [("slim", 30.0)])
+def test_rendered_crouch_of_another_body(
+    graph: augmg.MotionGraph, tmp_path: Path, shape: str, azimuth: float
+) -> None:
+    """The demonstration from a picture of a body and look the graph's clips were never
+    rendered with: the crouch performed by a drawn ``shape`` body (tools/render looks:
+    proportions, clothes, head), on a drawn stage, 480x360, seen from ``azimuth``; BlazePose in the performer's box, matched with no camera and no viewpoint (the
+    camera search) and the poses of the frames either side as context."""
+    pytest.importorskip("bpy")
+    from augmg.images import read_png
+    from augmg.pose import motion_box
+
+    from tools.render.looks import Look, Stage
+    from tools.render.render import render_reference
+
+    seed = next(s for s in range(1000) if Look.sample(s).shape == shape)
+    look = Look.sample(seed)
+    out = tmp_path / "render"
+    made = render_reference(
+        [(DM / "humanoid3d_jump.bvh", "crouch", (0, 40))],
+        out,
+        views=[azimuth],
+        size=(480, 360),
+        fps=30.0,
+        video_format="png",
+        camera="fit",
+        check_frames=0,
+        look=look,
+        stage=Stage(
+            floor="checker",
+            floor_colours=((0.55, 0.55, 0.5), (0.35, 0.35, 0.33)),
+            floor_tile_m=0.6,
+            background="gradient",
+            world=(0.6, 0.65, 0.7),
+            wall_colours=((0.45, 0.45, 0.5), (0.8, 0.82, 0.85)),
+        ),
+        plate_frame=CROUCH,
+    )
+    view = made["views"][0]["viewpoint"]
+
+    def gray(rgb: np.ndarray) -> np.ndarray:
+        return (rgb[..., :3] @ np.array([0.299, 0.587, 0.114])).astype(np.uint8)
+
+    plate = gray(read_png(out / f"{view}_plate.png"))
+
+    def pose(f: int) -> Keypoints:
+        rgb = np.ascontiguousarray(read_png(out / view / f"{f:04d}.png")[..., :3])
+        return augmg.estimate_pose(rgb, motion_box(plate, gray(rgb), plate, threshold=25))
+
+    kp = pose(CROUCH)
+    context = [((f - CROUCH) / 30.0, pose(f)) for f in range(CROUCH - 3, CROUCH + 4) if f != CROUCH]
+    names, pos = body_positions(graph.clip(JUMP_CLIP))
+    target = pos[CROUCH]
+    height = float(pos[0, :, 1].max() - pos[0, :, 1].min())
+    candidates = graph.augment_candidates(
+        kp, "walk", "jump", candidates=10, max_offset_s=0.5, context=context
+    )
+    assert candidates, "no augmented candidate from the rendered frame"
+    aug_motion, _ = graph.candidate_clip(candidates[0], lead=0)
+    aug_err, _ = _closest(aug_motion, target)
+    plain = graph.cheapest_transition("walk", "jump")
+    plain_err, _ = _closest(graph.transition_clip(plain, lead=0)[0], target)
+    frame = read_png(out / view / f"{CROUCH:04d}.png")[..., :3].copy()
+    write_png(tmp_path / "rendered_keypoints.png", draw_keypoints(frame, kp))
+    print(
+        f"\n{shape} body (look seed {seed}): best {candidates[0]!r}; min pose error to the "
+        f"crouch: augmented {aug_err:.4f} m, plain {plain_err:.4f} m (threshold "
+        f"{0.05 * height:.3f} m)"
+    )
+    assert aug_err <= 0.05 * height
+    assert plain_err > 0.05 * height

@@ -230,6 +230,7 @@ class MotionGraph:
         length_weight: float = 0.25,
         from_frames: tuple[int, int, int] | None = None,
         to_frames: tuple[int, int, int] | None = None,
+        context: list[tuple[float, list[str], _F64, _F64, str | None, _F64 | None]] = ...,
     ) -> list[AugmentCandidate]:
         """Reference points from the 2D match, scored by the enhanced distance (offsets in
         frames); cheapest total first. See ``augmg.MotionGraph.augment_candidates``."""

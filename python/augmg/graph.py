@@ -287,13 +287,16 @@ class MotionGraph(SavedNative):
         length_weight: float = 0.25,
         from_frames: ClipFrames | None = None,
         to_frames: ClipFrames | None = None,
+        context: Sequence[tuple[float, Any]] | None = None,
     ) -> list[AugmentCandidate]:
         """Candidate augmented transitions for the 2D pose ``kp`` of an annotated transition
         frame (a :class:`~augmg.Keypoints` or ``{name: (x, y)}``), cheapest first.
 
         The ``candidates`` best ``match_pose`` frames of the graph's clips (any clip or label;
-        ``camera`` 3x4 or ``viewpoint``, estimated from ``kp`` when both are None) are the
-        reference points w_z. Each is scored by the enhanced distance
+        ``camera`` 3x4, ``viewpoint``, or the camera search when both are None; ``context``
+        the poses of neighbouring video frames as ``[(seconds, keypoints)]``, see
+        :func:`augmg.match_pose`) are the reference points w_z. Each is scored by the
+        enhanced distance
 
             D(A_i -> w_z0) + D(w_z2 -> B_j) + responsiveness * tau * (x + y) / fps
             + match_weight * tau * match_cost
@@ -304,7 +307,7 @@ class MotionGraph(SavedNative):
         the graph, and tau the graph's transition threshold. ``from_frames`` / ``to_frames``
         (clip, start, end) replace a label by frames of one clip.
         """
-        from augmg.pose import _as_keypoints
+        from augmg.pose import _as_keypoints, _context_poses
 
         k = _as_keypoints(kp)
         enter, leave = self._offsets(max_offset_s)
@@ -328,6 +331,7 @@ class MotionGraph(SavedNative):
             float(length_weight),
             from_frames,
             to_frames,
+            _context_poses(context),
         )
 
     def enhanced_candidates(

@@ -554,6 +554,15 @@ def _yaw_class(yaw: float) -> str:
     return "back"
 
 
+def _context_poses(context: Sequence[tuple[float, Any]] | None) -> list[tuple[Any, ...]]:
+    """Context poses ``[(seconds, keypoints)]`` as the native calls take them."""
+    out = []
+    for dt, other in context or ():
+        o = _as_keypoints(other)
+        out.append((float(dt), o.names, o.xy, o.scores, o.format, o.z))
+    return out
+
+
 def match_pose(
     kp: Keypoints | Mapping[str, Sequence[float]],
     clips: Any,
@@ -607,10 +616,7 @@ def match_pose(
     k = _as_keypoints(kp)
     motions = list(clips) if isinstance(clips, (list, tuple)) else [clips]
     cam = None if camera is None else np.ascontiguousarray(np.asarray(camera, dtype=np.float64))
-    around = []
-    for dt, other in context or ():
-        o = _as_keypoints(other)
-        around.append((float(dt), o.names, o.xy, o.scores, o.format, o.z))
+    around = _context_poses(context)
     found = _native.match_pose(
         k.names,
         k.xy,

@@ -18,7 +18,7 @@ use crate::augment::{parse_route_use, quality_dict, PyAugmentCandidate};
 use crate::convert::{matrix, set_fields};
 use crate::errors::{guarded, to_py};
 use crate::motion::PyMotion;
-use crate::pose::{kp_from, parse_view};
+use crate::pose::{context_from, kp_from, parse_view, ContextPose};
 use crate::progress::{progress_of, PyProgress};
 
 /// Largest matrix `distance_matrix` returns (per side).
@@ -345,8 +345,9 @@ impl PyMotionGraph {
     }
 
     /// Candidate two-part transitions for the 2D pose (names, xy, scores as `match_pose`)
-    /// of an annotated transition frame, cheapest enhanced distance first.
-    #[pyo3(signature = (names, xy, scores, from_label, to_label, viewpoint=None, camera=None, candidates=10, max_enter=15, max_leave=15, responsiveness=0.5, match_weight=2.0, format=None, z=None, mapping=None, length_weight=0.25, from_frames=None, to_frames=None))]
+    /// of an annotated transition frame, cheapest enhanced distance first; `context` as
+    /// `match_pose`'s, and without camera or viewpoint the camera search.
+    #[pyo3(signature = (names, xy, scores, from_label, to_label, viewpoint=None, camera=None, candidates=10, max_enter=15, max_leave=15, responsiveness=0.5, match_weight=2.0, format=None, z=None, mapping=None, length_weight=0.25, from_frames=None, to_frames=None, context=Vec::new()))]
     #[allow(clippy::too_many_arguments)]
     fn augment_candidates(
         &self,
@@ -369,9 +370,12 @@ impl PyMotionGraph {
         length_weight: f64,
         from_frames: Option<(usize, usize, usize)>,
         to_frames: Option<(usize, usize, usize)>,
+        context: Vec<ContextPose<'_>>,
     ) -> PyResult<Vec<PyAugmentCandidate>> {
         let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
-        let view = parse_view(camera.as_ref(), viewpoint)?;
+        let around = context_from(context)?;
+        let view =
+            parse_view(camera.as_ref(), viewpoint)?.unwrap_or(augmg_core::pose::MatchView::Search);
         let (from, to) = (
             parse_side(from_label, from_frames),
             parse_side(to_label, to_frames),
@@ -388,15 +392,7 @@ impl PyMotionGraph {
         let overrides = mapping.unwrap_or_default();
         let g = self.graph();
         let routes = guarded(py, || {
-            let view = match view {
-                Some(v) => v,
-                None => augmg_core::pose::MatchView::Viewpoint(
-                    augmg_core::pose::estimate_viewpoint(&kp)
-                        .map_err(|e| GraphError::Invalid(e.to_string()))?
-                        .viewpoint,
-                ),
-            };
-            augment::augment_candidates(&g, &kp, view, &overrides, (&from, &to), &opts)
+            augment::augment_candidates(&g, &kp, &around, view, &overrides, (&from, &to), &opts)
         })?;
         Ok(routes
             .into_iter()

@@ -398,10 +398,7 @@ pub fn match_pose<'py>(
         ))
     })?;
     let kp = kp_from(names, &xy, &scores, format, z.as_ref())?;
-    let around = context
-        .into_iter()
-        .map(|(dt, n, xy, s, f, z)| Ok((dt, kp_from(n, &xy, &s, f.as_deref(), z.as_ref())?)))
-        .collect::<PyResult<Vec<_>>>()?;
+    let around = context_from(context)?;
     let view = parse_view(camera.as_ref(), viewpoint)?.unwrap_or(pose::MatchView::Search);
     let motions: Vec<&augmg_core::motion::Motion> = clips.iter().map(|c| &c.inner).collect();
     let overrides = mapping.unwrap_or_default();
@@ -434,9 +431,17 @@ pub fn match_pose<'py>(
 /// One `match_pose` result: (clip, frame, cost, yaw, pitch, swapped).
 type FoundPose = (usize, usize, f64, f64, f64, bool);
 
+/// Context poses as the core takes them.
+pub(crate) fn context_from(context: Vec<ContextPose<'_>>) -> PyResult<Vec<(f64, Keypoints)>> {
+    context
+        .into_iter()
+        .map(|(dt, n, xy, s, f, z)| Ok((dt, kp_from(n, &xy, &s, f.as_deref(), z.as_ref())?)))
+        .collect()
+}
+
 /// A neighbouring frame's 2D pose for `match_pose`: (seconds from the matched frame, names,
 /// xy, scores, format, z).
-type ContextPose<'py> = (
+pub(crate) type ContextPose<'py> = (
     f64,
     Vec<String>,
     PyReadonlyArray2<'py, f64>,

@@ -6,18 +6,20 @@ use super::enhanced::{enhanced_candidates, Reference};
 use super::options::{AugmentOptions, Side};
 use crate::graph::GraphError;
 use crate::graph::{MotionGraph, Route};
-use crate::pose::{match_pose, Keypoints, MatchClip, MatchView};
+use crate::pose::{match_pose_in_context, Keypoints, MatchClip, MatchView};
 
 fn pose_error(e: crate::pose::PoseError) -> GraphError {
     GraphError::Invalid(e.to_string())
 }
 
 /// The `opts.candidates` frames of the graph's clips (any clip and label) whose projection
-/// for `view` best matches `kp` (thesis §5.2.3.1), lowest match cost first. `overrides` maps
+/// for `view` best matches `kp` (thesis §5.2.3.1), lowest match cost first; `context` holds
+/// the poses of neighbouring video frames (see `match_pose_in_context`). `overrides` maps
 /// body joints to skeleton joints as in `MatchClip::new`.
 pub fn reference_points(
     graph: &MotionGraph,
     kp: &Keypoints,
+    context: &[(f64, Keypoints)],
     view: MatchView,
     overrides: &HashMap<String, String>,
     opts: &AugmentOptions,
@@ -30,8 +32,8 @@ pub fn reference_points(
         .map(|c| MatchClip::new(&c.motion, overrides))
         .collect::<Result<Vec<_>, _>>()
         .map_err(pose_error)?;
-    let found =
-        match_pose(kp, &clips, view, opts.candidates, &opts.matching).map_err(pose_error)?;
+    let found = match_pose_in_context(kp, context, &clips, view, opts.candidates, &opts.matching)
+        .map_err(pose_error)?;
     Ok(found
         .into_iter()
         .map(|c| Reference {
@@ -47,11 +49,12 @@ pub fn reference_points(
 pub fn augment_candidates(
     graph: &MotionGraph,
     kp: &Keypoints,
+    context: &[(f64, Keypoints)],
     view: MatchView,
     overrides: &HashMap<String, String>,
     (from, to): (&Side, &Side),
     opts: &AugmentOptions,
 ) -> Result<Vec<Route>, GraphError> {
-    let references = reference_points(graph, kp, view, overrides, opts)?;
+    let references = reference_points(graph, kp, context, view, overrides, opts)?;
     enhanced_candidates(graph, &references, from, to, opts)
 }
