@@ -226,8 +226,10 @@ def test_rendered_crouch_of_another_body(
 ) -> None:
     """The demonstration from a picture of a body and look the graph's clips were never
     rendered with: the crouch performed by a drawn ``shape`` body (tools/render looks:
-    proportions, clothes, head), on a drawn stage, 480x360, seen from ``azimuth``; BlazePose in the performer's box, matched with no camera and no viewpoint (the
-    camera search) and the poses of the frames either side as context."""
+    proportions, clothes, head) on a drawn stage, 480x360, seen from ``azimuth``; BlazePose
+    in the performer's box (the picture against the empty stage, as a tracker's background
+    gives it), matched with no camera and no viewpoint (the camera search) and the poses of
+    the frames either side as context."""
     pytest.importorskip("bpy")
     from augmg.images import read_png
     from augmg.pose import motion_box
