@@ -118,12 +118,15 @@ def file_settings(scene, path, from_label="walk", to_label="jump"):
     return s
 
 
-def direct(graph, kp, from_label="walk", to_label="jump"):
+def direct(graph, kp, from_label="walk", to_label="jump", context=None):
     """The API's candidates for ``kp``, viewpoint estimated as the add-on does."""
     import augmg
 
     view = augmg.estimate_viewpoint(kp)
-    return graph.augment_candidates(kp, from_label, to_label, viewpoint=view, **OPTIONS), view
+    found = graph.augment_candidates(
+        kp, from_label, to_label, viewpoint=view, context=context, **OPTIONS
+    )
+    return found, view
 
 
 def key_of(c):
@@ -658,7 +661,10 @@ def test_find_from_a_reference_video_frame(blank, addon, graph):
     scene.frame_current = 20
     assert bpy.ops.augmg.augment_find() == {"FINISHED"}
     kp = augmg.estimate_pose_in_video(VIDEO, 30)
-    want, view = direct(graph, kp)
+    # A video frame's neighbours are its context: 3 frames either side over 0.1 s.
+    around = augmg.poses_around(VIDEO, 30)
+    assert [round(dt * 60) for dt, _ in around] == [-6, -4, -2, 2, 4, 6]
+    want, view = direct(graph, kp, context=around)
     result = addon.augment.jobs.scene_set(scene)
     assert [key_of(c) for c in result.candidates] == [key_of(c) for c in want]
     assert_rows_match(s, graph, want)

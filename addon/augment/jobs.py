@@ -189,6 +189,7 @@ class FindJob(jobs.Job):
         self.viewpoint = viewpoint  # None: estimated from the pose
         self.options = dict(options)
         self.keypoints = None
+        self.context = []  # [(seconds, Keypoints)] of the frames around a video pose
         self.candidates = None
         self.thumbnails = None  # RGBA floats, or None when the skeleton has no body model
         self.thumbnail_error = ""
@@ -208,10 +209,20 @@ class FindJob(jobs.Job):
                     f"no person found in {self.pose.where}: {err} (or choose the viewpoint)"
                 ) from None
         self.viewpoint = viewpoint
+        self._stage = 0.65
+        self.check()
+        # A video frame's neighbours settle side, facing and depth (+-0.1 s either side).
+        if self.pose.kind == "VIDEO":
+            self.context = augmg.pose.poses_around(self.pose.path, self.pose.index)
         self._stage = 0.7
         self.check()
         candidates = self.graph.augment_candidates(
-            kp, self.from_label, self.to_label, viewpoint=viewpoint, **self.options
+            kp,
+            self.from_label,
+            self.to_label,
+            viewpoint=viewpoint,
+            context=self.context,
+            **self.options,
         )
         self._stage = 0.9
         self.check()

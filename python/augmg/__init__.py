@@ -22,6 +22,7 @@ from augmg.pose import (
     estimate_viewpoint,
     load_keypoints,
     match_pose,
+    poses_around,
 )
 from augmg.recognition import ActionRecognizer, Evaluation, Recognition
 from augmg.retarget import Retarget, retarget
@@ -59,6 +60,7 @@ __all__ = [
     "load_keypoints",
     "match_pose",
     "PoseMatch",
+    "poses_around",
     "retarget",
 ]
 __version__ = "0.1.0"

@@ -310,6 +310,7 @@ def estimate_pose_in_video(
     frame: int,
     *,
     box: Sequence[float] | None = None,
+    locate: str = "motion",
     gap: int | None = None,
     model: _PathLike = "full",
     refine: int = 2,
@@ -318,40 +319,134 @@ def estimate_pose_in_video(
 ) -> Keypoints:
     """2D pose in frame ``frame`` (display order) of a video at its native size.
 
-    Without ``box``, the crop comes from the largest moving region: gray frames at
-    ``work_width`` pixels wide, double difference against frames ``frame - gap`` and
-    ``frame + gap`` (``gap`` defaults to 0.1 s of frames; single difference at either end of
-    the video); the whole frame when nothing moves. The keypoints' ``box`` is the box used
-    (native pixels), or ``None``.
+    Without ``box``, ``locate`` finds the crop: ``"motion"`` (default) takes the largest
+    moving region (gray frames at ``work_width`` pixels wide, double difference against
+    frames ``frame - gap`` and ``frame + gap``, ``gap`` defaulting to 0.1 s of frames; single
+    difference at either end); ``"track"`` follows the performer through the whole video as
+    recognition does (:func:`augmg.recognition.person_view`: a background model, the biggest
+    steadiest foreground region) and takes its box in that frame, so a limb that keeps still
+    is not cut off (landscape footage: the tracker works at 160x120, where a portrait video
+    leaves the person a few pixels wide). Either falls back to the other, then to the whole
+    frame. The
+    keypoints' ``box`` is the box used (native pixels), or ``None``.
     """
-    from augmg.video import load_video, video_frame_rgb
+    from augmg.video import video_frame_rgb
 
     rgb = video_frame_rgb(path, int(frame))
-    h, w = rgb.shape[:2]
     if box is None:
-        ww = max(16, min(int(work_width), w))
-        wh = max(16, round(ww * h / w))
-        vid = load_video(path, size=(ww, wh), fps=None, gray=True, fit="stretch")
-        n = vid.frame_count
-        if not 0 <= frame < n:
-            raise ValueError(f"{os.fspath(path)}: frame {frame} outside 0..{n - 1}")
-        g = gap if gap is not None else max(1, round(vid.fps / 10))
-        prev_i, next_i = max(0, frame - g), min(n - 1, frame + g)
-        if prev_i == frame:
-            prev_i = next_i
-        if next_i == frame:
-            next_i = prev_i
-        found = motion_box(
-            vid.frames[prev_i], vid.frames[frame], vid.frames[next_i], threshold=threshold
-        )
-        if found is not None:
-            pl = vid.placement
-            x0, y0 = pl.to_source(found[0], found[1])
-            x1, y1 = pl.to_source(found[2], found[3])
-            box = (max(0.0, x0), max(0.0, y0), min(float(w), x1), min(float(h), y1))
+        box = _person_boxes(path, [int(frame)], rgb.shape[1::-1], locate, work_width, gap,
+                            threshold)[0]  # fmt: skip
     kp = estimate_pose(rgb, box, model=model, refine=refine)
     kp.frame = int(frame)
     return kp
+
+
+_Box = tuple[float, float, float, float]
+
+
+def _to_source(vid: Any, found: Sequence[float], size: Sequence[int]) -> _Box | None:
+    pl = vid.placement
+    x0, y0 = pl.to_source(float(found[0]), float(found[1]))
+    x1, y1 = pl.to_source(float(found[2]), float(found[3]))
+    w, h = size
+    out = (max(0.0, x0), max(0.0, y0), min(float(w), x1), min(float(h), y1))
+    return out if out[2] > out[0] + 1 and out[3] > out[1] + 1 else None
+
+
+def _person_boxes(
+    path: _PathLike,
+    frames: Sequence[int],
+    size: Sequence[int],
+    locate: str,
+    work_width: int,
+    gap: int | None,
+    threshold: int,
+) -> list[_Box | None]:
+    """The crop of each frame for :func:`estimate_pose_in_video` (see its ``locate``), in
+    native pixels (``size`` = width, height); None where neither way finds the performer."""
+    from augmg._native import WORKING_SIZE
+    from augmg.recognition import person_view
+    from augmg.video import load_video
+
+    if locate not in ("track", "motion"):
+        raise ValueError(f"locate must be 'track' or 'motion', got {locate!r}")
+
+    def tracked() -> list[_Box | None]:
+        vid = load_video(path, size=WORKING_SIZE, fps=None, gray=True)
+        _check_frames(path, frames, vid.frame_count)
+        try:
+            corners = person_view(vid, fps=vid.fps).corners()
+        except ValueError:  # nobody to follow
+            return [None] * len(frames)
+        return [_to_source(vid, corners[f], size) if f < len(corners) else None for f in frames]
+
+    def moving() -> list[_Box | None]:
+        w, h = size
+        ww = max(16, min(int(work_width), w))
+        vid = load_video(path, size=(ww, max(16, round(ww * h / w))), fps=None, gray=True,
+                         fit="stretch")  # fmt: skip
+        n = vid.frame_count
+        _check_frames(path, frames, n)
+        g = gap if gap is not None else max(1, round(vid.fps / 10))
+        out: list[_Box | None] = []
+        for f in frames:
+            prev_i, next_i = max(0, f - g), min(n - 1, f + g)
+            prev_i = next_i if prev_i == f else prev_i
+            next_i = prev_i if next_i == f else next_i
+            found = motion_box(
+                vid.frames[prev_i], vid.frames[f], vid.frames[next_i], threshold=threshold
+            )
+            out.append(None if found is None else _to_source(vid, found, size))
+        return out
+
+    first, second = (tracked, moving) if locate == "track" else (moving, tracked)
+    boxes = first()
+    if any(b is None for b in boxes):
+        other = second()
+        boxes = [b if b is not None else o for b, o in zip(boxes, other, strict=True)]
+    return boxes
+
+
+def _check_frames(path: _PathLike, frames: Sequence[int], count: int) -> None:
+    for f in frames:
+        if not 0 <= f < count:
+            raise ValueError(f"{os.fspath(path)}: frame {f} outside 0..{count - 1}")
+
+
+def poses_around(
+    path: _PathLike,
+    frame: int,
+    *,
+    seconds: float = 0.1,
+    frames: int = 3,
+    locate: str = "motion",
+    model: _PathLike = "full",
+) -> list[tuple[float, Keypoints]]:
+    """The 2D poses of the frames around ``frame`` of a video as :func:`match_pose`'s
+    ``context``: ``[(seconds from frame, Keypoints)]``, ``frames`` frames either side spread
+    over ``seconds`` (those outside the video left out), each found as
+    :func:`estimate_pose_in_video` finds it (``locate``, ``model``)."""
+    from augmg.video import load_video, video_frame_rgb
+
+    if not (frames >= 0 and 0 < seconds < 60):
+        raise ValueError(f"poses_around needs frames >= 0 and 0 < seconds < 60, got "
+                         f"{frames} and {seconds}")  # fmt: skip
+    probe = load_video(path, size=(16, 16), fps=None, gray=True, fit="stretch")
+    fps, count = probe.fps, probe.frame_count
+    _check_frames(path, [int(frame)], count)
+    step = max(1, round(seconds * fps / max(frames, 1)))
+    picked = [int(frame) + k * step for k in range(-frames, frames + 1) if k != 0]
+    picked = [f for f in picked if 0 <= f < count]
+    if not picked:
+        return []
+    first = video_frame_rgb(path, picked[0])
+    boxes = _person_boxes(path, picked, first.shape[1::-1], locate, 320, None, 12)
+    out = []
+    for f, box in zip(picked, boxes, strict=True):
+        kp = estimate_pose(video_frame_rgb(path, f), box, model=model)
+        kp.frame = f
+        out.append(((f - int(frame)) / fps, kp))
+    return out
 
 
 # --- files, body model, viewpoint ----------------------------------------------------------
