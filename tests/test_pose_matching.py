@@ -196,3 +196,38 @@ def test_angle_cost_stays_selectable(clips: list[augmg.Motion]) -> None:
     kp = _keypoints(clips[clip], frame, cam)
     found = augmg.match_pose(kp, clips, camera=cam, top=1, cost="angles")[0]
     assert (found.clip, found.frame) == (clip, frame) and found.cost < 1e-9
+
+
+VIDEO = DATA / "video" / "pose2sim_single" / "cam01.mp4"
+
+
+def test_poses_around_a_video_frame() -> None:
+    around = augmg.poses_around(VIDEO, 30, seconds=0.1, frames=3)
+    # 60 fps: 3 frames either side, 2 frames apart, over 0.1 s.
+    assert [round(dt * 60) for dt, _ in around] == [-6, -4, -2, 2, 4, 6]
+    assert [kp.frame for _, kp in around] == [24, 26, 28, 32, 34, 36]
+    for _, kp in around:
+        single = augmg.estimate_pose_in_video(VIDEO, kp.frame)
+        np.testing.assert_allclose(kp.xy, single.xy)
+    # At the start the frames before it are left out.
+    assert [kp.frame for _, kp in augmg.poses_around(VIDEO, 1, frames=2)] == [4, 7]
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"seconds": 0.0}, "seconds"),
+        ({"frames": -1}, "frames"),
+        ({"locate": "nose"}, "locate"),
+    ],
+)
+def test_poses_around_refuses_bad_settings(kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        augmg.poses_around(VIDEO, 30, **kwargs)
+
+
+def test_frames_outside_the_video_are_named() -> None:
+    with pytest.raises(ValueError, match="cam01.mp4: frame 100000 outside"):
+        augmg.poses_around(VIDEO, 100000)
+    with pytest.raises(ValueError, match="cam01.mp4: frame indices must be >= 0"):
+        augmg.estimate_pose_in_video(VIDEO, -1, locate="track")
