@@ -622,7 +622,7 @@ class PoseMatch(tuple):  # type: ignore[type-arg]
     ) -> PoseMatch:  # fmt: skip
         self = super().__new__(cls, (int(clip), int(frame), float(cost)))
         self.yaw_deg, self.pitch_deg, self.swapped = float(yaw), float(pitch), bool(swapped)
-        self.viewpoint = _yaw_class(self.yaw_deg) if searched else None
+        self.viewpoint = viewpoint_of_yaw(self.yaw_deg) if searched else None
         return self
 
     @property
@@ -638,7 +638,9 @@ class PoseMatch(tuple):  # type: ignore[type-arg]
         return float(self[2])
 
 
-def _yaw_class(yaw: float) -> str:
+def viewpoint_of_yaw(yaw: float) -> str:
+    """The viewpoint class of a camera ``yaw`` degrees from a person's facing (0 = in front,
+    90 = at their left): ``front`` within 45 degrees, ``left``, ``back`` or ``right``."""
     y = (yaw + 180.0) % 360.0 - 180.0
     if -45.0 < y <= 45.0:
         return "front"

@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from augmg.pose import body_positions
+from augmg.pose import body_positions, viewpoint_of_yaw
 
 from .camera import place_varied_camera
 from .looks import apply_effects, draw_variation, shape_performance
@@ -52,7 +52,6 @@ __all__ = [
     "match_library",
     "plan_pictures",
     "render_pictures",
-    "viewpoint_class",
 ]
 
 #: Frames rendered either side of the pose (at ``MATCH_FPS``).
@@ -186,17 +185,6 @@ def _relative_yaw(points: np.ndarray, names: list[str], camera_location: np.ndar
     return (rel + 180.0) % 360.0 - 180.0
 
 
-def viewpoint_class(yaw_deg: float) -> str:
-    """``front`` / ``left`` / ``back`` / ``right`` of a relative yaw (see the module doc)."""
-    if -45.0 < yaw_deg <= 45.0:
-        return "front"
-    if 45.0 < yaw_deg <= 135.0:
-        return "left"
-    if -135.0 < yaw_deg <= -45.0:
-        return "right"
-    return "back"
-
-
 def render_pictures(
     samples: list[PictureSample], out_dir: str | os.PathLike[str], root: Any = None
 ) -> list[dict[str, Any]]:
@@ -271,7 +259,7 @@ def render_pictures(
                 "camera": (cam @ rescaled @ placed).tolist(),
                 "joint_names": list(names),
                 "joints": np.round(uv, 3).tolist(),
-                "viewpoint": viewpoint_class(yaw),
+                "viewpoint": viewpoint_of_yaw(yaw),
                 "yaw_deg": round(yaw, 2),
                 "face": bool(var.look.face),
                 "shape": var.look.shape,
