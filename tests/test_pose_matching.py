@@ -218,6 +218,8 @@ def test_poses_around_a_video_frame() -> None:
     [
         ({"seconds": 0.0}, "seconds"),
         ({"frames": -1}, "frames"),
+        ({"frames": 10**9}, "frames"),
+        ({"seconds": float("nan")}, "seconds"),
         ({"locate": "nose"}, "locate"),
     ],
 )

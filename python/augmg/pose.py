@@ -428,8 +428,8 @@ def poses_around(
     :func:`estimate_pose_in_video` finds it (``locate``, ``model``)."""
     from augmg.video import load_video, video_frame_rgb
 
-    if not (frames >= 0 and 0 < seconds < 60):
-        raise ValueError(f"poses_around needs frames >= 0 and 0 < seconds < 60, got "
+    if not (0 <= frames <= 60 and 0 < seconds < 60):
+        raise ValueError(f"poses_around needs 0 <= frames <= 60 and 0 < seconds < 60, got "
                          f"{frames} and {seconds}")  # fmt: skip
     probe = load_video(path, size=(16, 16), fps=None, gray=True, fit="stretch")
     fps, count = probe.fps, probe.frame_count
