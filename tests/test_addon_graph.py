@@ -180,7 +180,8 @@ def test_registered_in_the_augmg_tab(blank, addon):
     assert hasattr(bpy.types, "AUGMG_UL_graph_clips") and hasattr(bpy.types, "AUGMG_UL_graph_pairs")
     assert isinstance(bpy.context.scene.augmg_graph, addon.graph.props.AUGMG_PG_graph_settings)
     for cls in addon.graph.ops.classes:
-        if cls.__name__ != "AUGMG_OT_graph_build_cancel" and "save_histogram" not in cls.bl_idname:
+        writes = ("save_histogram", "save_picture")
+        if cls.__name__ != "AUGMG_OT_graph_build_cancel" and not cls.bl_idname.endswith(writes):
             assert cls.bl_options == {"REGISTER", "UNDO"}, cls.bl_idname
     assert addon.common.store.on_load_pre in bpy.app.handlers.load_pre
     # Nothing to walk with, remove, cancel or save yet.
@@ -190,6 +191,7 @@ def test_registered_in_the_augmg_tab(blank, addon):
     assert not bpy.ops.augmg.graph_build_cancel.poll()
     assert not bpy.ops.augmg.graph_save.poll()
     assert not bpy.ops.augmg.graph_save_histogram.poll()
+    assert not bpy.ops.augmg.graph_save_picture.poll()
     assert bpy.ops.augmg.graph_build.poll()
 
 
@@ -250,6 +252,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
     assert ("label", "No graph yet") in log
     assert operators_in(log) == [
         "augmg.graph_save_histogram",
+        "augmg.graph_save_picture",
         "augmg.graph_save",
         "augmg.graph_load",
     ]
@@ -693,6 +696,18 @@ def test_save_and_load_graph_and_save_histogram(blank, addon, tmp_path):
     rows = np.frombuffer(zlib.decompress(idat), np.uint8).reshape(height, 1 + 4 * width)[:, 1:]
     want = np.round(addon.common.images.image_rgba(s.histogram) * 255)
     np.testing.assert_array_equal(rows.reshape(height, width, 4), want.astype(np.uint8))
+
+    # The graph picture: the one augmg draws for this graph, a row per clip.
+    import augmg
+
+    picture, reference = tmp_path / "g.png", tmp_path / "ref.png"
+    before = (len(bpy.data.images), len(bpy.data.actions), len(bpy.data.objects))
+    assert bpy.ops.augmg.graph_save_picture(filepath=str(picture)) == {"FINISHED"}
+    assert (len(bpy.data.images), len(bpy.data.actions), len(bpy.data.objects)) == before
+    addon.common.store.graphs.get(bpy.context.scene).save_png(reference)
+    got = augmg.images.read_png(picture)
+    assert got.shape == (8 + 14 + 8 + 24 + 36 * 2 + 8 + 7 + 8, 1000, 3)
+    assert np.array_equal(got, augmg.images.read_png(reference))
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     s = bpy.context.scene.augmg_graph

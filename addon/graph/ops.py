@@ -233,6 +233,27 @@ class AUGMG_OT_graph_save_histogram(WriteOperator, bpy.types.Operator, ExportHel
         write_png(path, image_rgba(image))
 
 
+class AUGMG_OT_graph_save_picture(WriteOperator, bpy.types.Operator, ExportHelper):
+    """Save a picture of the motion graph as a PNG file: each clip a row of frames coloured by
+    label, the transitions as arcs between them"""
+
+    bl_idname = "augmg.graph_save_picture"
+    bl_label = "Save Graph Picture"
+
+    filename_ext = ".png"
+
+    @classmethod
+    def poll(cls, context):
+        return graphs.available(context.scene)
+
+    @staticmethod
+    def write(context, path):
+        graph = graphs.get(context.scene)
+        if graph is None:
+            raise ValueError("there is no motion graph; build one first")
+        graph.save_png(path)
+
+
 # --------------------------------------------------------------------------------------------
 # Walk
 
@@ -310,5 +331,6 @@ classes = (
     AUGMG_OT_graph_save,
     AUGMG_OT_graph_load,
     AUGMG_OT_graph_save_histogram,
+    AUGMG_OT_graph_save_picture,
     AUGMG_OT_graph_walk,
 )

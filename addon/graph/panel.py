@@ -28,6 +28,7 @@ from .ops import (
     AUGMG_OT_graph_pair_remove,
     AUGMG_OT_graph_save,
     AUGMG_OT_graph_save_histogram,
+    AUGMG_OT_graph_save_picture,
     AUGMG_OT_graph_walk,
 )
 from .props import WALK_OPTIONS, WALK_SETTINGS
@@ -159,6 +160,7 @@ def draw_motion_graph_result(layout, context):
         box.label(text="Distances, log scale: grey all, orange minima, red threshold")
     row = layout.row(align=True)
     row.operator(AUGMG_OT_graph_save_histogram.bl_idname, text="Save Histogram", icon="IMAGE_DATA")
+    row.operator(AUGMG_OT_graph_save_picture.bl_idname, text="Save Picture", icon="NODETREE")
     draw_save_load(layout, AUGMG_OT_graph_save.bl_idname, AUGMG_OT_graph_load.bl_idname, "Graph")
 
 
