@@ -1,21 +1,24 @@
-//! 2D -> 3D matching (thesis §5.2.3.1): project every mocap frame for the viewpoint (or a given
-//! camera), compare the 10 body parts' image angles with the 2D pose, keep the best frames.
+//! 2D -> 3D matching (thesis §5.2.3.1): project every mocap frame for a given camera, a
+//! viewpoint or a camera search, compare the projection with the 2D pose, keep the best frames.
 //!
-//! Cost of a frame: over the parts present in both poses, weighted by the 2D part's score,
-//! `mean(1 - cos(angle difference)) + length_weight * mean((r2d - r3d)^2)`, where `r` is a
-//! part's projected length over the mean part length of that pose (angles are free of scale
-//! and limb length, as the thesis wants; the length term tells a limb pointing at the camera
-//! from one across the image). With only a viewpoint, the camera sits on that side of each
-//! frame's own facing, turned by each of `yaw_offsets` (the class is 90 degrees wide), and the
-//! best offset counts. With neither ([`MatchView::Search`]) the camera circles each frame's
-//! pelvis in `yaw_step` turns at every elevation of `pitches`, and the best turn gives the
-//! viewpoint. The pose network's errors are expected: each part's angle term is capped at
-//! `part_cap` (no single wrong wrist decides), missing joints leave their parts out, and the
-//! 2D pose is also tried with its sides swapped (the network mislabels sides on back views).
-//! Keypoints of neighbouring video frames (`context`, seconds from the matched frame) add their
-//! costs against the clip's frames at the same offsets, seen by the same camera. Neighbouring
-//! frames of one clip within `suppress` frames of a better candidate are dropped, so the list
-//! shows distinct poses.
+//! The default cost ([`MatchCost::Positions`]) expects a pose network's errors: the
+//! projection is scaled and shifted onto the 2D joints (weighted least squares on the trunk,
+//! then on every joint that fit puts within `position_cap`), each joint's distance in units of
+//! the pose's extent is capped, joints the network missed are left out, and the 2D pose is
+//! also read with its sides swapped (networks mislabel sides on back views), at
+//! `swap_penalty`. A given camera also fixes where and how large a frame appears
+//! (`place_weight`). The thesis' cost ([`MatchCost::Angles`]) compares the 10 body parts'
+//! image angles, `mean(min(1 - cos(angle difference), part_cap)) + length_weight *
+//! mean((r2d - r3d)^2)` with `r` a part's projected length over the pose's mean part length.
+//!
+//! With only a viewpoint, the camera sits on that side of each frame's own facing, turned by
+//! each of `yaw_offsets`; with neither ([`MatchView::Search`]) it circles each frame's pelvis
+//! in `yaw_step` turns at every elevation of `pitches`, and the best camera gives the
+//! viewpoint. Keypoints of neighbouring video frames (`context`, seconds from the matched
+//! frame) add their costs against the clip's frames at the same offsets, seen by the same
+//! camera (without a given camera, with `motion_weight` for shifts and scale changes the
+//! camera does not predict). Neighbouring frames of one clip within `suppress` frames of a
+//! better candidate are dropped, so the list shows distinct poses.
 
 use glam::DVec3;
 use rayon::prelude::*;
