@@ -327,8 +327,7 @@ def estimate_pose_in_video(
     steadiest foreground region) and takes its box in that frame, so a limb that keeps still
     is not cut off (landscape footage: the tracker works at 160x120, where a portrait video
     leaves the person a few pixels wide). Either falls back to the other, then to the whole
-    frame. The
-    keypoints' ``box`` is the box used (native pixels), or ``None``.
+    frame. The keypoints' ``box`` is the box used (native pixels), or ``None``.
     """
     from augmg.video import video_frame_rgb
 
@@ -439,11 +438,11 @@ def poses_around(
     picked = [f for f in picked if 0 <= f < count]
     if not picked:
         return []
-    first = video_frame_rgb(path, picked[0])
-    boxes = _person_boxes(path, picked, first.shape[1::-1], locate, 320, None, 12)
+    images = [video_frame_rgb(path, f) for f in picked]
+    boxes = _person_boxes(path, picked, images[0].shape[1::-1], locate, 320, None, 12)
     out = []
-    for f, box in zip(picked, boxes, strict=True):
-        kp = estimate_pose(video_frame_rgb(path, f), box, model=model)
+    for f, rgb, box in zip(picked, images, boxes, strict=True):
+        kp = estimate_pose(rgb, box, model=model)
         kp.frame = f
         out.append(((f - int(frame)) / fps, kp))
     return out
