@@ -190,6 +190,14 @@ def test_bad_context_is_refused(clips: list[augmg.Motion]) -> None:
         augmg.match_pose(kp, clips, context=[(float("nan"), kp)])
 
 
+def test_a_pose_too_large_to_measure_is_an_error(clips: list[augmg.Motion]) -> None:
+    """Finite but enormous pixel positions: an error naming why, never an empty answer."""
+    for xy in (np.full((CORE, 2), 1e308), np.linspace(-1e308, 1e308, 2 * CORE).reshape(CORE, 2)):
+        huge = Keypoints(names=list(BODY_JOINTS), xy=xy, scores=np.ones(CORE), format="body")
+        with pytest.raises(ValueError, match="too large to measure|matching needs at least 3"):
+            augmg.match_pose(huge, clips)
+
+
 def test_angle_cost_stays_selectable(clips: list[augmg.Motion]) -> None:
     clip, frame = 4, 20
     cam = _camera(clips[clip], frame, 45.0, 0.0)

@@ -794,6 +794,13 @@ pub fn match_pose_in_context(
         }
         all.extend(kept);
     }
+    if all.is_empty() && top > 0 && clips.iter().any(|c| c.frames > 0) {
+        return Err(PoseError::Invalid(
+            "no mocap frame could be compared with the 2D pose: its joint positions are too \
+             large to measure"
+                .into(),
+        ));
+    }
     all.sort_by(|a, b| a.cost.total_cmp(&b.cost));
     all.truncate(top);
     Ok(all)
