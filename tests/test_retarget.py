@@ -9,7 +9,14 @@ from pathlib import Path
 import augmg
 import numpy as np
 import pytest
-from augmg.retarget import ROLES, Retarget, load_bone_map, retarget, save_bone_map
+from augmg.retarget import (
+    ROLES,
+    Retarget,
+    find_roles,
+    load_bone_map,
+    retarget,
+    save_bone_map,
+)
 
 SOURCES = {
     "cmu": "mocap/cmu_cgspeed/01_01.bvh",
@@ -113,6 +120,29 @@ def test_rigs_named_like_rigify_or_mixamo_are_found_without_a_bone_map(
     assert err.max() <= 5.0
     # The root's path is scaled by the legs: the rig is in metres x 0.01 of CMU units.
     assert 0.0 < r.scale < 1.0
+
+
+def test_found_roles_name_the_joints_a_retarget_reads_and_take_corrections(
+    data_dir: Path,
+) -> None:
+    walk = _load(data_dir, "deepmimic")
+    roles = find_roles(walk)
+    assert list(roles) == list(ROLES)
+    assert roles["left_knee"] == "left_knee" and roles["right_ankle"] == "right_ankle"
+    # DeepMimic has no wrist or toe joints: the elbow's and ankle's bones end at end sites.
+    assert roles["left_wrist"] == "left_elbow (end)" and roles["left_toe"] == "left_ankle (end)"
+    assert roles["hips"] == "root" and roles["chest"] == "chest"
+    rig = _rig(RIGIFY, _load(data_dir, "cmu"))
+    assert find_roles(rig)["head"] == "DEF-spine.006"
+    fixed = find_roles(rig, {"head": "DEF-spine.005"})
+    assert fixed["head"] == "DEF-spine.005"
+    assert dict(Retarget(walk, rig, {"target": {"head": "DEF-spine.005"}}).mapping())[
+        "DEF-spine.004"
+    ].startswith("neck")
+    with pytest.raises(ValueError, match="unknown role"):
+        find_roles(rig, {"noggin": "DEF-spine.006"})
+    with pytest.raises(ValueError, match="does not have"):
+        find_roles(rig, {"head": "Noggin"})
 
 
 def test_bone_maps_round_trip_through_json_and_name_bad_entries(

@@ -80,6 +80,10 @@ def load_deepmimic(path: str | PathLike[str], urdf: str | PathLike[str]) -> Moti
 
 RETARGET_ROLES: list[str]
 
+def retarget_roles(
+    motion: Motion, overrides: dict[str, str] | None = None
+) -> list[tuple[str, str | None]]: ...
+
 @final
 class Retarget:
     def __new__(

@@ -16,10 +16,18 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from augmg import _args
-from augmg._native import RETARGET_ROLES, Motion
+from augmg._native import RETARGET_ROLES, Motion, retarget_roles
 from augmg._native import Retarget as _Retarget
 
-__all__ = ["ROLES", "BoneMap", "Retarget", "load_bone_map", "retarget", "save_bone_map"]
+__all__ = [
+    "ROLES",
+    "BoneMap",
+    "Retarget",
+    "find_roles",
+    "load_bone_map",
+    "retarget",
+    "save_bone_map",
+]
 
 ROLES: tuple[str, ...] = tuple(RETARGET_ROLES)
 
@@ -76,6 +84,15 @@ class Retarget:
     def scale(self) -> float:
         """Target legs' length over the source's: the scale of the root's path."""
         return self._native.scale
+
+
+def find_roles(motion: Motion, overrides: Mapping[str, str] | None = None) -> dict[str, str | None]:
+    """The joint every role of :data:`ROLES` is found at in ``motion``'s skeleton (by the name
+    rules and ``overrides``, role -> joint name): what a retarget reads, to show or correct.
+    A point at the end of a bone reads ``"<joint> (end)"``; ``None`` is a toe the skeleton
+    does not have. Errors name the roles that could not be found."""
+    clean = _side({"target": overrides or {}}, "target")
+    return dict(retarget_roles(motion, clean))
 
 
 def retarget(

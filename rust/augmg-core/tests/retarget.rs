@@ -106,12 +106,15 @@ fn every_mapped_bone_points_within_five_degrees_of_the_source_bone_and_the_root_
                     );
                 }
             }
+            // The hips follow the source's path scaled by the legs, raised or lowered by one
+            // height for the whole motion ...
             let (sh, oh) = (
                 track(a, Point::Joint(ka.hips)),
                 track(&out, Point::Joint(kb.hips)),
             );
+            let lift = oh[0].y - sh[0].y * r.scale();
             for f in 0..a.frame_count() {
-                let want = sh[f] * r.scale();
+                let want = sh[f] * r.scale() + DVec3::Y * lift;
                 assert!(
                     (oh[f] - want).length() <= 1e-6 * want.length().max(1.0),
                     "{} -> {}: hips at {} for {} at frame {f}",
@@ -121,6 +124,31 @@ fn every_mapped_bone_points_within_five_degrees_of_the_source_bone_and_the_root_
                     want
                 );
             }
+            // ... so that its ankles stand as high where the source's are planted as the
+            // target clip's own do where they are planted.
+            let stance = |m: &Motion, k: &BodyKeys, on: &Motion, ko: &BodyKeys| {
+                let (mut sum, mut n) = (0.0, 0usize);
+                for side in 0..2 {
+                    let mine = track(m, Point::Joint(k.leg[side][2]));
+                    let others = track(on, Point::Joint(ko.leg[side][2]));
+                    for f in planted_frames(m, &mine) {
+                        sum += others[f].y;
+                        n += 1;
+                    }
+                }
+                sum / n.max(1) as f64
+            };
+            let low = |m: &Motion, k: &BodyKeys| stance(m, k, m, k);
+            let got = stance(a, &ka, &out, &kb);
+            let height = 2.0 * kb.leg_length(b.skeleton()); // about the standing height
+            let off = (got - low(b, &kb)).abs() / height;
+            eprintln!("{} -> {}: planted ankles {off:.4} x height", a.name, b.name);
+            assert!(
+                off <= 0.02,
+                "{} -> {}: planted ankles {off:.3} x height off the target's own",
+                a.name,
+                b.name
+            );
         }
     }
 }
@@ -148,6 +176,17 @@ fn skate(source: &Motion, k: &BodyKeys, out: &Motion, ko: &BodyKeys, scale: f64)
     }
     assert!(n > 20, "{}: only {n} planted frames", source.name);
     (s / n as f64, o / n as f64)
+}
+
+/// Frames an ankle (`track` of motion `m`) is planted on: within 3% of the height of its
+/// lowest and slower than 15% of the height per second across the up (Y) axis.
+fn planted_frames(m: &Motion, track: &[DVec3]) -> Vec<usize> {
+    let h = m.skeleton().rest_extent(1);
+    let floor = track.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    let flat = |v: DVec3| DVec3::new(v.x, 0.0, v.z).length() * m.fps();
+    (1..track.len())
+        .filter(|&f| track[f].y <= floor + 0.03 * h && flat(track[f] - track[f - 1]) <= 0.15 * h)
+        .collect()
 }
 
 /// CMU 07_02 (a person's walk, on iClone's skeleton) onto every other shared skeleton. Open

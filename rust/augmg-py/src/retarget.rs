@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use augmg_core::retarget::{BoneMap, Retarget, ROLES};
+use augmg_core::retarget::{BodyKeys, BoneMap, Retarget, ROLES};
 use pyo3::prelude::*;
 
 use crate::errors::guarded;
@@ -62,9 +62,31 @@ impl PyRetarget {
     }
 }
 
-/// Registers the retarget class and its role names.
+/// The joint the name rules (and `overrides`, role -> joint name) find for every role of
+/// `ROLES` in `motion`'s skeleton, in that order (`None`: a toe it does not have).
+#[pyfunction]
+#[pyo3(signature = (motion, overrides=None))]
+fn retarget_roles(
+    py: Python<'_>,
+    motion: &PyMotion,
+    overrides: Option<HashMap<String, String>>,
+) -> PyResult<Vec<(String, Option<String>)>> {
+    let skeleton = motion.inner.skeleton();
+    guarded(py, || {
+        let keys = BodyKeys::find(skeleton, &overrides.unwrap_or_default())?;
+        Ok::<_, augmg_core::motion::MotionError>(
+            keys.roles(skeleton)
+                .into_iter()
+                .map(|(role, joint)| (role.to_string(), joint))
+                .collect(),
+        )
+    })
+}
+
+/// Registers the retarget class, its role names and the role finder.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRetarget>()?;
+    m.add_function(wrap_pyfunction!(retarget_roles, m)?)?;
     m.add("RETARGET_ROLES", ROLES.to_vec())?;
     Ok(())
 }

@@ -94,7 +94,7 @@ pub fn normalize_name(name: &str) -> String {
 
 /// Side-free stems for each sided joint, in priority order. The shoulder prefers `arm` and
 /// `upperarm` (CMU and Mixamo call the clavicle `LeftShoulder` and the shoulder `LeftArm`),
-/// the elbow `elbow`/`forearm`, the knee `knee`/`leg`/`calf`/`shin`.
+/// the elbow `elbow`/`forearm`, the knee `knee`/`leg`/`calf`/`shin`, the toe `toe`/`ball` (game rigs' `ball_l`).
 fn sided_stems(joint: &str) -> &'static [&'static str] {
     match joint {
         "shoulder" => &["arm", "upperarm", "shoulder"],
@@ -111,6 +111,7 @@ fn sided_stems(joint: &str) -> &'static [&'static str] {
             "footindex",
             "toe0",
             "toetip",
+            "ball",
         ],
         "heel" => &["heel"],
         "eye" => &["eye"],
@@ -289,6 +290,30 @@ mod tests {
         );
         assert_eq!(source_name(&m, &n, "left_hip").unwrap(), "thigh.L");
         assert_eq!(source_name(&m, &n, "left_knee").unwrap(), "shin.L");
+    }
+
+    #[test]
+    fn game_rig_names() {
+        let n = names(&[
+            "pelvis",
+            "upperarm_l",
+            "upperarm_twist_01_l",
+            "lowerarm_l",
+            "hand_l",
+            "thigh_r",
+            "calf_r",
+            "foot_r",
+            "ball_r",
+        ]);
+        let m = map_names(&n, &HashMap::new());
+        let found = |j| source_name(&m, &n, j).unwrap();
+        assert_eq!(found("left_shoulder"), "upperarm_l");
+        assert_eq!(found("left_elbow"), "lowerarm_l");
+        assert_eq!(found("left_wrist"), "hand_l");
+        assert_eq!(found("right_hip"), "thigh_r");
+        assert_eq!(found("right_knee"), "calf_r");
+        assert_eq!(found("right_ankle"), "foot_r");
+        assert_eq!(found("right_toe"), "ball_r");
     }
 
     #[test]

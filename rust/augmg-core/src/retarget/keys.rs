@@ -304,6 +304,31 @@ impl BodyKeys {
         Ok(keys)
     }
 
+    /// The joint found for every role of [`ROLES`], in that order, by name: a point at the
+    /// end of a bone is `"<joint> (end)"`; `None` for a toe the skeleton does not have.
+    pub fn roles(&self, skeleton: &Skeleton) -> Vec<(&'static str, Option<String>)> {
+        let joints = skeleton.joints();
+        let name = |p: Point| match p {
+            Point::Joint(j) => joints[j].name.clone(),
+            Point::EndSite(j) => format!("{} (end)", joints[j].name),
+        };
+        let [l, r] = [0, 1].map(|k| {
+            let arm = self.arm[k].map(name);
+            let leg = self.leg[k].map(|j| joints[j].name.clone());
+            (arm, leg, self.toe[k].map(name))
+        });
+        let found = [
+            Some(joints[self.hips].name.clone()),
+            Some(joints[self.chest].name.clone()),
+            Some(name(self.head)),
+        ]
+        .into_iter()
+        .chain((0..3).flat_map(|i| [Some(l.0[i].clone()), Some(r.0[i].clone())]))
+        .chain((0..3).flat_map(|i| [Some(l.1[i].clone()), Some(r.1[i].clone())]))
+        .chain([l.2, r.2]);
+        ROLES.iter().copied().zip(found).collect()
+    }
+
     /// The chains every body has must run down the hierarchy.
     fn check(&self, skeleton: &Skeleton) -> Result<(), MotionError> {
         let found: Vec<ChainKind> = self.chains(skeleton).into_iter().map(|c| c.0).collect();

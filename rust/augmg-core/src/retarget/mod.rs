@@ -11,7 +11,10 @@
 //! their parent. Nothing depends on the
 //! source's rest pose or rotations: only its joint positions are read, so the result is the
 //! same for any rest pose of the source. The hips follow the source's path scaled by the
-//! ratio of the legs' lengths, turned from the source's up axis to the target's.
+//! ratio of the legs' lengths, turned from the source's up axis to the target's, and raised
+//! or lowered by one height for the whole motion so that its planted ankles stand as high
+//! as the target motion's own do ([`planted_height`]): feet stay on the floor whatever the
+//! two skeletons' ankle heights and hip layouts.
 
 mod keys;
 
@@ -128,6 +131,9 @@ pub struct Retarget {
     target_up: DVec3,
     /// Target legs' length over the source's.
     scale: f64,
+    /// How high the target's planted ankles stand along `target_up` ([`planted_height`] over
+    /// the target motion's frames).
+    target_ankles: f64,
 }
 
 /// Each point's share of the chain's length at rest (evenly spaced if it has none).
@@ -169,11 +175,7 @@ pub fn planted(
         (a.min(h), b.max(h))
     });
     let body = (hi - lo).max(1e-9);
-    let mut heights: Vec<f64> = (0..frames)
-        .flat_map(|f| feet.iter().map(move |&j| pos[f * n + j].dot(up)))
-        .collect();
-    heights.sort_by(f64::total_cmp);
-    let floor = heights.get(heights.len() / 20).copied().unwrap_or(0.0);
+    let floor = planted_height(n, pos, up, feet);
     (0..frames)
         .map(|f| {
             feet.iter()
@@ -186,6 +188,17 @@ pub fn planted(
                 .collect()
         })
         .collect()
+}
+
+/// How high planted feet stand along `up`: the lowest 5% of the heights of joints `feet`
+/// (of `n`) over the frames of `pos` (frame-major; 0 without frames).
+pub fn planted_height(n: usize, pos: &[DVec3], up: DVec3, feet: &[usize]) -> f64 {
+    let mut heights: Vec<f64> = pos
+        .chunks_exact(n.max(1))
+        .flat_map(|f| feet.iter().map(move |&j| f[j].dot(up)))
+        .collect();
+    heights.sort_by(f64::total_cmp);
+    heights.get(heights.len() / 20).copied().unwrap_or(0.0)
 }
 
 /// The world axis (signed) nearest to `v`.
@@ -266,6 +279,7 @@ impl Retarget {
             }
         };
         let (ref_world, ref_pos) = reference.world_transforms();
+        let target_motion = target;
         let target = target.skeleton();
         let named = |what: &str, e: MotionError| MotionError::Invalid(format!("{what}: {e}"));
         let source_keys =
@@ -351,6 +365,12 @@ impl Retarget {
         let rest_frames = [rest_frames[0], rest_frames[1]];
         let target_up = snap(ref_pos[target_keys.chest] - ref_pos[target_keys.hips]);
         let root_to_hips = ref_pos[target_keys.hips] - ref_pos[0];
+        let target_ankles = planted_height(
+            target.len(),
+            &target_motion.world_transforms().1,
+            target_up,
+            &target_keys.leg.map(|l| l[2]),
+        );
         let (leg_s, leg_t) = (
             source_keys.leg_length(source),
             target_keys.leg_length(target),
@@ -377,6 +397,7 @@ impl Retarget {
             root_to_hips,
             target_up,
             scale: leg_t / leg_s,
+            target_ankles,
         })
     }
 
@@ -441,7 +462,9 @@ impl Retarget {
             )));
         }
         let (rot, pos) = motion.world_transforms();
-        let turn = DQuat::from_rotation_arc(self.source_up(&pos), self.target_up);
+        let up = self.source_up(&pos);
+        let turn = DQuat::from_rotation_arc(up, self.target_up);
+        let ankles = self.source_keys.leg.map(|l| l[2]);
         let (ns, nt) = (self.source.len(), self.target.len());
         let mut translations = vec![DVec3::ZERO; motion.frame_count() * nt];
         let mut rotations = vec![DQuat::IDENTITY; motion.frame_count() * nt];
@@ -459,6 +482,20 @@ impl Retarget {
                 tr.copy_from_slice(&self.reference.2);
                 tr[0] = self.scale * (turn * pose.pos[self.source_keys.hips]) - self.root_to_hips;
             });
+        // One height for the whole motion puts the planted ankles where the target's stand.
+        let feet = self.target_keys.leg.map(|l| l[2]);
+        let aimed = Motion::new(
+            motion.name.clone(),
+            self.target.clone(),
+            motion.fps(),
+            translations.clone(),
+            rotations.clone(),
+        )?;
+        let low = planted_height(nt, &aimed.world_transforms().1, self.target_up, &feet);
+        let lift = (self.target_ankles - low) * self.target_up;
+        for tr in translations.chunks_exact_mut(nt) {
+            tr[0] += lift;
+        }
         let out = Motion::new(
             motion.name.clone(),
             self.target.clone(),
@@ -469,10 +506,7 @@ impl Retarget {
         if !foot_lock {
             return Ok(out);
         }
-        let up = self.source_up(&pos);
-        let ankles = self.source_keys.leg.map(|l| l[2]);
         let contacts = planted(&self.source, &pos, motion.fps(), up, &ankles);
-        let feet = self.target_keys.leg.map(|l| l[2]);
         let every = vec![true; motion.frame_count()];
         lock_feet(&out, &feet, &contacts, &every, 0, &mut rotations);
         Motion::new(
