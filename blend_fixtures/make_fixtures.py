@@ -241,6 +241,7 @@ def _scene_with_work(rig, arm, head, spine):
 
 
 def _save(path):
+    bpy.context.preferences.filepaths.save_version = 0  # no .blend1 backups
     bpy.ops.wm.save_as_mainfile(filepath=str(path), compress=True)
     print(f"wrote {path} ({path.stat().st_size} bytes, Blender {bpy.app.version_string})")
 
