@@ -740,3 +740,32 @@ def test_undo_and_redo_of_a_search(blank, addon, graph, keypoints_file):
     assert addon.augment.jobs.usable(bpy.context.scene)
     assert bpy.ops.augmg.augment_accept(index=0) == {"FINISHED"}
     assert len(graph.augmented()) == 1
+
+
+def test_preview_retargets_onto_the_artists_character(blank, addon, graph, keypoints_file):
+    from test_addon_fixtures import CHARACTERS, FIXTURES, limb_error
+
+    bpy = blank
+    scene = bpy.context.scene
+    with bpy.data.libraries.load(str(FIXTURES / "rigify_style.blend")) as (src, dst):
+        dst.objects = ["Rig", "Rig_Body"]  # appended: the fixture file is only read
+    for obj in dst.objects:
+        scene.collection.objects.link(obj)
+    rig = bpy.data.objects["Rig"]
+    for o in scene.objects:
+        o.select_set(o == rig)
+    bpy.context.view_layer.objects.active = rig
+    use_graph(addon, scene, graph)
+    s = file_settings(scene, keypoints_file)
+    assert bpy.ops.augmg.augment_find() == {"FINISHED"}
+    c = addon.augment.jobs.scene_set(scene).candidates[0]
+    s.lead, s.frame_start = 6, 1
+    with pytest.raises(RuntimeError, match="has no bones named"):
+        bpy.ops.augmg.augment_preview()
+    s.retarget = True
+    actions_before = set(bpy.data.actions)
+    assert bpy.ops.augmg.augment_preview() == {"FINISHED"}
+    assert len(set(bpy.data.actions) - actions_before) == 2
+    assert rig.animation_data.action.name.startswith("Augmented walk-jump")
+    motion, _ = graph.candidate_clip(c, 6)
+    assert limb_error(bpy, rig, motion, CHARACTERS["rigify_style.blend"][2]) <= 5.0

@@ -8,6 +8,7 @@ on the floor where the source's are planted, and every datablock that was there 
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import shutil
@@ -178,25 +179,17 @@ def test_a_walk_lands_on_the_artists_character_and_nothing_else_changes(
 
     graph = addon.common.store.graphs.in_memory(bpy.context.scene)
     walk = graph.walk_detailed(["walk"], [4], seed=1).motion
-    src = source_positions(walk)
-    joint = {n: i for i, n in enumerate(walk.joint_names)}
-    bones = rig.pose.bones
-    rest = rig.data.bones
-    frames = range(walk.frame_count)
-    worst = 0.0
-    ankle_z = {f: [] for f in feet}
-    start = bpy.context.scene.augmg_graph.frame_start
-    for f in frames:
-        bpy.context.scene.frame_set(start + f)
-        for (a, b), (first, last) in chains.items():
-            want = src[f, joint[b]] - src[f, joint[a]]
-            got = np.array(bones[last].tail) - np.array(bones[first].head)
-            cos = want @ got / np.linalg.norm(want) / np.linalg.norm(got)
-            worst = max(worst, math.degrees(math.acos(min(1.0, max(-1.0, cos)))))
-        for foot in feet:
-            ankle_z[foot].append(bones[foot].head[2])
+    worst = limb_error(bpy, rig, walk, chains)
     assert worst <= 5.0, f"a limb points {worst:.1f} deg off the source's"
 
+    src = source_positions(walk)
+    joint = {n: i for i, n in enumerate(walk.joint_names)}
+    rest = rig.data.bones
+    ankle_z = {foot: [] for foot in feet}
+    for f in range(walk.frame_count):
+        bpy.context.scene.frame_set(1 + f)
+        for foot in feet:
+            ankle_z[foot].append(rig.pose.bones[foot].head[2])
     height = max(b.head_local[2] for b in rest) - min(b.head_local[2] for b in rest)
     src_height = float(walk.rest_height())
     for foot, side in zip(feet, ("left_ankle", "right_ankle"), strict=True):
@@ -207,3 +200,141 @@ def test_a_walk_lands_on_the_artists_character_and_nothing_else_changes(
         # 1.2-1.5% of the height; the source's planted ankles themselves vary up to 3%.)
         off = np.abs(z[on] - rest[foot].head_local[2]) / height
         assert off.max() < 0.02, f"{foot} {off.max():.3f} x height off the floor when planted"
+
+
+def limb_error(bpy, rig, source, chains, frame_start=1):
+    """Worst angle (degrees) over every frame between each source bone (joints ``a`` -> ``b``
+    of ``source``, BVH axes) and the rig's chain (``first`` bone's head -> ``last``'s tail)."""
+    src = source_positions(source)
+    joint = {n: i for i, n in enumerate(source.joint_names)}
+    worst = 0.0
+    for f in range(source.frame_count):
+        bpy.context.scene.frame_set(frame_start + f)
+        for (a, b), (first, last) in chains.items():
+            want = src[f, joint[b]] - src[f, joint[a]]
+            bones = rig.pose.bones
+            got = np.array(bones[last].tail) - np.array(bones[first].head)
+            cos = want @ got / np.linalg.norm(want) / np.linalg.norm(got)
+            worst = max(worst, math.degrees(math.acos(min(1.0, max(-1.0, cos)))))
+    return worst
+
+
+def test_find_bones_lists_the_roles_and_corrections_reach_the_retarget(blank, addon, tmp_path):
+    bpy = blank
+    open_copy(bpy, tmp_path, "character.blend")
+    rig = bpy.data.objects["Hero"]
+    select(bpy, rig)
+    settings = bpy.context.scene.augmg_retarget
+    assert bpy.ops.augmg.retarget_find_bones() == {"FINISHED"}
+    roles = {item.role: item.bone for item in settings.roles}
+    assert settings.armature == "Hero"
+    assert roles["hips"] == "pelvis" and roles["chest"] == "spine_03"
+    assert (roles["left_shoulder"], roles["left_elbow"], roles["left_wrist"]) == (
+        "upperarm_l",
+        "lowerarm_l",
+        "hand_l",
+    )
+    assert (roles["right_knee"], roles["right_ankle"], roles["right_toe"]) == (
+        "calf_r",
+        "foot_r",
+        "ball_r",
+    )
+    build_walk_graph(bpy)
+    select(bpy, rig)
+    # Corrections in the list: the left elbow is the wrist and the wrist the finger, so the
+    # upper arm's chain runs from the shoulder to the hand and follows the source's upper arm.
+    listed = {item.role: item for item in settings.roles}
+    listed["left_elbow"].bone, listed["left_wrist"].bone = "hand_l", "index_01_l"
+    assert bpy.ops.augmg.graph_walk(sequence="walk:2", seed=1, retarget=True) == {"FINISHED"}
+    graph = addon.common.store.graphs.in_memory(bpy.context.scene)
+    walk = graph.walk_detailed(["walk"], [2], seed=1).motion
+    corrected = {("left_shoulder", "left_elbow"): ("upperarm_l", "lowerarm_l")}
+    assert limb_error(bpy, rig, walk, corrected) <= 5.0
+    # Saved as a bone map file, read back by a scene with an empty list.
+    path = tmp_path / "hero.json"
+    assert bpy.ops.augmg.retarget_save_map(filepath=str(path)) == {"FINISHED"}
+    saved = json.loads(path.read_text())
+    assert saved["target"]["left_elbow"] == "hand_l" and saved["target"]["hips"] == "pelvis"
+    assert saved["target"]["left_wrist"] == "index_01_l"
+    settings.roles.clear()
+    settings.bone_map_file = str(path)
+    assert addon.common.bone_map.bone_map(bpy.context.scene, rig) == saved
+    # A bone that cannot play the role is refused, naming it, and nothing changes.
+    bpy.context.scene.augmg_retarget.bone_map_file = ""
+    assert bpy.ops.augmg.retarget_find_bones() == {"FINISHED"}
+    next(item for item in settings.roles if item.role == "left_elbow").bone = "spine_02"
+    before = datablocks(bpy)
+    with pytest.raises(RuntimeError, match="hierarchy|spine_02"):
+        bpy.ops.augmg.graph_walk(sequence="walk:2", seed=1, retarget=True)
+    assert datablocks(bpy) == before
+
+
+def test_roles_the_names_miss_are_listed_to_pick(blank, addon, tmp_path):
+    bpy = blank
+    open_copy(bpy, tmp_path, "character.blend")
+    rig = bpy.data.objects["Hero"]
+    rig.data.bones["calf_l"].name = "LegLowerA"  # a name no rule knows
+    select(bpy, rig)
+    settings = bpy.context.scene.augmg_retarget
+    assert bpy.ops.augmg.retarget_find_bones() == {"FINISHED"}  # with a warning
+    roles = {item.role: item for item in settings.roles}
+    assert len(roles) == len(addon.common.native.augmg().RETARGET_ROLES)
+    assert roles["left_knee"].bone == ""
+    roles["left_knee"].bone = "LegLowerA"
+    assert bpy.ops.augmg.retarget_find_bones() == {"FINISHED"}
+    roles = {item.role: item for item in settings.roles}
+    assert (roles["left_knee"].bone, roles["left_ankle"].bone) == ("LegLowerA", "foot_l")
+    assert roles["hips"].bone == "pelvis"  # found again by the names
+
+
+def test_apply_bvh_retargets_onto_the_rigify_style_rig(blank, addon, tmp_path):
+    bpy = blank
+    open_copy(bpy, tmp_path, "rigify_style.blend")
+    rig = bpy.data.objects["Rig"]
+    select(bpy, rig)
+    before = datablocks(bpy)
+    path = BVH / "humanoid3d_walk.bvh"
+    with pytest.raises(RuntimeError, match="has no bones named"):
+        bpy.ops.augmg.apply_mocap(filepath=str(path))
+    assert datablocks(bpy) == before
+    assert bpy.ops.augmg.apply_mocap(filepath=str(path), retarget=True, frame_start=5) == {
+        "FINISHED"
+    }
+    assert rig.animation_data.action.name == "humanoid3d_walk"
+    after = datablocks(bpy)
+    assert set(after["actions"]) == set(before["actions"]) | {"humanoid3d_walk"}
+    for old, (_fake, keys) in before["actions"].items():
+        assert after["actions"][old][1] == keys
+    source = addon.common.native.load_motion(str(path))
+    chains = CHARACTERS["rigify_style.blend"][2]
+    assert limb_error(bpy, rig, source, chains, frame_start=5) <= 5.0
+
+
+def test_the_retarget_panel_lists_the_found_bones_to_pick(blank, addon, tmp_path):
+    from ui_recorder import Recorder, draw, icons, labels_in, operators_in
+
+    bpy = blank
+    open_copy(bpy, tmp_path, "rigify_style.blend")
+    rig = bpy.data.objects["Rig"]
+    select(bpy, rig)
+    panel = bpy.types.AUGMG_PT_retarget
+    assert panel.bl_parent_id == "AUGMG_PT_armature_motion" and panel.poll(bpy.context)
+    log = draw(bpy, panel, bpy.context)
+    assert operators_in(log) == ["augmg.retarget_find_bones", "augmg.retarget_save_map"]
+    assert not any(e[0] == "list" for e in log)  # nothing found yet
+    assert not bpy.ops.augmg.retarget_save_map.poll()
+    assert bpy.ops.augmg.retarget_find_bones() == {"FINISHED"}
+    log = draw(bpy, panel, bpy.context)
+    assert ("list", "AUGMG_UL_retarget_roles", "roles") in log
+    settings = bpy.context.scene.augmg_retarget
+    rows = []
+    for item in settings.roles:
+        row = Recorder(icons(bpy), rows)
+        addon.mocap.panel.AUGMG_UL_retarget_roles.draw_row(bpy.context, row, item, "BONE_DATA", 0)
+    assert rows.count(("prop_search", "bone", "bones")) == len(settings.roles)
+    # Rigify's head bone is DEF-spine.006.
+    assert "Head" in labels_in(rows) and settings.roles["head"].bone == "DEF-spine.006"
+    # Another armature active: the list says whose bones it shows.
+    bpy.ops.object.armature_add()
+    log = draw(bpy, panel, bpy.context)
+    assert any("Bones of Rig" in text for text in labels_in(log))

@@ -33,6 +33,12 @@ class Recorder:
         assert icon in self.icons, icon
         self.log.append(("prop", name))
 
+    def prop_search(self, data, name, search_data, search_name, text=None, icon="NONE", **kw):
+        assert name in data.bl_rna.properties.keys(), name
+        assert search_name in search_data.bl_rna.properties.keys(), search_name
+        assert icon in self.icons, icon
+        self.log.append(("prop_search", name, search_name))
+
     def label(self, text="", icon="NONE"):
         assert icon in self.icons, icon
         self.log.append(("label", text))

@@ -159,10 +159,13 @@ class AUGMG_OT_augment_discard(bpy.types.Operator):
         return jobs.done(self, f"Discarded augmented transition #{self.id}")
 
 
-def write_preview(scene, obj, graph, candidate, name, lead, frame_start=1, use_fps_scale=False):
+def write_preview(
+    scene, obj, graph, candidate, name, lead, frame_start=1, use_fps_scale=False, retarget=False
+):
     """The candidate's clip and the plain graph's cheapest transition between its labels (when
     there is one) onto ``obj`` as new Actions (the candidate's ends up active), with timeline
-    markers at their blends. Returns (candidate's Action, plain Action or None, markers).
+    markers at their blends; ``retarget``: played on ``obj``'s own bones. Returns
+    (candidate's Action, plain Action or None, markers).
 
     On failure the armature, the Actions and the markers are as before."""
     k = int(graph.window)
@@ -177,7 +180,7 @@ def write_preview(scene, obj, graph, candidate, name, lead, frame_start=1, use_f
     if plain_clip is not None:
         named.append((f"{PREFIX}plain blend", plain_clip[1]))
     labels = f"{candidate.from_label}-{candidate.to_label}"
-    options = {"frame_start": frame_start, "use_fps_scale": use_fps_scale}
+    options = {"frame_start": frame_start, "use_fps_scale": use_fps_scale, "retarget": retarget}
     with actions.writing(scene, obj, **options) as writer:
         scale = writer.time_scale(float(aug_motion.fps))
         named = [(n, int(frame_start + round(f * scale))) for n, f in named]
@@ -251,6 +254,7 @@ class AUGMG_OT_augment_preview(_RowOperator, bpy.types.Operator):
                 s.lead,
                 frame_start=s.frame_start,
                 use_fps_scale=s.use_fps_scale,
+                retarget=s.retarget,
             )
         except Exception as err:
             return jobs.fail(self, err)

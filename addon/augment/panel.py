@@ -146,6 +146,7 @@ def draw_augment_candidates(layout, context):
     col.prop(s, "lead")
     col.prop(s, "frame_start")
     col.prop(s, "use_fps_scale")
+    col.prop(s, "retarget")
     draw_target_hint(layout, context)
     row = layout.row(align=True)
     op = row.operator(AUGMG_OT_augment_preview.bl_idname, text="Preview", icon="PLAY")

@@ -97,7 +97,7 @@ class AUGMG_PG_augment_candidate(bpy.types.PropertyGroup):
 
 
 @with_options(
-    output_options("a preview's first frame", "previews", scene=False),
+    output_options("a preview's first frame", "previews", scene=False, retarget=True),
     item_list(
         "found", AUGMG_PG_augment_candidate, "found_index", "Active Candidate", options=set()
     ),
@@ -153,7 +153,7 @@ class AUGMG_PG_augment_settings(bpy.types.PropertyGroup):
         "Where the camera of the transition frame stands relative to the person",
     )
 
-    # Preview options (with the start frame and Scale FPS of output_options).
+    # Preview options (with the start frame, Scale FPS and Retarget of output_options).
     lead: count(
         "Lead", "Frames of the From motion before and of the To motion after a preview", 10, 0, 60
     )

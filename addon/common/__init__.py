@@ -1,10 +1,11 @@
-"""What every section of the add-on shares: Actions and walk writing, armatures, maths, axes,
-scene and frame-rate helpers, markers, jobs, the in-memory stores, shared option groups,
-images, and the one accessor of the ``augmg`` library (:mod:`.native`)."""
+"""What every section of the add-on shares: Actions and walk writing, armatures, the retarget
+bone map, maths, axes, scene and frame-rate helpers, markers, jobs, the in-memory stores,
+shared option groups, images, and the one accessor of the ``augmg`` library (:mod:`.native`)."""
 
 from . import (
     actions,
     armature,
+    bone_map,
     clips,
     files,
     graphs,
@@ -38,5 +39,6 @@ MODULES = (
     ui,
     files,
     armature,
+    bone_map,
     actions,
 )

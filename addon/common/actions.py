@@ -20,6 +20,7 @@ import bpy
 import numpy as np
 
 from . import markers, maths, native
+from .bone_map import bone_map as scene_bone_map
 from .scene import (
     check_frames,
     check_scene_fps,
@@ -600,7 +601,8 @@ class MotionWriter:
 
     ``use_fps_scale`` resamples each motion to the scene's frame rate, ``update_scene_fps``
     sets the scene's rate to the motion's instead, ``update_scene_duration`` extends the
-    scene's end frame to the last frame written."""
+    scene's end frame to the last frame written; ``retarget`` plays each motion on the
+    armature's own bones (:func:`retarget_motion`, with the scene's :mod:`.bone_map`)."""
 
     def __init__(
         self,
@@ -645,7 +647,7 @@ class MotionWriter:
             motion = motion.resample(scene_fps(self.scene))
         check_frames(self.frame_start, int(motion.frame_count), f"'{name}'")
         if self.retarget:
-            played, bones = retarget_motion(self.obj, motion)
+            played, bones = retarget_motion(self.obj, motion, scene_bone_map(self.scene, self.obj))
             action = apply_motion_blender_space(
                 self.obj, played, bones, frame_start=self.frame_start, name=name
             )

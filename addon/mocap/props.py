@@ -1,11 +1,11 @@
 """Scene settings of the sidebar's Import Mocap panel, and the import options it shares with
-the import and apply operators (declared once here)."""
+the import and apply operators (declared once here); the Retarget panel's bone map."""
 
 import bpy
-from bpy.props import FloatProperty, PointerProperty
+from bpy.props import FloatProperty, PointerProperty, StringProperty
 from bpy_extras.io_utils import orientation_helper
 
-from ..common.options import choice, output_options, with_options
+from ..common.options import choice, file_path, item_list, output_options, readout, with_options
 from ..common.space import DEFAULT_AXIS_FORWARD, DEFAULT_AXIS_UP
 
 ROTATION_ITEMS = (
@@ -51,12 +51,45 @@ class AUGMG_PG_import_settings(bpy.types.PropertyGroup):
     """Import options shown in the 3D viewport's AugMG sidebar tab."""
 
 
-classes = (AUGMG_PG_import_settings,)
+class AUGMG_PG_retarget_role(bpy.types.PropertyGroup):
+    """One role of a retarget (hips, left_elbow, ...) and the armature's bone that plays it."""
+
+    role: readout(StringProperty, "Role")
+    found: readout(StringProperty, "Found", description="What Find Bones found for the role")
+    bone: StringProperty(
+        name="Bone",
+        description=(
+            "The armature's bone for this role (found by Find Bones; pick another to correct "
+            "it). Retargets onto this armature use it"
+        ),
+    )
+
+
+@with_options(
+    item_list("roles", AUGMG_PG_retarget_role, "role_index", "Role"),
+    {
+        "armature": readout(
+            StringProperty, "Armature", description="The armature the bones were found on"
+        ),
+        "bone_map_file": file_path(
+            "Bone Map",
+            "A JSON bone map (roles of the mocap's joints and of the armature's bones) every "
+            "Retarget reads; the list's bones override its armature side",
+        ),
+    },
+)
+class AUGMG_PG_retarget_settings(bpy.types.PropertyGroup):
+    """The bone map writes with Retarget read (the Retarget panel)."""
+
+
+classes = (AUGMG_PG_import_settings, AUGMG_PG_retarget_role, AUGMG_PG_retarget_settings)
 
 
 def register():
     bpy.types.Scene.augmg_import = PointerProperty(type=AUGMG_PG_import_settings)
+    bpy.types.Scene.augmg_retarget = PointerProperty(type=AUGMG_PG_retarget_settings)
 
 
 def unregister():
+    del bpy.types.Scene.augmg_retarget
     del bpy.types.Scene.augmg_import

@@ -25,7 +25,8 @@ from augmg.pose import (
     poses_around,
 )
 from augmg.recognition import ActionRecognizer, Evaluation, Recognition
-from augmg.retarget import Retarget, retarget
+from augmg.retarget import ROLES as RETARGET_ROLES
+from augmg.retarget import Retarget, find_roles, load_bone_map, retarget, save_bone_map
 from augmg.video import (  # noqa: F401
     Video,
     VideoError,
@@ -47,6 +48,7 @@ __all__ = [
     "MotionGraph",
     "Progress",
     "Recognition",
+    "RETARGET_ROLES",
     "Retarget",
     "WORKING_FPS",
     "WORKING_SIZE",
@@ -55,6 +57,8 @@ __all__ = [
     "estimate_pose",
     "estimate_pose_in_video",
     "estimate_viewpoint",
+    "find_roles",
+    "load_bone_map",
     "load_bvh",
     "load_deepmimic",
     "load_keypoints",
@@ -62,6 +66,7 @@ __all__ = [
     "PoseMatch",
     "poses_around",
     "retarget",
+    "save_bone_map",
 ]
 __version__ = "0.1.0"
 
