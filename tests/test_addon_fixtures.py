@@ -267,6 +267,13 @@ def test_find_bones_lists_the_roles_and_corrections_reach_the_retarget(blank, ad
     with pytest.raises(RuntimeError, match="hierarchy|spine_02"):
         bpy.ops.augmg.graph_walk(sequence="walk:2", seed=1, retarget=True)
     assert datablocks(bpy) == before
+    next(item for item in settings.roles if item.role == "left_elbow").bone = "Elbow_Typo"
+    with pytest.raises(RuntimeError, match="names bone 'Elbow_Typo' for left_elbow"):
+        bpy.ops.augmg.graph_walk(sequence="walk:2", seed=1, retarget=True)
+    settings.bone_map_file = str(tmp_path / "missing.json")
+    with pytest.raises(RuntimeError, match="missing.json"):
+        bpy.ops.augmg.retarget_find_bones()
+    assert datablocks(bpy) == before
 
 
 def test_roles_the_names_miss_are_listed_to_pick(blank, addon, tmp_path):

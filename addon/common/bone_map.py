@@ -20,13 +20,20 @@ def file_map(scene):
 
 
 def list_roles(scene, obj):
-    """The list's bones for armature ``obj`` (role -> bone; only entries naming one of its
-    bones, and only when the list was found on ``obj``)."""
+    """The list's bones for armature ``obj`` (role -> bone; entries left empty are not
+    given, and nothing when the list was found on another armature). A bone ``obj`` does not
+    have raises ValueError naming it."""
     settings = _settings(scene)
     if settings is None or settings.armature != obj.name:
         return {}
     bones = obj.data.bones
-    return {item.role: item.bone for item in settings.roles if item.bone in bones}
+    for item in settings.roles:
+        if item.bone and item.bone not in bones:
+            raise ValueError(
+                f"the Retarget list names bone {item.bone!r} for {item.role}, "
+                f"which {obj.name!r} does not have"
+            )
+    return {item.role: item.bone for item in settings.roles if item.bone}
 
 
 def bone_map(scene, obj):
