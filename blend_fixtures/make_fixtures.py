@@ -144,11 +144,11 @@ def _rig(name, bones, colour):
             eb.parent = arm.edit_bones[parent]
             eb.use_connect = (eb.parent.tail - eb.head).length < 1e-6
     bpy.ops.object.mode_set(mode="OBJECT")
-    _skin(obj, bones, colour)
+    skin(obj, bones, colour)
     return obj
 
 
-def _skin(rig, bones, colour, sides=8):
+def skin(rig, bones, colour, sides=8):
     """One mesh of a tapered 8-sided tube around every deform bone, weighted to that bone."""
     verts, faces, groups = [], [], []
     for bname, _parent, head, tail, _roll, deform in bones:

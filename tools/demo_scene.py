@@ -363,7 +363,7 @@ def stage(scene: bpy.types.Scene, arm: bpy.types.Object) -> None:
 
 
 @contextlib.contextmanager
-def _addon_registered() -> Iterator[None]:
+def addon_registered() -> Iterator[None]:
     """The add-on registered for the block, unless a caller (a test session, Blender itself)
     already registered it; then it is left as it is."""
     owned = not hasattr(bpy.types, "AUGMG_OT_import_mocap")
@@ -390,7 +390,7 @@ def write_demo_scene(
     contact sheet (``contact_sheet.png``) and an MP4 preview (``preview.mp4``) there; saves
     ``blend``. Returns what was written."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    with _addon_registered():
+    with addon_registered():
         imported = bpy.ops.augmg.import_mocap(
             filepath=str(bvh), update_scene_fps=True, update_scene_duration=True
         )

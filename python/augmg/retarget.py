@@ -2,10 +2,11 @@
 
 Both skeletons are split into the same chains between key joints found by name (CMU, DeepMimic,
 iClone CC, assimp, Mixamo, Rigify and more): every bone on a chain is aimed where the source's
-chain points, the hips and chest take the source's body frame, other bones keep their rest pose,
-and the hips follow the source's path scaled by the ratio of leg lengths. Any role the names
-miss is given in a bone map: ``{"source": {role: joint}, "target": {role: joint}}`` (roles in
-:data:`ROLES`), saved and read as a small JSON file.
+chain points, the hips and chest take the source's body frame, other bones keep their reference
+pose, and the hips follow the source's path scaled by the ratio of leg lengths, at the height
+that puts planted feet on the target's floor. Any role the names miss is given in a bone map:
+``{"source": {role: joint}, "target": {role: joint}}`` (roles in :data:`ROLES`), saved and read
+as a small JSON file.
 """
 
 from __future__ import annotations
@@ -51,8 +52,9 @@ def _side(bone_map: BoneMap | None, side: str) -> dict[str, str]:
 class Retarget:
     """A retarget from ``source``'s skeleton to ``target``'s (any motion of each skeleton).
 
-    Bones off the chains keep ``target``'s rest pose, or its pose at ``reference_frame``
-    (a BVH whose rest pose is not a standing one), relative to their parent.
+    Bones off the chains keep ``target``'s typical pose (every joint's rotation averaged over
+    its frames: a rig's rest pose when ``target`` is that one frame; a BVH's rest pose can be
+    any pose), or its pose at ``reference_frame``, relative to their parent.
     """
 
     def __init__(

@@ -218,3 +218,60 @@ fn with_the_foot_lock_planted_feet_skate_no_more_than_the_source_plus_ten_percen
         }
     }
 }
+
+/// Worst distance over the frames between the key joints (every role's joint) of `a` and of
+/// `b` (the same skeleton), as a share of twice the leg length (about the standing height).
+fn key_joint_error(a: &Motion, b: &Motion) -> f64 {
+    let k = keys(a);
+    let mut points = vec![k.hips, k.chest];
+    for s in 0..2 {
+        points.extend(k.leg[s]);
+        points.extend(k.arm[s].iter().filter_map(|&p| match p {
+            Point::Joint(j) => Some(j),
+            Point::EndSite(_) => None,
+        }));
+    }
+    let height = 2.0 * k.leg_length(a.skeleton());
+    let (pa, pb) = (a.world_transforms().1, b.world_transforms().1);
+    let n = a.joint_count();
+    (0..a.frame_count())
+        .flat_map(|f| points.iter().map(move |&j| f * n + j))
+        .map(|i| (pa[i] - pb[i]).length() / height)
+        .fold(0.0, f64::max)
+}
+
+/// A -> B -> A: exact (0.5% of the height) between skeletons with the same chains (DeepMimic
+/// from BVH and from the URDF, iClone with either root); between skeletons that lack each
+/// other's joints (no clavicles, one spine joint) what one cannot hold is lost: measured up to
+/// 8.7% (assimp -> DeepMimic -> assimp), held under 10% here. Open (issue 15).
+#[test]
+fn round_trips_come_back_where_the_source_was() {
+    let clips = clips();
+    let same = [("002_01", "007_02"), ("humanoid3d_walk", "humanoid3d_run")];
+    let mut exact = 0;
+    for a in &clips {
+        for b in &clips {
+            if std::ptr::eq(a, b) {
+                continue;
+            }
+            let there = Retarget::new(a.skeleton(), b, None, &BoneMap::default()).unwrap();
+            let ab = there.apply(a, false).unwrap();
+            let back = Retarget::new(b.skeleton(), a, None, &BoneMap::default()).unwrap();
+            let err = key_joint_error(a, &back.apply(&ab, false).unwrap());
+            let alike = same
+                .iter()
+                .any(|&(x, y)| (a.name == x && b.name == y) || (a.name == y && b.name == x));
+            exact += usize::from(alike);
+            let bound = if alike { 0.005 } else { 0.10 };
+            assert!(
+                err <= bound,
+                "{} -> {} -> {}: key joints {:.2}% of the height off",
+                a.name,
+                b.name,
+                a.name,
+                100.0 * err
+            );
+        }
+    }
+    assert_eq!(exact, 4, "the pairs with the same chains are in the clips");
+}

@@ -7,7 +7,8 @@
 //! share of its length (a limb bone exactly along the source's bone), with the least turn
 //! from its parent (no added twist); the hips and the chest take the source's body frame
 //! (up the spine, across the thighs or shoulders). Bones off the chains (fingers, twist and
-//! share bones, props) keep their reference pose (the rest pose, or a chosen frame) relative to
+//! share bones, props) keep their reference pose (the target motion's typical pose, which is a
+//! rig's rest pose, or a chosen frame) relative to
 //! their parent. Nothing depends on the
 //! source's rest pose or rotations: only its joint positions are read, so the result is the
 //! same for any rest pose of the source. The hips follow the source's path scaled by the
@@ -48,7 +49,7 @@ enum Frame {
 /// How one target joint moves.
 #[derive(Clone, Debug, PartialEq)]
 enum Rule {
-    /// Keeps its rest pose relative to its parent.
+    /// Keeps its reference pose relative to its parent.
     Rest,
     /// Takes a body frame of the source.
     Frame(Frame),
@@ -190,6 +191,36 @@ pub fn planted(
         .collect()
 }
 
+/// A motion's typical pose, as one frame: every joint's local rotation averaged over the
+/// frames (signs aligned, normalised) and its translation averaged. A BVH's rest pose can be
+/// any pose at all (iClone's is contorted); the motion's own frames say how its joints
+/// usually sit (for one frame, that frame).
+pub fn typical_pose(motion: &Motion) -> Result<Motion, MotionError> {
+    let n = motion.joint_count();
+    let frames = motion.frame_count().max(1) as f64;
+    let first = motion.frame_rotations(0).to_vec();
+    let mut rot = vec![DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0); n];
+    let mut tr = vec![DVec3::ZERO; n];
+    for f in 0..motion.frame_count() {
+        for (j, (q, t)) in motion
+            .frame_rotations(f)
+            .iter()
+            .zip(motion.frame_translations(f))
+            .enumerate()
+        {
+            let q = if q.dot(first[j]) < 0.0 { -*q } else { *q };
+            rot[j] += q;
+            tr[j] += *t / frames;
+        }
+    }
+    let rot = rot
+        .iter()
+        .zip(&first)
+        .map(|(q, f)| if q.length() > 1e-9 { q.normalize() } else { *f })
+        .collect();
+    Motion::new("typical pose", motion.skeleton().clone(), 1.0, tr, rot)
+}
+
 /// How high planted feet stand along `up`: the lowest 5% of the heights of joints `feet`
 /// (of `n`) over the frames of `pos` (frame-major; 0 without frames).
 pub fn planted_height(n: usize, pos: &[DVec3], up: DVec3, feet: &[usize]) -> f64 {
@@ -253,7 +284,8 @@ impl Pose<'_> {
 
 impl Retarget {
     /// Plans a retarget from `source` to the skeleton of `target`. Its reference pose is its
-    /// pose at `reference_frame`, or its rest pose (`None`; a rig's bind pose): bones off the
+    /// pose at `reference_frame`, or its typical pose over its frames (`None`: see
+    /// [`typical_pose`]; a rig's rest pose when `target` is that one frame): bones off the
     /// chains keep their part of it and the body frames are measured from it. `map` names any
     /// role the name rules miss.
     pub fn new(
@@ -271,12 +303,7 @@ impl Retarget {
                 )))
             }
             Some(f) => target.slice(f, f + 1)?,
-            None => {
-                let sk = target.skeleton().clone();
-                let offsets = sk.joints().iter().map(|j| j.offset).collect();
-                let n = sk.len();
-                Motion::new("rest", sk, 1.0, offsets, vec![DQuat::IDENTITY; n])?
-            }
+            None => typical_pose(target)?,
         };
         let (ref_world, ref_pos) = reference.world_transforms();
         let target_motion = target;
@@ -350,7 +377,7 @@ impl Retarget {
                 .frame(&target_keys, which, mine, share)
                 .ok_or_else(|| {
                     MotionError::Invalid(format!(
-                        "target skeleton: its rest pose has no {which:?} frame (the {} runs along \
+                        "target skeleton: its reference pose has no {which:?} frame (the {} runs along \
                      the line through the hips or shoulders)",
                         kind.name()
                     ))
