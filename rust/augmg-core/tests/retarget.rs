@@ -189,13 +189,21 @@ fn planted_frames(m: &Motion, track: &[DVec3]) -> Vec<usize> {
         .collect()
 }
 
-/// CMU 07_02 (a person's walk, on iClone's skeleton) onto every other shared skeleton. Open
-/// (issue 15): DeepMimic's stiff-legged walk onto CMU skates x1.21 of the source, lock or not
-/// (its stance legs are straighter than the lock's reach of 97% of the leg).
+/// Walks onto every other shared skeleton: CMU 07_02 (a person's walk, on iClone's skeleton)
+/// and DeepMimic's stiff-legged walk (looped to 4 cycles; its stance legs are straighter than
+/// 97% of the leg, so the lock reaches as far as the motion's own planted leg does).
 #[test]
 fn with_the_foot_lock_planted_feet_skate_no_more_than_the_source_plus_ten_percent() {
-    let clips = clips();
-    for walk in clips.iter().filter(|c| c.name == "007_02") {
+    let mut clips = clips();
+    let dm = clips
+        .iter()
+        .position(|c| c.name == "humanoid3d_walk")
+        .unwrap();
+    clips[dm] = clips[dm].looped(4, true).unwrap();
+    for walk in clips
+        .iter()
+        .filter(|c| c.name == "007_02" || c.name == "humanoid3d_walk")
+    {
         let k = keys(walk);
         for b in &clips {
             if std::ptr::eq(walk, b) {

@@ -210,13 +210,16 @@ pub fn lock_targets(
 
 /// Applies the lock to `rotations` (local, frame-major, of `motion`'s frames):
 /// `contacts[f][i]` tells whether `feet[i]` is in contact on frame `f`, `blended[f]`
-/// whether frame `f` is blended; a lock lasts at most `carry` frames past a blend.
+/// whether frame `f` is blended; a lock lasts at most `carry` frames past a blend. A lock
+/// holds a foot within 97% of the leg's length from the hip, or with `own_reach` as far as the
+/// motion's own planted leg reaches (a retarget of a stiff-legged walk).
 pub fn lock_feet(
     motion: &Motion,
     feet: &[usize],
     contacts: &[Vec<bool>],
     blended: &[bool],
     carry: usize,
+    own_reach: bool,
     rotations: &mut [DQuat],
 ) {
     let skeleton = motion.skeleton();
@@ -238,7 +241,14 @@ pub fn lock_feet(
         let leg =
             skeleton.joints()[chain.knee].offset.length() + skeleton.joints()[foot].offset.length();
         let contact: Vec<bool> = contacts.iter().map(|c| c[i]).collect();
-        let limits = LockLimits::of_leg(leg);
+        let mut limits = LockLimits::of_leg(leg);
+        if own_reach {
+            let own = (0..motion.frame_count())
+                .filter(|&f| contact[f])
+                .map(|f| (ankle[f] - hips[f]).length())
+                .fold(0.0, f64::max);
+            limits.reach = limits.reach.max(own.min(leg));
+        }
         for (f, target) in lock_targets((&ankle, &hips), &contact, blended, carry, limits)
             .into_iter()
             .enumerate()

@@ -594,6 +594,7 @@ impl MotionGraph {
             &contacts,
             &blended,
             LOCK_CARRY,
+            false,
             &mut out.rotations,
         );
         Ok(())

@@ -535,7 +535,7 @@ impl Retarget {
         }
         let contacts = planted(&self.source, &pos, motion.fps(), up, &ankles);
         let every = vec![true; motion.frame_count()];
-        lock_feet(&out, &feet, &contacts, &every, 0, &mut rotations);
+        lock_feet(&out, &feet, &contacts, &every, 0, true, &mut rotations);
         Motion::new(
             motion.name.clone(),
             self.target.clone(),
