@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from blend_state import action_keys
 
 REPO = Path(__file__).resolve().parents[1]
 FIXTURES = REPO / "blend_fixtures"
@@ -67,19 +68,6 @@ def open_copy(bpy, tmp_path, name):
     return folder
 
 
-def _keys(action):
-    """Every key of an Action, legacy (Blender 4.2 files, versioned on load) or slotted."""
-    out = {}
-    for layer in action.layers:
-        for strip in layer.strips:
-            for bag in strip.channelbags:
-                for fc in bag.fcurves:
-                    co = np.empty(2 * len(fc.keyframe_points), dtype=np.float32)
-                    fc.keyframe_points.foreach_get("co", co)
-                    out[(bag.slot.identifier, fc.data_path, fc.array_index)] = co.tobytes()
-    return out
-
-
 def datablocks(bpy):
     """What the artist made: every Action's keys, NLA tracks and strips, markers, movie
     clips, objects (transforms, parents, custom properties), bones' rest, meshes, the scene's
@@ -100,7 +88,7 @@ def datablocks(bpy):
             ],
         }  # fmt: skip
     return {
-        "actions": {a.name: (a.use_fake_user, _keys(a)) for a in bpy.data.actions},
+        "actions": {a.name: (a.use_fake_user, action_keys(a)) for a in bpy.data.actions},
         "objects": objects,
         "bones": {
             arm.name: [(b.name, tuple(b.head_local), tuple(b.tail_local)) for b in arm.bones]

@@ -18,6 +18,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from blend_state import action_keys
 from ui_recorder import Recorder, draw, operators_in
 
 REPO = Path(__file__).resolve().parents[1]
@@ -65,14 +66,7 @@ def import_armature(bpy, label="walk", scale=1.0):
 
 
 def action_snapshot(action):
-    curves = {}
-    for layer in action.layers:
-        for strip in layer.strips:
-            for bag in strip.channelbags:
-                for fc in bag.fcurves:
-                    co = np.empty(2 * len(fc.keyframe_points), dtype=np.float32)
-                    fc.keyframe_points.foreach_get("co", co)
-                    curves[(bag.slot.identifier, fc.data_path, fc.array_index)] = co.tobytes()
+    curves = action_keys(action)
     return (action.name, [s.identifier for s in action.slots], curves)
 
 

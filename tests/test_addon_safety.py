@@ -8,6 +8,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from blend_state import action_keys
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
@@ -20,14 +21,7 @@ pytestmark = [pytest.mark.blender]
 
 def action_snapshot(action):
     """Everything an Action holds that an importer could change: slots, curves, keys."""
-    curves = {}
-    for layer in action.layers:
-        for strip in layer.strips:
-            for bag in strip.channelbags:
-                for fc in bag.fcurves:
-                    co = np.empty(2 * len(fc.keyframe_points), dtype=np.float32)
-                    fc.keyframe_points.foreach_get("co", co)
-                    curves[(bag.slot.identifier, fc.data_path, fc.array_index)] = co.tobytes()
+    curves = action_keys(action)
     return {
         "name": action.name,
         "slots": [s.identifier for s in action.slots],

@@ -6,7 +6,7 @@ Run: .venv/bin/python -m tools.retarget_check --out DIR [--fixture rigify_style.
 
 The fixture is copied to ``DIR`` first (the repository's file is only read); the clip is
 imported with Import Mocap, scaled to the character's height, and applied to the character
-with Apply BVH's Retarget. Writes ``DIR/retarget_<frame>.png`` (Workbench, a still camera
+with Apply BVH's Retarget. Writes ``DIR/check_<frame>.png`` (Workbench, a still camera
 seeing both) and prints their paths.
 """
 
@@ -21,7 +21,7 @@ import bpy
 from mathutils import Vector
 
 from blend_fixtures.make_fixtures import skin
-from tools.demo_scene import addon_registered, captions, stage
+from tools.demo_scene import addon_registered, captions, render_check_frames, stage
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
@@ -66,15 +66,7 @@ def render(out: Path, fixture: str, bvh: Path, frames: int) -> list[Path]:
         centre = Vector((-0.2, -0.3, 0.85 * _height(rig) / 1.7))
         cam.location = centre + Vector((2.2, -5.4, 0.9))
         cam.rotation_euler = (centre - cam.location).to_track_quat("-Z", "Y").to_euler()
-        start, end = (int(v) for v in rig.animation_data.action.frame_range)
-        paths = []
-        for k in range(frames):
-            frame = round(start + (end - start) * k / max(1, frames - 1))
-            scene.frame_set(frame)
-            scene.render.filepath = str(out / f"retarget_{frame:04d}.png")
-            bpy.ops.render.render(write_still=True)
-            paths.append(Path(scene.render.filepath))
-        return paths
+        return render_check_frames(scene, rig, out, frames)
 
 
 def main() -> None:

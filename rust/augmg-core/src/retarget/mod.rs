@@ -511,38 +511,29 @@ impl Retarget {
             });
         // One height for the whole motion puts the planted ankles where the target's stand.
         let feet = self.target_keys.leg.map(|l| l[2]);
-        let aimed = Motion::new(
-            motion.name.clone(),
-            self.target.clone(),
-            motion.fps(),
-            translations.clone(),
-            rotations.clone(),
-        )?;
+        let played = |tr: &[DVec3], rot: &[DQuat]| {
+            Motion::new(
+                motion.name.clone(),
+                self.target.clone(),
+                motion.fps(),
+                tr.to_vec(),
+                rot.to_vec(),
+            )
+        };
+        let aimed = played(&translations, &rotations)?;
         let low = planted_height(nt, &aimed.world_transforms().1, self.target_up, &feet);
         let lift = (self.target_ankles - low) * self.target_up;
         for tr in translations.chunks_exact_mut(nt) {
             tr[0] += lift;
         }
-        let out = Motion::new(
-            motion.name.clone(),
-            self.target.clone(),
-            motion.fps(),
-            translations.clone(),
-            rotations.clone(),
-        )?;
+        let out = played(&translations, &rotations)?;
         if !foot_lock {
             return Ok(out);
         }
         let contacts = planted(&self.source, &pos, motion.fps(), up, &ankles);
         let every = vec![true; motion.frame_count()];
         lock_feet(&out, &feet, &contacts, &every, 0, true, &mut rotations);
-        Motion::new(
-            motion.name.clone(),
-            self.target.clone(),
-            motion.fps(),
-            translations,
-            rotations,
-        )
+        played(&translations, &rotations)
     }
 
     /// One frame's local rotations of the target (`lr`) from the source pose.
