@@ -250,8 +250,9 @@ fn key_joint_error(a: &Motion, b: &Motion) -> f64 {
 
 /// A -> B -> A: exact (0.5% of the height) between skeletons with the same chains (DeepMimic
 /// from BVH and from the URDF, iClone with either root); between skeletons that lack each
-/// other's joints (no clavicles, one spine joint) what one cannot hold is lost: measured up to
-/// 8.7% (assimp -> DeepMimic -> assimp), held under 10% here. Open (issue 15).
+/// other's joints what one cannot hold is lost: DeepMimic has no clavicles, so a boxer's
+/// shoulders come back at their typical place (measured up to 9.1%, assimp -> DeepMimic ->
+/// assimp; the others 4.4% and less), held under 10% here. Open (issue 15).
 #[test]
 fn round_trips_come_back_where_the_source_was() {
     let clips = clips();

@@ -6,7 +6,10 @@
 //! frame, every target bone on a chain is aimed where the source's chain points at the same
 //! share of its length (a limb bone exactly along the source's bone), with the least turn
 //! from its parent (no added twist); the hips and the chest take the source's body frame
-//! (up the spine, across the thighs or shoulders). Bones off the chains (fingers, twist and
+//! (up the spine, across the thighs or shoulders). The bones that hang off a body frame
+//! (clavicles and neck off the chest, hip bones off the pelvis), whose shapes differ most
+//! between skeletons, turn from their own typical direction in that frame as the source's
+//! turn from theirs (a shrug is a shrug whatever the clavicle's shape). Bones off the chains (fingers, twist and
 //! share bones, props) keep their reference pose (the target motion's typical pose, which is a
 //! rig's rest pose, or a chosen frame) relative to
 //! their parent. Nothing depends on the
@@ -53,12 +56,16 @@ enum Rule {
     Rest,
     /// Takes a body frame of the source.
     Frame(Frame),
-    /// Aims its bone (towards `next`) along source chain `chain` from share `from` to `to`.
+    /// Aims its bone (towards `next`) along source chain `chain` from share `from` to `to`;
+    /// on a chain that hangs off a body frame (`hang`: clavicles and neck off the chest, hip
+    /// bones off the pelvis) it turns from its typical direction in that frame as the
+    /// source's turns from its own.
     Aim {
         chain: usize,
         from: f64,
         to: f64,
         next: Point,
+        hang: Option<Frame>,
     },
 }
 
@@ -135,6 +142,9 @@ pub struct Retarget {
     /// How high the target's planted ankles stand along `target_up` ([`planted_height`] over
     /// the target motion's frames).
     target_ankles: f64,
+    /// Per target joint on a hanging chain: its bone's direction in its body frame in the
+    /// reference pose.
+    hanging: Vec<Option<DVec3>>,
 }
 
 /// Each point's share of the chain's length at rest (evenly spaced if it has none).
@@ -338,6 +348,11 @@ impl Retarget {
                 continue;
             }
             let index = chains.len();
+            let hang = match kind {
+                ChainKind::Clavicle(_) | ChainKind::Neck => Some(Frame::Chest),
+                ChainKind::HipBone(_) | ChainKind::Pelvis => Some(Frame::Pelvis),
+                _ => None,
+            };
             chains.push(Chain::new(source, kind, src));
             let mine = Chain::new(target, kind, mine);
             for i in 0..mine.points.len() - 1 {
@@ -348,6 +363,7 @@ impl Retarget {
                             from: mine.shares[i],
                             to: mine.shares[i + 1],
                             next: mine.points[i + 1],
+                            hang,
                         };
                     }
                 }
@@ -390,6 +406,17 @@ impl Retarget {
         }
         let frames: [FrameSpec; 2] = [frames[0].clone(), frames[1].clone()];
         let rest_frames = [rest_frames[0], rest_frames[1]];
+        // Each hanging bone's direction in its body frame, in the reference pose.
+        let hanging: Vec<Option<DVec3>> = (0..n)
+            .map(|j| match &rules[j] {
+                Rule::Aim {
+                    next,
+                    hang: Some(which),
+                    ..
+                } => (rest_frames[*which as usize] * (rest.at(*next) - ref_pos[j])).try_normalize(),
+                _ => None,
+            })
+            .collect();
         let target_up = snap(ref_pos[target_keys.chest] - ref_pos[target_keys.hips]);
         let root_to_hips = ref_pos[target_keys.hips] - ref_pos[0];
         let target_ankles = planted_height(
@@ -425,6 +452,7 @@ impl Retarget {
             target_up,
             scale: leg_t / leg_s,
             target_ankles,
+            hanging,
         })
     }
 
@@ -493,6 +521,24 @@ impl Retarget {
         let turn = DQuat::from_rotation_arc(up, self.target_up);
         let ankles = self.source_keys.leg.map(|l| l[2]);
         let (ns, nt) = (self.source.len(), self.target.len());
+        let pose_at = |f: usize| Pose {
+            skeleton: &self.source,
+            rot: &rot[f * ns..(f + 1) * ns],
+            pos: &pos[f * ns..(f + 1) * ns],
+        };
+        // The source's typical direction, in its body frame, of each hanging bone's part of
+        // its chain (the mean over the motion).
+        let mut typical = vec![DVec3::ZERO; nt];
+        for f in 0..motion.frame_count() {
+            let pose = pose_at(f);
+            let frames = self.source_frames(&pose);
+            for (j, rule) in self.rules.iter().enumerate() {
+                if let Some(d) = self.hanging_part(&pose, &frames, rule) {
+                    typical[j] += d;
+                }
+            }
+        }
+        let typical: Vec<Option<DVec3>> = typical.iter().map(|v| v.try_normalize()).collect();
         let mut translations = vec![DVec3::ZERO; motion.frame_count() * nt];
         let mut rotations = vec![DQuat::IDENTITY; motion.frame_count() * nt];
         translations
@@ -500,12 +546,8 @@ impl Retarget {
             .zip(rotations.par_chunks_mut(nt))
             .enumerate()
             .for_each(|(f, (tr, lr))| {
-                let pose = Pose {
-                    skeleton: &self.source,
-                    rot: &rot[f * ns..(f + 1) * ns],
-                    pos: &pos[f * ns..(f + 1) * ns],
-                };
-                self.frame_into(&pose, turn, lr);
+                let pose = pose_at(f);
+                self.frame_into(&pose, turn, &typical, lr);
                 tr.copy_from_slice(&self.reference.2);
                 tr[0] = self.scale * (turn * pose.pos[self.source_keys.hips]) - self.root_to_hips;
             });
@@ -536,14 +578,50 @@ impl Retarget {
         played(&translations, &rotations)
     }
 
-    /// One frame's local rotations of the target (`lr`) from the source pose.
-    fn frame_into(&self, pose: &Pose<'_>, turn: DQuat, lr: &mut [DQuat]) {
-        let body = |which: Frame| -> Option<DQuat> {
+    /// The source's body frames (pelvis, chest) in `pose`.
+    fn source_frames(&self, pose: &Pose<'_>) -> [Option<DQuat>; 2] {
+        [Frame::Pelvis, Frame::Chest].map(|which| {
             let spec = &self.frames[which as usize];
             pose.frame(&self.source_keys, which, &spec.chain, spec.share)
-                .map(|f| turn * f * self.rest_frames[which as usize])
+        })
+    }
+
+    /// For a hanging bone's `rule`: the direction, in the source's body frame (of `frames`),
+    /// of its part of the source's chain in `pose`.
+    fn hanging_part(
+        &self,
+        pose: &Pose<'_>,
+        frames: &[Option<DQuat>; 2],
+        rule: &Rule,
+    ) -> Option<DVec3> {
+        let Rule::Aim {
+            chain,
+            from,
+            to,
+            hang: Some(which),
+            ..
+        } = rule
+        else {
+            return None;
         };
-        let frames = [body(Frame::Pelvis), body(Frame::Chest)];
+        let c = &self.chains[*chain];
+        let f = frames[*which as usize]?;
+        (f.inverse() * (c.sample(pose, *to) - c.sample(pose, *from))).try_normalize()
+    }
+
+    /// One frame's local rotations of the target (`lr`) from the source pose; `typical` per
+    /// target joint: the source's typical direction of a hanging bone's part of its chain.
+    fn frame_into(
+        &self,
+        pose: &Pose<'_>,
+        turn: DQuat,
+        typical: &[Option<DVec3>],
+        lr: &mut [DQuat],
+    ) {
+        let source = self.source_frames(pose);
+        let frames = [Frame::Pelvis, Frame::Chest].map(|which| {
+            source[which as usize].map(|f| turn * f * self.rest_frames[which as usize])
+        });
         let mut world = vec![DQuat::IDENTITY; self.target.len()];
         for (j, joint) in self.target.joints().iter().enumerate() {
             let parent = joint.parent.map_or(DQuat::IDENTITY, |p| world[p]);
@@ -551,14 +629,24 @@ impl Retarget {
                 Rule::Rest => parent * self.reference.0[j],
                 Rule::Frame(which) => frames[*which as usize]
                     .map_or(parent * self.reference.0[j], |f| f * self.reference.1[j]),
-                Rule::Aim {
+                rule @ Rule::Aim {
                     chain,
                     from,
                     to,
                     next,
+                    hang,
                 } => {
                     let c = &self.chains[*chain];
-                    let want = turn * (c.sample(pose, *to) - c.sample(pose, *from));
+                    let absolute = || turn * (c.sample(pose, *to) - c.sample(pose, *from));
+                    // A hanging bone turns from its typical direction as the source's does.
+                    let relative = || -> Option<DVec3> {
+                        let now = self.hanging_part(pose, &source, rule)?;
+                        let usual = typical[j]?;
+                        let mine = self.hanging[j]?;
+                        let f = source[(*hang)? as usize]?;
+                        Some(turn * f * (DQuat::from_rotation_arc(usual, now) * mine))
+                    };
+                    let want = relative().unwrap_or_else(absolute);
                     let now = parent * rest_offset(&self.target, *next);
                     match (now.try_normalize(), want.try_normalize()) {
                         (Some(a), Some(b)) => (DQuat::from_rotation_arc(a, b) * parent).normalize(),
