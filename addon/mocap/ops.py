@@ -53,9 +53,17 @@ class AUGMG_OT_import_mocap(FileFilter, bpy.types.Operator, ImportHelper):
         return done(self, f"Imported {obj.name!r}: {len(obj.data.bones)} bones")
 
 
+class OnActiveArmature:
+    """Mixin of an operator on the active armature (unavailable without one)."""
+
+    @classmethod
+    def poll(cls, context):
+        return active_armature(context) is not None
+
+
 @orientation_helper(axis_forward=DEFAULT_AXIS_FORWARD, axis_up=DEFAULT_AXIS_UP)
 @with_options(motion_options(scene=False))
-class AUGMG_OT_apply_mocap(FileFilter, bpy.types.Operator, ImportHelper):
+class AUGMG_OT_apply_mocap(OnActiveArmature, FileFilter, bpy.types.Operator, ImportHelper):
     """Apply a BVH file's motion to the active armature (bones named like the joints) as a new
     Action; the armature's other Actions are not changed"""
 
@@ -84,10 +92,6 @@ class AUGMG_OT_apply_mocap(FileFilter, bpy.types.Operator, ImportHelper):
         ),
         default=False,
     )
-
-    @classmethod
-    def poll(cls, context):
-        return active_armature(context) is not None
 
     def execute(self, context):
         obj = active_armature(context)
@@ -148,7 +152,7 @@ class AUGMG_OT_export_bvh(WriteOperator, bpy.types.Operator, ExportHelper):
         actions.action_to_motion(obj, obj.animation_data.action).to_bvh(path)
 
 
-class AUGMG_OT_retarget_find_bones(bpy.types.Operator):
+class AUGMG_OT_retarget_find_bones(OnActiveArmature, bpy.types.Operator):
     """Find the bones of the active armature that play each role of a retarget"""
 
     bl_idname = "augmg.retarget_find_bones"
@@ -159,10 +163,6 @@ class AUGMG_OT_retarget_find_bones(bpy.types.Operator):
         "list and the bone map's armature side go first), to check and correct"
     )
     bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return active_armature(context) is not None
 
     def execute(self, context):
         obj = active_armature(context)
