@@ -166,6 +166,19 @@ def test_bone_maps_round_trip_through_json_and_name_bad_entries(
     (tmp_path / "list.json").write_text(json.dumps([1, 2]))
     with pytest.raises(ValueError, match="list.json"):
         load_bone_map(tmp_path / "list.json")
+    # Special, huge, binary and missing files end in an error naming them, never a hang.
+    with pytest.raises(ValueError, match="/dev/zero: not a bone map file"):
+        load_bone_map("/dev/zero")
+    with pytest.raises(ValueError, match="not a regular file"):
+        load_bone_map(tmp_path)
+    (tmp_path / "big.json").write_bytes(b" " * (2 << 20))
+    with pytest.raises(ValueError, match="big.json: not a bone map: larger than"):
+        load_bone_map(tmp_path / "big.json")
+    (tmp_path / "bin.json").write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(ValueError, match="bin.json: not a bone map"):
+        load_bone_map(tmp_path / "bin.json")
+    with pytest.raises(ValueError, match="missing"):
+        load_bone_map(tmp_path / "gone.json")
 
 
 def test_a_motion_of_another_skeleton_or_a_body_without_legs_is_refused(data_dir: Path) -> None:

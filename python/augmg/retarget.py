@@ -112,11 +112,23 @@ def save_bone_map(path: str | os.PathLike[str], bone_map: BoneMap) -> Path:
     return out
 
 
+#: The largest bone map file read (a map names a few dozen joints).
+MAX_BONE_MAP_BYTES = 1 << 20
+
+
 def load_bone_map(path: str | os.PathLike[str]) -> dict[str, dict[str, str]]:
-    """Reads a bone map written by :func:`save_bone_map`; errors name the file."""
+    """Reads a bone map written by :func:`save_bone_map`; errors name the file (which must be
+    a regular file of at most :data:`MAX_BONE_MAP_BYTES`)."""
+    where = os.fspath(path)
+    if not Path(path).is_file():
+        raise ValueError(f"{where}: not a bone map file (missing, or not a regular file)")
+    with open(path, "rb") as f:
+        raw = f.read(MAX_BONE_MAP_BYTES + 1)
+    if len(raw) > MAX_BONE_MAP_BYTES:
+        raise ValueError(f"{where}: not a bone map: larger than {MAX_BONE_MAP_BYTES} bytes")
     try:
-        data = json.loads(Path(path).read_text())
-    except json.JSONDecodeError as e:
+        data = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise ValueError(f"{os.fspath(path)}: not a bone map: {e}") from None
     if not isinstance(data, dict):
         raise ValueError(f"{os.fspath(path)}: a bone map is a JSON object")
