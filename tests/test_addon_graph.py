@@ -83,6 +83,7 @@ SUMMARY_PROPS = (
     "components_before",
     "frames",
     "threshold_value",
+    "threshold_height",
     "labels",
     "labels_dropped",
 )
@@ -201,7 +202,7 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
         "augmg.graph_build",
     ]
     shown = {e[1] for e in log if e[0] == "prop"}
-    assert shown == {"window", "fps", "threshold", "graph_path"}
+    assert shown == {"window", "fps", "threshold", "candidates", "per_window", "graph_path"}
 
     add_file_clips(bpy, {"walk": 4})
     log = draw(bpy, bpy.types.AUGMG_PT_motion_graph, ctx)
@@ -272,6 +273,31 @@ def test_panels_draw_and_hand_walk_settings_to_the_operator(blank, addon):
     }
     assert {e[1] for e in log if e[0] == "prop"} == set(addon.graph.props.WALK_SETTINGS)
     assert ("label", "Make the target armature active") in log
+
+
+def test_nearest_windows_build_finds_the_all_pairs_transitions(blank, addon):
+    bpy = blank
+    scene = bpy.context.scene
+    s = walk_settings(bpy)
+    assert bpy.ops.augmg.graph_pair_remove() == {"FINISHED"}
+    s.threshold = "15%h"
+    built = {}
+    for mode in ("ALL", "NEAREST"):
+        s.candidates = mode
+        assert bpy.ops.augmg.graph_build() == {"FINISHED"}
+        graph = addon.common.store.graphs.in_memory(scene)
+        built[mode] = graph.summary()
+        assert s.threshold_height == pytest.approx(15.0)
+        assert s.transitions == built[mode]["transitions"]
+    assert built["ALL"]["threshold"] == pytest.approx(built["NEAREST"]["threshold"])
+    kept = built["NEAREST"]["transitions_selected"] / built["ALL"]["transitions_selected"]
+    assert built["ALL"]["transitions_selected"] > 20 and 0.99 <= kept <= 1.0
+    # The bound: at most that many transitions leave each window of source frames.
+    s.per_window = 1
+    assert bpy.ops.augmg.graph_build() == {"FINISHED"}
+    graph = addon.common.store.graphs.in_memory(scene)
+    windows = [(a, i // s.window) for a, i, _, _, _ in graph.transitions()]
+    assert windows and len(windows) == len(set(windows))
 
 
 def test_build_from_files_then_walk_onto_an_imported_armature(blank, addon):
@@ -607,7 +633,11 @@ def test_bad_input_reports_an_error_and_changes_nothing(blank, addon):
     unchanged("percentile", bpy.ops.augmg.graph_build)
     s.threshold = "150%"
     unchanged("between 0% and 100%", bpy.ops.augmg.graph_build)
-    s.threshold = "25%"
+    s.threshold, s.candidates = "25%", "NEAREST"
+    unchanged("Nearest Windows needs a distance or height threshold", bpy.ops.augmg.graph_build)
+    s.threshold = "101%h"
+    unchanged("between 0%h and 100%h", bpy.ops.augmg.graph_build)
+    s.threshold, s.candidates = "25%", "ALL"
     bpy.ops.augmg.graph_pair_add(source="walk", target="fly")
     unchanged("unknown labels", bpy.ops.augmg.graph_build)
     bpy.ops.augmg.graph_pair_remove()
@@ -736,7 +766,8 @@ def test_parsing_and_histogram_drawing(addon):
         addon.graph.jobs.parse_threshold("1.5") == 1.5
         and addon.graph.jobs.parse_threshold("100%") == "100%"
     )
-    for bad in ("-1", "x%", "101%", "abc"):
+    assert addon.graph.jobs.parse_threshold("4.5%h") == "4.5%h"
+    for bad in ("-1", "x%", "101%", "abc", "x%h", "-2%h"):
         with pytest.raises(ValueError):
             addon.graph.jobs.parse_threshold(bad)
     assert addon.common.markers.segment_frames([("a", 0, 5), ("b", 5, 9)], 3, 0.8) == [

@@ -53,3 +53,23 @@ def test_graph_build_bad_input_is_one_error_line(data_dir: Path, tmp_path: Path)
         assert done.returncode != 0 and words in done.stderr, done.stderr
         assert "Traceback" not in done.stderr
     assert not (tmp_path / "g.augmg").exists()
+
+
+def test_graph_build_with_the_nearest_window_search(data_dir: Path, tmp_path: Path) -> None:
+    cmu = data_dir / "mocap" / "cmu_cgspeed"
+    clips = [str(cmu / "01_01.bvh"), str(cmu / "01_03.bvh")]
+    labels = ["--label", "walk", "--label", "wander"]
+    out = tmp_path / "g.augmg"
+    args = ("--threshold", "5%h", "--candidates", "nearest", "--per-window", "3", "--quiet")
+    done = run("graph", "build", *clips, *labels, "--out", str(out), *args)
+    assert done.returncode == 0, done.stderr
+    motions = [augmg.load_bvh(c) for c in clips]
+    ref = augmg.MotionGraph.build(
+        motions, ["walk", "wander"], threshold="5%h", candidates="nearest", per_window=3
+    )
+    assert augmg.MotionGraph.load(out).transitions() == ref.transitions()
+    assert json.loads(done.stdout)["threshold_height"] == 0.05
+    refused = run("graph", "build", *clips, *labels, "--out", str(tmp_path / "p.augmg"),
+                  "--threshold", "25%", "--candidates", "nearest")  # fmt: skip
+    assert refused.returncode != 0 and "percentile" in refused.stderr
+    assert "Traceback" not in refused.stderr

@@ -27,23 +27,28 @@ DEEPMIMIC_EXTS = (".txt", ".json")
 
 
 def parse_threshold(text, what="threshold"):
-    """A threshold field: '' -> None (the default, 25%), 'p%' -> 'p%', else a float."""
+    """A threshold field: '' -> None (the default, 25%), 'p%' -> 'p%', 'p%h' -> 'p%h' (of
+    the height), else a float."""
     text = str(text).strip()
     if not text:
         return None
-    if text.endswith("%"):
-        try:
-            p = float(text[:-1])
-        except ValueError:
-            p = -1.0
-        if not 0.0 <= p <= 100.0:
-            raise ValueError(f"{what} {text!r}: a percentile must be between 0% and 100%")
-        return f"{p:g}%"
+    for suffix, kind in (("%h", "a percentage of the height"), ("%", "a percentile")):
+        if text.endswith(suffix):
+            try:
+                p = float(text[: -len(suffix)])
+            except ValueError:
+                p = -1.0
+            if not 0.0 <= p <= 100.0:
+                raise ValueError(
+                    f"{what} {text!r}: {kind} must be between 0{suffix} and 100{suffix}"
+                )
+            return f"{p:g}{suffix}"
     try:
         value = float(text)
     except ValueError:
         raise ValueError(
-            f"{what} {text!r}: use a percentile such as 25% or a distance such as 1.5"
+            f"{what} {text!r}: use a percentile such as 25%, a percentage of the height such "
+            "as 4%h or a distance such as 1.5"
         ) from None
     if not value >= 0.0:
         raise ValueError(f"{what} {text!r} must not be negative")
@@ -140,11 +145,22 @@ def build_options(settings):
         pairs[(src, dst)] = parse_threshold(pair.threshold, f"threshold of {src} -> {dst}")
         if pairs[(src, dst)] is None:
             raise ValueError(f"label pair {src} -> {dst}: give a threshold")
+    threshold = parse_threshold(settings.threshold)
+    candidates = settings.candidates.lower()
+    if candidates == "nearest":
+        percentiles = [t for t in (threshold, *pairs.values()) if str(t).endswith("%")]
+        if threshold is None or percentiles:
+            raise ValueError(
+                "Nearest Windows needs a distance or height threshold such as 4%h, not a "
+                f"percentile ({threshold or 'the default 25%'})"
+            )
     return {
         "window": int(settings.window),
-        "threshold": parse_threshold(settings.threshold),
+        "threshold": threshold,
         "fps": float(settings.fps),
         "pair_thresholds": pairs or None,
+        "candidates": candidates,
+        "per_window": int(settings.per_window) or None,
     }
 
 
@@ -181,6 +197,8 @@ def show_graph(scene, graph):
     settings.graph_key = graphs.put(graph)
     show_counts(settings, summary)
     settings.threshold_value = threshold if threshold == threshold and threshold < 3e38 else 0.0
+    height = float(summary.get("threshold_height", 0.0))
+    settings.threshold_height = 100.0 * height if height == height and height < 3e38 else 0.0
     settings.labels = ", ".join(x for x in graph.labels if x not in dropped)
     settings.labels_dropped = ", ".join(dropped)
     return summary

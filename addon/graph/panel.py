@@ -95,6 +95,8 @@ def draw_motion_graph(layout, context):
     col.prop(s, "window")
     col.prop(s, "fps")
     col.prop(s, "threshold")
+    col.prop(s, "candidates")
+    col.prop(s, "per_window")
     col.prop(s, "graph_path")
 
     job = job_for(context.scene)
@@ -139,7 +141,12 @@ def draw_motion_graph_result(layout, context):
                 f"{s.components_before} SCCs"
             )
         )
-        col.label(text=f"Threshold distance: {s.threshold_value:.4g}")
+        col.label(
+            text=(
+                f"Threshold distance: {s.threshold_value:.4g} (joints {s.threshold_height:.2g}% "
+                "of the height apart)"
+            )
+        )
         col.label(text=f"Labels: {s.labels or '(none)'}")
         if s.labels_dropped:
             row = col.row()

@@ -23,6 +23,24 @@ from ..common.options import (
     with_options,
 )
 
+CANDIDATES = (
+    (
+        "ALL",
+        "All Pairs",
+        "Compare every frame with every frame: the reference, for libraries "
+        "up to some tens of thousands of frames",
+        0,
+    ),
+    (
+        "NEAREST",
+        "Nearest Windows",
+        "Compare frames only where a nearest-neighbour search over "
+        "poses finds them alike: for libraries of hundreds of thousands of frames (needs a "
+        "distance or height threshold, not a percentile)",
+        1,
+    ),
+)
+
 CLIP_KINDS = (
     ("ACTION", "Action", "An Action in this file, read on the armature it animates", "ACTION", 0),
     ("FILE", "File", "A BVH file (.bvh) or a DeepMimic motion file (.txt/.json)", "FILE", 1),
@@ -171,9 +189,19 @@ class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
         name="Threshold",
         description=(
             "Transitions are the local minima of the distance below this: a percentile of "
-            "the local minima such as 25%, or an absolute distance such as 1.5"
+            "the local minima such as 25%, a root-mean-square joint distance as a percentage "
+            "of the body's height such as 4%h, or an absolute distance such as 1.5"
         ),
         default="25%",
+    )
+    candidates: choice("Candidates", CANDIDATES, "Where the frame distance is computed")
+    per_window: count(
+        "Per Window",
+        "Keep at most this many transitions (the cheapest) leaving each window of source "
+        "frames, so that a large library's transitions stay few; 0: no bound",
+        0,
+        0,
+        16,
     )
 
     # The graph last built or loaded (read-only in the UI; the counts before pruning are
@@ -182,6 +210,7 @@ class AUGMG_PG_graph_settings(bpy.types.PropertyGroup):
     augmented_count: readout(IntProperty, "Augmented Transitions")
     frames: readout(IntProperty, "Frames")
     threshold_value: readout(FloatProperty, "Threshold Distance")
+    threshold_height: readout(FloatProperty, "Threshold Height Percentage")
     labels: readout(StringProperty, "Labels")
     labels_dropped: readout(StringProperty, "Labels Dropped")
     histogram: PointerProperty(name="Histogram", type=bpy.types.Image)

@@ -13,7 +13,7 @@ from augmg._native import WORKING_FPS, WORKING_SIZE, BvhError, Cancelled, Motion
 from augmg._native import load_bvh as _load_bvh
 from augmg.behaviour import BehaviourModel
 from augmg.datasets import load_deepmimic
-from augmg.graph import AugmentCandidate, MotionGraph, Walk, distance_matrix
+from augmg.graph import AugmentCandidate, MotionGraph, Walk, distance_matrix, select_transitions
 from augmg.pose import (
     Keypoints,
     PoseMatch,
@@ -67,6 +67,7 @@ __all__ = [
     "poses_around",
     "retarget",
     "save_bone_map",
+    "select_transitions",
 ]
 __version__ = "0.1.0"
 

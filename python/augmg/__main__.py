@@ -6,6 +6,7 @@
 - ``python -m augmg recognize evaluate --model M --video V --labels L [...] [--png DIR]``
 - ``python -m augmg graph build CLIP [...] --label ACTION_OR_JSON [...] --out GRAPH``
   ``[--threshold T] [--window K] [--fps F] [--retarget] [--png PICTURE] [--scheduler ADDRESS]``
+  ``[--candidates all|nearest] [--per-window M]``
 
 Training, evaluation and graph builds draw a progress bar on stderr (``--quiet``: none);
 Ctrl-C cancels them.
@@ -138,7 +139,8 @@ def _recognize(argv: list[str]) -> int:
 
 
 def _threshold(text: str) -> float | str:
-    return text if text.endswith("%") else float(text)
+    """'25%' (percentile), '4%h' (percentage of the height) or a distance."""
+    return text if text.endswith(("%", "%h")) else float(text)
 
 
 def _graph(argv: list[str]) -> int:
@@ -151,7 +153,22 @@ def _graph(argv: list[str]) -> int:
     b.add_argument("--label", action="append", required=True,
                    help="per clip, in order: its action, or a labels JSON")  # fmt: skip
     b.add_argument("--out", required=True, type=Path, help="graph file to write")
-    b.add_argument("--threshold", type=_threshold, help="distance, or a percentile such as 25%%")
+    b.add_argument(
+        "--threshold",
+        type=_threshold,
+        help="distance, a percentile such as 25%%, or a percentage of the height such as 4%%h",
+    )
+    b.add_argument(
+        "--candidates",
+        choices=["all", "nearest"],
+        default="all",
+        help="all frame pairs, or only near the pairs a nearest-neighbour search proposes",
+    )
+    b.add_argument(
+        "--per-window",
+        type=int,
+        help="keep at most this many transitions leaving each window of source frames",
+    )
     b.add_argument("--window", type=int, default=10)
     b.add_argument("--fps", type=float, default=30.0)
     b.add_argument(
@@ -192,6 +209,8 @@ def _graph(argv: list[str]) -> int:
                 progress=pr,
                 retarget_to="first" if args.retarget else None,
                 executor=None if client is None else client.get_executor(),
+                candidates=args.candidates,
+                per_window=args.per_window,
             ),
             quiet=args.quiet,
         )

@@ -130,6 +130,21 @@ def graph_build_plan(
 def graph_build_part(plan: bytes, clip: int) -> bytes:
     """Part ``clip`` of a planned build, as bytes."""
 
+def graph_select(
+    clips: list[Motion],
+    labels: list[list[str]],
+    window: int = 10,
+    threshold: float | str | None = None,
+    fps: float = 30.0,
+    weights: list[float] | None = None,
+    pair_thresholds: dict[tuple[str, str], float | str] | None = None,
+    min_self_gap: int | None = None,
+    progress: Progress | None = None,
+    candidates: str | None = None,
+    per_window: int | None = None,
+) -> tuple[list[tuple[int, int, int, int, float]], float]:
+    """The transitions a build keeps before pruning, and the threshold's value."""
+
 def distance_matrix(
     a: Motion, b: Motion, window: int = 10, weights: list[float] | None = None
 ) -> _F64: ...
@@ -189,6 +204,8 @@ class MotionGraph:
         pair_thresholds: dict[tuple[str, str], float | str] | None = None,
         min_self_gap: int | None = None,
         progress: Progress | None = None,
+        candidates: str | None = None,
+        per_window: int | None = None,
     ) -> MotionGraph: ...
     @staticmethod
     def from_parts(
@@ -199,6 +216,7 @@ class MotionGraph:
         weights: list[float] | None = None,
         pair_thresholds: dict[tuple[str, str], float | str] | None = None,
         min_self_gap: int | None = None,
+        per_window: int | None = None,
     ) -> MotionGraph: ...
     def transitions(self) -> list[tuple[int, int, int, int, float]]: ...
     def transition_quality(self) -> list[dict[str, float]]: ...

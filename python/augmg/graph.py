@@ -41,6 +41,44 @@ def distance_matrix(
     return _native.distance_matrix(a, b, window, None if weights is None else list(weights))
 
 
+def select_transitions(
+    clips: Sequence[Motion],
+    labels: Sequence[Labels],
+    window: int = 10,
+    threshold: Threshold | None = None,
+    fps: float = 30.0,
+    *,
+    weights: Sequence[float] | None = None,
+    pair_thresholds: Mapping[tuple[str, str], Threshold] | None = None,
+    min_self_gap: int | None = None,
+    progress: Progress | None = None,
+    candidates: Literal["all", "nearest"] = "all",
+    per_window: int | None = None,
+) -> tuple[list[tuple[int, int, int, int, float]], float]:
+    """The transitions ``MotionGraph.build`` with the same arguments keeps before pruning,
+    as (clip_a, frame_a, clip_b, frame_b, cost) of the resampled clips, and the threshold's
+    value: what the nearest-window search is measured by against all pairs."""
+    if candidates not in ("all", "nearest"):
+        raise ValueError(f"candidates {candidates!r}: use 'all' or 'nearest'")
+    per_frame = [
+        frame_labels(lab, clip.frame_count, clip.name or f"clip {i}")
+        for i, (clip, lab) in enumerate(zip(clips, labels, strict=True))
+    ]
+    return _native.graph_select(
+        list(clips),
+        per_frame,
+        _args.count("window", window),
+        threshold,
+        fps,
+        None if weights is None else list(weights),
+        None if pair_thresholds is None else dict(pair_thresholds),
+        None if min_self_gap is None else _args.count("min_self_gap", min_self_gap),
+        progress,
+        candidates,
+        None if per_window is None else _args.count("per_window", per_window, 1),
+    )
+
+
 def frame_labels(labels: Labels, frames: int, clip: str = "clip") -> list[str]:
     """Expand a clip's labels (see ``Labels``) to one name per frame."""
     if isinstance(labels, str):
@@ -169,8 +207,18 @@ class MotionGraph(SavedNative):
         retarget_to: Motion | Literal["first"] | None = None,
         bone_map: BoneMap | None = None,
         executor: Executor | None = None,
+        candidates: Literal["all", "nearest"] = "all",
+        per_window: int | None = None,
     ) -> MotionGraph:
         """Build from clips (one skeleton, Y up) and their labels, resampled to ``fps``.
+
+        ``candidates``: ``"all"`` computes the distance of every frame pair (the reference,
+        quadratic in the library); ``"nearest"`` computes it only near the pairs of windows a
+        nearest-neighbour search over pose descriptors proposes, for libraries of hundreds of
+        thousands of frames (a percentile threshold is then refused: it needs every minimum).
+        ``per_window`` keeps at most that many transitions (the cheapest) leaving each
+        neighbourhood of ``window`` source frames, so that transitions grow with the library,
+        not with its square (default: no bound).
 
         ``executor`` (any :class:`concurrent.futures.Executor`: a process pool, Dask's
         ``Client.get_executor()``, Ray's) runs the build's parts, one per clip (the candidate
@@ -182,8 +230,11 @@ class MotionGraph(SavedNative):
         ``bone_map``); ``retargeted`` then says per clip how it was mapped (not saved).
         Without it, clips of another skeleton are refused.
 
-        ``threshold``: an absolute distance, or a percentile string such as ``"25%"`` of
-        the local-minimum distances (default ``"25%"``). ``pair_thresholds`` overrides it
+        ``threshold``: an absolute distance, a percentile string such as ``"25%"`` of the
+        local-minimum distances (default ``"25%"``), or a height string such as ``"4%h"``:
+        the root-mean-square joint distance after the alignment as a percentage of the first
+        clip's rest height (the same on every skeleton and library size; ``summary()``'s
+        ``threshold_height`` reports any threshold so). ``pair_thresholds`` overrides it
         per (source label, target label). ``progress`` reports and cancels
         (cancelling raises ``augmg.Cancelled``).
         """
@@ -198,17 +249,32 @@ class MotionGraph(SavedNative):
         weights = None if weights is None else list(weights)
         pairs = None if pair_thresholds is None else dict(pair_thresholds)
         gap = None if min_self_gap is None else _args.count("min_self_gap", min_self_gap)
+        bound = None if per_window is None else _args.count("per_window", per_window, 1)
+        if candidates not in ("all", "nearest"):
+            raise ValueError(f"candidates {candidates!r}: use 'all' or 'nearest'")
         if executor is None:
             native = _native.MotionGraph.build(
-                list(clips), per_frame, window, threshold, fps, weights, pairs, gap, progress
+                list(clips),
+                per_frame,
+                window,
+                threshold,
+                fps,
+                weights,
+                pairs,
+                gap,
+                progress,
+                candidates,
+                bound,
             )
+        elif candidates != "all":
+            raise ValueError("an executor runs the all-pairs build; use candidates='all' with it")
         else:
             plan, count = _native.graph_build_plan(
                 list(clips), per_frame, window, fps, weights, gap
             )
             parts = _run_parts(executor, plan, count, progress)
             native = _native.MotionGraph.from_parts(
-                plan, parts, window, threshold, weights, pairs, gap
+                plan, parts, window, threshold, weights, pairs, gap, bound
             )
         graph = cls(native)
         graph.retargeted = report

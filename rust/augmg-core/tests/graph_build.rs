@@ -5,10 +5,11 @@ mod common;
 use std::collections::BTreeSet;
 
 use augmg_core::graph::{
-    Alignment, BuildOptions, ClipDatabase, FrameLabels, GraphStructure, MotionGraph, Threshold,
-    Transition, WalkOptions,
+    Alignment, BuildOptions, CandidateSearch, ClipDatabase, FrameLabels, GraphStructure,
+    MotionGraph, NearestOptions, Threshold, Transition, WalkOptions,
 };
 use augmg_core::motion::{read_bvh, Motion};
+use augmg_core::progress::Progress;
 
 fn clip(name: &str) -> Motion {
     read_bvh(&common::data_dir().join(format!("mocap/deepmimic/bvh/humanoid3d_{name}.bvh")))
@@ -468,4 +469,133 @@ fn a_build_plan_and_its_parts_travel_as_bytes() {
         .to_string()
         .contains("damaged"));
     assert!(BuildPlan::from_bytes(&parts[0]).is_err());
+}
+
+/// CMU 01_01 and 01_03 (31 joints), resampled to 30 fps, in one database.
+fn cmu_db() -> ClipDatabase {
+    let dir = common::data_dir().join("mocap/cmu_cgspeed");
+    let mut db = ClipDatabase::new(30.0).unwrap();
+    for name in ["01_01", "01_03"] {
+        let m = read_bvh(&dir.join(format!("{name}.bvh"))).unwrap();
+        db.add(&m, FrameLabels::Whole(name.into())).unwrap();
+    }
+    db
+}
+
+fn selected(db: &ClipDatabase, options: &BuildOptions) -> (Vec<Transition>, f64) {
+    let found = MotionGraph::candidates(db, options, &Progress::new()).unwrap();
+    MotionGraph::select_transitions(db, options, &found).unwrap()
+}
+
+#[test]
+fn a_height_threshold_is_the_rms_joint_distance_over_the_rest_height() {
+    let db = cmu_db();
+    let options = BuildOptions {
+        threshold: Threshold::Height(0.05),
+        ..Default::default()
+    };
+    let (kept, value) = selected(&db, &options);
+    let motion = &db.clips()[0].motion;
+    let weights = augmg_core::graph::default_weights(motion);
+    let h = motion.skeleton().rest_extent(1);
+    let want = 0.05 * 0.05 * h * h * 10.0 * weights.iter().sum::<f64>();
+    assert!((value - want).abs() <= 1e-12 * want, "{value} vs {want}");
+    assert!(!kept.is_empty() && kept.iter().all(|t| t.cost <= value));
+}
+
+#[test]
+fn the_nearest_window_search_finds_the_all_pairs_transitions() {
+    let db = cmu_db();
+    for threshold in [Threshold::Height(0.03), Threshold::Height(0.06)] {
+        let exact = BuildOptions {
+            threshold,
+            ..Default::default()
+        };
+        let near = BuildOptions {
+            candidates: CandidateSearch::Nearest(NearestOptions::default()),
+            ..exact.clone()
+        };
+        let (all, _) = selected(&db, &exact);
+        let (found, _) = selected(&db, &near);
+        let key = |t: &Transition| (t.from_clip, t.i, t.to_clip, t.j);
+        let by_key: std::collections::HashMap<_, _> = all.iter().map(|t| (key(t), t)).collect();
+        // Everything found is an all-pairs transition with the same cost and alignment.
+        for t in &found {
+            let e = by_key
+                .get(&key(t))
+                .unwrap_or_else(|| panic!("{t:?} is not all-pairs'"));
+            assert_eq!((t.cost, t.alignment), (e.cost, e.alignment));
+        }
+        let recall = found.len() as f64 / all.len() as f64;
+        assert!(
+            all.len() > 100 && recall >= 0.99,
+            "{threshold:?}: recall {recall} of {}",
+            all.len()
+        );
+    }
+}
+
+#[test]
+fn the_per_window_bound_keeps_the_cheapest_transitions_of_each_neighbourhood() {
+    let db = cmu_db();
+    let free = BuildOptions {
+        threshold: Threshold::Height(0.06),
+        ..Default::default()
+    };
+    let bounded = BuildOptions {
+        per_window: Some(2),
+        ..free.clone()
+    };
+    let (all, _) = selected(&db, &free);
+    let (kept, _) = selected(&db, &bounded);
+    // Brute force: group by (clip, i / k), sort by cost, keep two.
+    let mut groups: std::collections::BTreeMap<(usize, usize), Vec<&Transition>> =
+        Default::default();
+    for t in &all {
+        groups.entry((t.from_clip, t.i / 10)).or_default().push(t);
+    }
+    let mut want: Vec<_> = groups
+        .into_values()
+        .flat_map(|mut g| {
+            g.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+            g.into_iter()
+                .take(2)
+                .map(|t| (t.from_clip, t.i, t.to_clip, t.j))
+        })
+        .collect();
+    want.sort();
+    let got: Vec<_> = kept
+        .iter()
+        .map(|t| (t.from_clip, t.i, t.to_clip, t.j))
+        .collect();
+    assert!(kept.len() < all.len());
+    assert_eq!(got, want);
+}
+
+#[test]
+fn the_nearest_window_search_refuses_a_percentile() {
+    let options = BuildOptions {
+        threshold: Threshold::Percentile(25.0),
+        candidates: CandidateSearch::Nearest(NearestOptions::default()),
+        ..Default::default()
+    };
+    let err = MotionGraph::build(cmu_db(), &options)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("percentile"), "{err}");
+}
+
+#[test]
+fn the_nearest_window_search_takes_clips_shorter_than_the_window() {
+    let mut db = ClipDatabase::new(30.0).unwrap();
+    let m = clip("walk");
+    db.add(&m.slice(0, 6).unwrap(), FrameLabels::Whole("a".into()))
+        .unwrap();
+    let options = BuildOptions {
+        threshold: Threshold::Height(0.05),
+        candidates: CandidateSearch::Nearest(NearestOptions::default()),
+        ..Default::default()
+    };
+    let (kept, _) = selected(&db, &options);
+    assert!(kept.is_empty());
 }

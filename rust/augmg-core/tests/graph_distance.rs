@@ -209,3 +209,44 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn blocks_match_the_bands() {
+    let dir = common::data_dir().join("mocap");
+    let walk = read_bvh(&dir.join("deepmimic/bvh/humanoid3d_walk.bvh")).unwrap();
+    let run = read_bvh(&dir.join("deepmimic/bvh/humanoid3d_run.bvh")).unwrap();
+    let w = augmg_core::graph::default_weights(&walk);
+    let (a, b) = (PointCloud::new(&walk, &w), PointCloud::new(&run, &w));
+    for k in [2, 10] {
+        let inputs = DistanceInputs::new(&a, &b, k).unwrap();
+        let dense = inputs.dense();
+        let (na, nb) = inputs.shape();
+        // Rectangles inside, across the edges of and beyond the matrix.
+        for (rows, cols) in [
+            (0..20, 0..20),
+            (5..23, 40..58),
+            (na - 7..na + 3, nb - 12..nb + 5),
+            (na + 1..na + 4, 0..3),
+        ] {
+            let block = inputs.block(rows.clone(), cols.clone());
+            for i in rows.clone() {
+                for j in cols.clone() {
+                    let got = block.at(i, j);
+                    if i >= na || j >= nb {
+                        assert_eq!(got, None, "({i},{j}) lies outside the matrix");
+                        continue;
+                    }
+                    let (got, want) = (got.unwrap(), dense[i * nb + j]);
+                    if want.is_infinite() {
+                        assert!(got.is_infinite(), "({i},{j}): {got}, band +inf");
+                    } else {
+                        assert!(
+                            (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
+                            "k {k} ({i},{j}): block {got}, band {want}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -6,8 +6,9 @@ use std::sync::{RwLock, RwLockReadGuard, RwLockWriteGuard};
 
 use augmg_core::augment::{self, AugmentOptions, Side};
 use augmg_core::graph::{
-    default_weights, BuildOptions, BuildPlan, ClipDatabase, DistanceInputs, FrameLabels,
-    GraphError, MotionGraph, PointCloud, SourceCandidates, Threshold, Walk, WalkCosts, WalkOptions,
+    default_weights, BuildOptions, BuildPlan, CandidateSearch, ClipDatabase, DistanceInputs,
+    FrameLabels, GraphError, MotionGraph, NearestOptions, PointCloud, SourceCandidates, Threshold,
+    Walk, WalkCosts, WalkOptions,
 };
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -82,20 +83,29 @@ pub fn distance_matrix<'py>(
     Ok(matrix(py, na, nb, values))
 }
 
-/// Parses "25%" (percentile) or a number (absolute distance).
+/// Parses "25%" (percentile of the local minima), "4%h" (root-mean-square joint distance as
+/// a percentage of the rest height) or a number (absolute distance).
 fn parse_threshold(value: &Bound<'_, PyAny>) -> PyResult<Threshold> {
     if let Ok(s) = value.extract::<String>() {
-        let p = s
-            .trim()
-            .strip_suffix('%')
+        let text = s.trim();
+        let (digits, height) = match text.strip_suffix("%h") {
+            Some(d) => (Some(d), true),
+            None => (text.strip_suffix('%'), false),
+        };
+        let p = digits
             .and_then(|v| v.trim().parse::<f64>().ok())
             .filter(|p| (0.0..=100.0).contains(p))
             .ok_or_else(|| {
                 PyValueError::new_err(format!(
-                    "threshold '{s}': use a number or a percentile like '25%'"
+                    "threshold '{s}': use a number, a percentile of the local minima like \
+                     '25%' or a percentage of the height like '4%h' (0 to 100)"
                 ))
             })?;
-        return Ok(Threshold::Percentile(p));
+        return Ok(if height {
+            Threshold::Height(p / 100.0)
+        } else {
+            Threshold::Percentile(p)
+        });
     }
     let v: f64 = value.extract()?;
     if !(v.is_finite() && v >= 0.0) {
@@ -104,6 +114,17 @@ fn parse_threshold(value: &Bound<'_, PyAny>) -> PyResult<Threshold> {
         )));
     }
     Ok(Threshold::Absolute(v))
+}
+
+/// Parses the candidate search: "all" (every frame pair) or "nearest".
+fn parse_candidates(value: Option<&str>) -> PyResult<CandidateSearch> {
+    match value.unwrap_or("all") {
+        "all" => Ok(CandidateSearch::AllPairs),
+        "nearest" => Ok(CandidateSearch::Nearest(NearestOptions::default())),
+        other => Err(PyValueError::new_err(format!(
+            "candidates '{other}': use 'all' (every frame pair) or 'nearest'"
+        ))),
+    }
 }
 
 /// A motion graph over labelled clips (see the Python `augmg.MotionGraph`). Augmented
@@ -164,11 +185,20 @@ fn build_options(
     weights: Option<Vec<f64>>,
     pair_thresholds: Option<HashMap<(String, String), Bound<'_, PyAny>>>,
     min_self_gap: Option<usize>,
+    candidates: Option<&str>,
+    per_window: Option<usize>,
 ) -> PyResult<BuildOptions> {
+    if per_window == Some(0) {
+        return Err(PyValueError::new_err(
+            "per_window must be at least 1 (or None: no bound)",
+        ));
+    }
     let mut options = BuildOptions {
         window,
         weights,
         min_self_gap,
+        candidates: parse_candidates(candidates)?,
+        per_window,
         ..Default::default()
     };
     if let Some(t) = threshold {
@@ -221,13 +251,58 @@ pub fn graph_build_plan<'py>(
     weights: Option<Vec<f64>>,
     min_self_gap: Option<usize>,
 ) -> PyResult<(Bound<'py, PyBytes>, usize)> {
-    let options = build_options(window, None, weights, None, min_self_gap)?;
+    let options = build_options(window, None, weights, None, min_self_gap, None, None)?;
     let (motions, labels) = clips_and_labels(&clips, labels)?;
     let (bytes, parts) = guarded(py, move || {
         let plan = BuildPlan::new(database(fps, &motions, labels)?, &options)?;
         Ok::<_, GraphError>((plan.to_bytes()?, plan.parts()))
     })?;
     Ok((PyBytes::new(py, &bytes), parts))
+}
+
+/// A transition as Python sees it: (clip_a, frame_a, clip_b, frame_b, cost).
+type TransitionRow = (usize, usize, usize, usize, f64);
+
+/// The transitions `MotionGraph.build` with these arguments keeps before pruning, as
+/// (clip_a, frame_a, clip_b, frame_b, cost), and the threshold's value.
+#[pyfunction]
+#[pyo3(signature = (clips, labels, window=10, threshold=None, fps=30.0, weights=None, pair_thresholds=None, min_self_gap=None, progress=None, candidates=None, per_window=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn graph_select(
+    py: Python<'_>,
+    clips: Vec<PyRef<'_, PyMotion>>,
+    labels: Vec<Vec<String>>,
+    window: usize,
+    threshold: Option<Bound<'_, PyAny>>,
+    fps: f64,
+    weights: Option<Vec<f64>>,
+    pair_thresholds: Option<HashMap<(String, String), Bound<'_, PyAny>>>,
+    min_self_gap: Option<usize>,
+    progress: Option<PyRef<'_, PyProgress>>,
+    candidates: Option<&str>,
+    per_window: Option<usize>,
+) -> PyResult<(Vec<TransitionRow>, f64)> {
+    let options = build_options(
+        window,
+        threshold,
+        weights,
+        pair_thresholds,
+        min_self_gap,
+        candidates,
+        per_window,
+    )?;
+    let (motions, labels) = clips_and_labels(&clips, labels)?;
+    let progress = progress_of(progress);
+    guarded(py, move || {
+        let db = database(fps, &motions, labels)?;
+        let found = MotionGraph::candidates(&db, &options, &progress)?;
+        let (kept, threshold) = MotionGraph::select_transitions(&db, &options, &found)?;
+        let rows = kept
+            .iter()
+            .map(|t| (t.from_clip, t.i, t.to_clip, t.j, t.cost))
+            .collect();
+        Ok::<_, GraphError>((rows, threshold))
+    })
 }
 
 /// Part `clip` of a planned build (the candidates whose source is that clip), as bytes.
@@ -249,7 +324,7 @@ pub fn graph_build_part<'py>(
 impl PyMotionGraph {
     /// Builds a graph. `labels[c]` holds one label per source frame of `clips[c]`.
     #[staticmethod]
-    #[pyo3(signature = (clips, labels, window=10, threshold=None, fps=30.0, weights=None, pair_thresholds=None, min_self_gap=None, progress=None))]
+    #[pyo3(signature = (clips, labels, window=10, threshold=None, fps=30.0, weights=None, pair_thresholds=None, min_self_gap=None, progress=None, candidates=None, per_window=None))]
     #[allow(clippy::too_many_arguments)]
     fn build(
         py: Python<'_>,
@@ -262,8 +337,18 @@ impl PyMotionGraph {
         pair_thresholds: Option<HashMap<(String, String), Bound<'_, PyAny>>>,
         min_self_gap: Option<usize>,
         progress: Option<PyRef<'_, PyProgress>>,
+        candidates: Option<&str>,
+        per_window: Option<usize>,
     ) -> PyResult<PyMotionGraph> {
-        let options = build_options(window, threshold, weights, pair_thresholds, min_self_gap)?;
+        let options = build_options(
+            window,
+            threshold,
+            weights,
+            pair_thresholds,
+            min_self_gap,
+            candidates,
+            per_window,
+        )?;
         let (motions, labels) = clips_and_labels(&clips, labels)?;
         let progress = progress_of(progress);
         let inner = guarded(py, move || {
@@ -275,7 +360,7 @@ impl PyMotionGraph {
     /// The graph of a planned build from all its parts (`graph_build_plan`,
     /// `graph_build_part`), with `build`'s threshold keywords: the graph `build` makes.
     #[staticmethod]
-    #[pyo3(signature = (plan, parts, window=10, threshold=None, weights=None, pair_thresholds=None, min_self_gap=None))]
+    #[pyo3(signature = (plan, parts, window=10, threshold=None, weights=None, pair_thresholds=None, min_self_gap=None, per_window=None))]
     #[allow(clippy::too_many_arguments)]
     fn from_parts(
         py: Python<'_>,
@@ -286,8 +371,17 @@ impl PyMotionGraph {
         weights: Option<Vec<f64>>,
         pair_thresholds: Option<HashMap<(String, String), Bound<'_, PyAny>>>,
         min_self_gap: Option<usize>,
+        per_window: Option<usize>,
     ) -> PyResult<PyMotionGraph> {
-        let options = build_options(window, threshold, weights, pair_thresholds, min_self_gap)?;
+        let options = build_options(
+            window,
+            threshold,
+            weights,
+            pair_thresholds,
+            min_self_gap,
+            None,
+            per_window,
+        )?;
         let inner = guarded(py, move || {
             let parts = parts
                 .iter()
@@ -300,7 +394,7 @@ impl PyMotionGraph {
 
     /// Transitions kept after pruning: (clip_a, frame_a, clip_b, frame_b, cost), frames of
     /// the graph's resampled clips (`clip(i)`), indexed like `distance_matrix`.
-    fn transitions(&self) -> Vec<(usize, usize, usize, usize, f64)> {
+    fn transitions(&self) -> Vec<TransitionRow> {
         self.graph()
             .transitions()
             .iter()
@@ -557,6 +651,7 @@ impl PyMotionGraph {
         let active = g.structure();
         let d = PyDict::new(py);
         set_fields!(d, s; clips, frames, local_minima, threshold, transitions_selected);
+        d.set_item("threshold_height", g.height_fraction(s.threshold))?;
         set_fields!(d, s; nodes_before, edges_before, components_before);
         d.set_item("nodes", active.nodes.len())?;
         d.set_item("edges", active.edges.len())?;

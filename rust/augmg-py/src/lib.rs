@@ -31,6 +31,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(graph::distance_matrix, m)?)?;
     m.add_function(wrap_pyfunction!(graph::graph_build_plan, m)?)?;
     m.add_function(wrap_pyfunction!(graph::graph_build_part, m)?)?;
+    m.add_function(wrap_pyfunction!(graph::graph_select, m)?)?;
     m.add_class::<motion::PyMotion>()?;
     m.add_function(wrap_pyfunction!(motion::load_bvh, m)?)?;
     m.add_function(wrap_pyfunction!(deepmimic::load_deepmimic, m)?)?;

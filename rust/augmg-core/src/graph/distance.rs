@@ -6,6 +6,8 @@
 //! form, so the distance is computed band by band: cross terms of each frame pair once,
 //! then sums slid along diagonals. Nothing of size Na x Nb is ever held.
 
+use std::borrow::Cow;
+
 use rayon::prelude::*;
 
 use super::point_cloud::{FrameSums, PointCloud, WindowSums};
@@ -24,13 +26,31 @@ pub struct Alignment {
     pub z0: f64,
 }
 
+/// A clip's cloud with what every distance against it needs: its weighted copy and sums.
+pub struct PreparedCloud {
+    pub cloud: PointCloud,
+    weighted: PointCloud,
+    sums: FrameSums,
+}
+
+impl PreparedCloud {
+    /// Prepares `cloud` once for distances against many clips.
+    pub fn new(cloud: PointCloud) -> PreparedCloud {
+        PreparedCloud {
+            weighted: cloud.weighted(),
+            sums: FrameSums::new(&cloud),
+            cloud,
+        }
+    }
+}
+
 /// Everything the distance of two clips needs, prepared once.
 pub struct DistanceInputs<'a> {
     a: &'a PointCloud,
-    a_weighted: PointCloud,
-    a_sums: FrameSums,
+    a_weighted: Cow<'a, PointCloud>,
+    a_sums: Cow<'a, FrameSums>,
     b: &'a PointCloud,
-    b_sums: FrameSums,
+    b_sums: Cow<'a, FrameSums>,
     window: usize,
     total_weight: f64,
 }
@@ -82,10 +102,70 @@ impl Band {
     }
 }
 
+/// D over a rectangle of entries: `values[(i - rows.start) * width + (j - cols.start)]`;
+/// +inf where the window does not fit.
+pub struct Block {
+    pub rows: std::ops::Range<usize>,
+    pub cols: std::ops::Range<usize>,
+    pub values: Vec<f64>,
+}
+
+impl Block {
+    /// D(i, j), or `None` outside the block.
+    pub fn at(&self, i: usize, j: usize) -> Option<f64> {
+        (self.rows.contains(&i) && self.cols.contains(&j))
+            .then(|| self.values[(i - self.rows.start) * self.cols.len() + (j - self.cols.start)])
+    }
+}
+
+/// Points of consecutive frames gathered frame-major: `[(x, y, z) of every point]` per frame.
+fn gather(cloud: &PointCloud, frames: std::ops::Range<usize>) -> Vec<[f64; 3]> {
+    let n = cloud.frames;
+    let mut out = Vec::with_capacity(frames.len() * cloud.joints);
+    for f in frames {
+        out.extend((0..cloud.joints).map(|j| {
+            let at = j * n + f;
+            [cloud.x[at], cloud.y[at], cloud.z[at]]
+        }));
+    }
+    out
+}
+
 impl<'a> DistanceInputs<'a> {
     /// Prepares clips A and B, which need the same points and weights (clouds of one
     /// skeleton made with the same joint weights).
     pub fn new(a: &'a PointCloud, b: &'a PointCloud, window: usize) -> Result<Self, GraphError> {
+        Self::check(a, b, window)?;
+        Ok(DistanceInputs {
+            a,
+            a_weighted: Cow::Owned(a.weighted()),
+            a_sums: Cow::Owned(FrameSums::new(a)),
+            b,
+            b_sums: Cow::Owned(FrameSums::new(b)),
+            window,
+            total_weight: window as f64 * a.weights.iter().sum::<f64>(),
+        })
+    }
+
+    /// [`DistanceInputs::new`] of prepared clouds: nothing is copied.
+    pub fn prepared(
+        a: &'a PreparedCloud,
+        b: &'a PreparedCloud,
+        window: usize,
+    ) -> Result<Self, GraphError> {
+        Self::check(&a.cloud, &b.cloud, window)?;
+        Ok(DistanceInputs {
+            a: &a.cloud,
+            a_weighted: Cow::Borrowed(&a.weighted),
+            a_sums: Cow::Borrowed(&a.sums),
+            b: &b.cloud,
+            b_sums: Cow::Borrowed(&b.sums),
+            window,
+            total_weight: window as f64 * a.cloud.weights.iter().sum::<f64>(),
+        })
+    }
+
+    fn check(a: &PointCloud, b: &PointCloud, window: usize) -> Result<(), GraphError> {
         if a.joints != b.joints || a.weights != b.weights {
             return Err(GraphError::Invalid(
                 "the two clips need the same skeleton and joint weights for a distance".into(),
@@ -96,15 +176,7 @@ impl<'a> DistanceInputs<'a> {
                 "window must be at least one frame".into(),
             ));
         }
-        Ok(DistanceInputs {
-            a,
-            a_weighted: a.weighted(),
-            a_sums: FrameSums::new(a),
-            b,
-            b_sums: FrameSums::new(b),
-            window,
-            total_weight: window as f64 * a.weights.iter().sum::<f64>(),
-        })
+        Ok(())
     }
 
     /// Window length k.
@@ -236,6 +308,52 @@ impl<'a> DistanceInputs<'a> {
             c += self.cross(start + w, j + w);
         }
         Some(self.solve(self.a_sums.window(start, k), self.b_sums.window(j, k), c))
+    }
+
+    /// D(i, j) for i in `rows`, j in `cols` (clamped to the matrix), from the cross terms of
+    /// only the frame pairs they need: for scattered neighbourhoods, where a band over every
+    /// column would waste its work.
+    pub fn block(&self, rows: std::ops::Range<usize>, cols: std::ops::Range<usize>) -> Block {
+        let (na, nb, k, points) = (self.a.frames, self.b.frames, self.window, self.a.joints);
+        let rows = rows.start.min(na)..rows.end.min(na);
+        let cols = cols.start.min(nb)..cols.end.min(nb);
+        let mut values = vec![f64::INFINITY; rows.len() * cols.len()];
+        let lo = rows.start.max(k - 1);
+        let hi_col = cols.end.min((nb + 1).saturating_sub(k));
+        if lo < rows.end && cols.start < hi_col {
+            let fa = lo + 1 - k..rows.end;
+            let fb = cols.start..hi_col + k - 1;
+            let (pa, pb) = (
+                gather(&self.a_weighted, fa.clone()),
+                gather(self.b, fb.clone()),
+            );
+            let width = fb.len();
+            let mut cross = vec![Cross::default(); fa.len() * width];
+            for (r, a) in pa.chunks_exact(points).enumerate() {
+                for (c, b) in pb.chunks_exact(points).enumerate() {
+                    let mut t = Cross::default();
+                    for (p, q) in a.iter().zip(b) {
+                        t.xx += p[0] * q[0] + p[2] * q[2];
+                        t.xz += p[0] * q[2] - q[0] * p[2];
+                        t.yy += p[1] * q[1];
+                    }
+                    cross[r * width + c] = t;
+                }
+            }
+            for i in lo..rows.end {
+                let start = i + 1 - k;
+                let wa = self.a_sums.window(start, k);
+                for j in cols.start..hi_col {
+                    let mut c = Cross::default();
+                    for w in 0..k {
+                        c += cross[(start + w - fa.start) * width + (j + w - fb.start)];
+                    }
+                    let at = (i - rows.start) * cols.len() + (j - cols.start);
+                    values[at] = self.value(wa, self.b_sums.window(j, k), c);
+                }
+            }
+        }
+        Block { rows, cols, values }
     }
 
     /// Distance rows `first_row..first_row + rows` (clamped to A's frames). Window sums of

@@ -11,13 +11,15 @@ use std::path::Path;
 
 use super::database::ClipDatabase;
 use super::foot_lock::lock_feet;
+use super::nearest::{nearest_candidates, NearestOptions};
 use super::point_cloud::default_weights;
 use super::quality::{assess, foot_joints, ContactRule, TransitionQuality};
 use super::route::{AugmentedTransition, Route};
 use super::structure::{EdgeKind, GraphStructure};
 use super::synthesis::{render_blend, render_path, render_route, FloorTransform, Frames};
 use super::transitions::{
-    find_candidates, select, Candidates, Histogram, SearchOptions, Threshold, Transition,
+    find_candidates, height_scale, select, threshold_value, Candidates, Histogram, SearchOptions,
+    Threshold, Transition,
 };
 use super::walk::{plan_walk, random_walk, WalkCosts, WalkPlan};
 use crate::container::{self, Refusal};
@@ -37,6 +39,22 @@ pub struct BuildOptions {
     pub per_label: HashMap<(String, String), Threshold>,
     /// Within one clip, ignore transitions that jump by fewer frames than this.
     pub min_self_gap: Option<usize>,
+    /// How candidate pairs of frames are found.
+    pub candidates: CandidateSearch,
+    /// Keep at most this many transitions (the cheapest) leaving each neighbourhood of
+    /// `window` source frames, so that a library's transitions grow with its length, not with
+    /// its square; `None` keeps every transition under the threshold.
+    pub per_window: Option<usize>,
+}
+
+/// Where the exact distance is computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CandidateSearch {
+    /// Every frame pair of every clip pair: the reference, quadratic in the library.
+    AllPairs,
+    /// Only near the pairs of windows a nearest-neighbour search proposes
+    /// ([`crate::graph::nearest_candidates`]); needs a distance or height threshold.
+    Nearest(NearestOptions),
 }
 
 impl Default for BuildOptions {
@@ -47,6 +65,8 @@ impl Default for BuildOptions {
             threshold: Threshold::Percentile(super::transitions::DEFAULT_PERCENTILE),
             per_label: HashMap::new(),
             min_self_gap: None,
+            candidates: CandidateSearch::AllPairs,
+            per_window: None,
         }
     }
 }
@@ -155,6 +175,29 @@ const KIND: &str = "motion_graph";
 /// (the graph's own `AUGMGGRF` layout) still load.
 pub const FORMAT_VERSION: u32 = 4;
 
+/// The `m` cheapest transitions leaving each neighbourhood of `k` source frames (frames
+/// i / k of one clip), ties broken by position; the rest in their original order.
+fn best_per_window(transitions: Vec<Transition>, k: usize, m: usize) -> Vec<Transition> {
+    let mut groups: HashMap<(usize, usize), Vec<Transition>> = HashMap::new();
+    for t in transitions {
+        groups.entry((t.from_clip, t.i / k)).or_default().push(t);
+    }
+    let mut kept: Vec<Transition> = groups
+        .into_values()
+        .flat_map(|mut g| {
+            g.sort_by(|a, b| {
+                a.cost
+                    .total_cmp(&b.cost)
+                    .then((a.i, a.to_clip, a.j).cmp(&(b.i, b.to_clip, b.j)))
+            });
+            g.truncate(m);
+            g
+        })
+        .collect();
+    kept.sort_by_key(|t| (t.from_clip, t.i, t.to_clip, t.j));
+    kept
+}
+
 impl MotionGraph {
     /// Finds transitions between all clips, selects them by threshold and prunes.
     pub fn build(db: ClipDatabase, options: &BuildOptions) -> Result<MotionGraph, GraphError> {
@@ -167,9 +210,77 @@ impl MotionGraph {
         options: &BuildOptions,
         progress: &Progress,
     ) -> Result<MotionGraph, GraphError> {
-        let search = Self::search_options(&db, options)?;
-        let candidates = find_candidates(&db, &search, progress)?;
+        let candidates = Self::candidates(&db, options, progress)?;
         Self::from_candidates(db, options, candidates)
+    }
+
+    /// The local minima of D the search of `options.candidates` finds on `db`.
+    pub fn candidates(
+        db: &ClipDatabase,
+        options: &BuildOptions,
+        progress: &Progress,
+    ) -> Result<Candidates, GraphError> {
+        let search = Self::search_options(db, options)?;
+        match options.candidates {
+            CandidateSearch::AllPairs => find_candidates(db, &search, progress),
+            CandidateSearch::Nearest(nearest) => {
+                let scale = height_scale(db, search.window, &search.weights);
+                let mut reach = 0.0f64;
+                for th in std::iter::once(&options.threshold).chain(options.per_label.values()) {
+                    if let Threshold::Percentile(p) = th {
+                        return Err(GraphError::Invalid(format!(
+                            "threshold {p}%: a percentile needs every local minimum, which only \
+                             the all-pairs search finds; give a distance or a fraction of the \
+                             height"
+                        )));
+                    }
+                    reach = reach.max(threshold_value(*th, &[], scale));
+                }
+                nearest_candidates(db, &search, &nearest, reach, options.per_window, progress)
+            }
+        }
+    }
+
+    /// The transitions a graph of `candidates` keeps before pruning (the threshold, its label
+    /// pair overrides, the per-window bound) and the threshold's value.
+    pub fn select_transitions(
+        db: &ClipDatabase,
+        options: &BuildOptions,
+        candidates: &Candidates,
+    ) -> Result<(Vec<Transition>, f64), GraphError> {
+        let search = Self::search_options(db, options)?;
+        let (k, weights) = (search.window, search.weights);
+        let frames = |c: usize| db.clips().get(c).map(|c| c.motion.frame_count());
+        if let Some(t) = candidates.minima.iter().find(|t| {
+            !(frames(t.from_clip).is_some_and(|n| t.i < n)
+                && frames(t.to_clip).is_some_and(|n| t.j < n)
+                && t.cost.is_finite())
+        }) {
+            return Err(GraphError::Invalid(format!(
+                "candidate ({}, {}) -> ({}, {}) lies outside the {} clips",
+                t.from_clip,
+                t.i,
+                t.to_clip,
+                t.j,
+                db.clips().len()
+            )));
+        }
+        let mut per_label = HashMap::new();
+        for ((a, b), th) in &options.per_label {
+            let (Some(la), Some(lb)) = (db.label_id(a), db.label_id(b)) else {
+                return Err(GraphError::Invalid(format!(
+                    "threshold override for unknown labels ({a}, {b})"
+                )));
+            };
+            per_label.insert((la, lb), *th);
+        }
+        let scale = height_scale(db, k, &weights);
+        let (mut selected, threshold) =
+            select(db, &candidates.minima, options.threshold, &per_label, scale);
+        if let Some(m) = options.per_window {
+            selected = best_per_window(selected, k, m);
+        }
+        Ok((selected, threshold))
     }
 
     /// The candidate search `options` ask for on `db` (window, weights, self gap), checked:
@@ -223,31 +334,7 @@ impl MotionGraph {
     ) -> Result<MotionGraph, GraphError> {
         let search = Self::search_options(&db, options)?;
         let (k, weights) = (search.window, search.weights);
-        let frames = |c: usize| db.clips().get(c).map(|c| c.motion.frame_count());
-        if let Some(t) = candidates.minima.iter().find(|t| {
-            !(frames(t.from_clip).is_some_and(|n| t.i < n)
-                && frames(t.to_clip).is_some_and(|n| t.j < n)
-                && t.cost.is_finite())
-        }) {
-            return Err(GraphError::Invalid(format!(
-                "candidate ({}, {}) -> ({}, {}) lies outside the {} clips",
-                t.from_clip,
-                t.i,
-                t.to_clip,
-                t.j,
-                db.clips().len()
-            )));
-        }
-        let mut per_label = HashMap::new();
-        for ((a, b), th) in &options.per_label {
-            let (Some(la), Some(lb)) = (db.label_id(a), db.label_id(b)) else {
-                return Err(GraphError::Invalid(format!(
-                    "threshold override for unknown labels ({a}, {b})"
-                )));
-            };
-            per_label.insert((la, lb), *th);
-        }
-        let (selected, threshold) = select(&db, &candidates.minima, options.threshold, &per_label);
+        let (selected, threshold) = Self::select_transitions(&db, options, &candidates)?;
         let full = GraphStructure::build(&db, &selected, k);
         let components_before = full.components().len();
         let graph = full.pruned();
@@ -280,6 +367,12 @@ impl MotionGraph {
             augmented: Vec::new(),
             next_id: 0,
         })
+    }
+
+    /// A distance `d` as the root-mean-square joint distance it means, in fractions of the
+    /// first clip's rest height (the unit of [`Threshold::Height`]).
+    pub fn height_fraction(&self, d: f64) -> f64 {
+        (d / height_scale(&self.db, self.window, &self.weights)).sqrt()
     }
 
     /// The clip database.

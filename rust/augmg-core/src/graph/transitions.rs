@@ -29,6 +29,10 @@ pub enum Threshold {
     Percentile(f64),
     /// Keep local minima with D at most this value.
     Absolute(f64),
+    /// Keep local minima whose root-mean-square joint distance after the alignment,
+    /// sqrt(D / (k sum w)), is at most this fraction of the skeleton's rest height: a
+    /// physical bound that means the same on every skeleton and library size.
+    Height(f64),
 }
 
 /// Default: a quarter of the local minima, the cheapest ones.
@@ -61,7 +65,7 @@ pub struct SearchOptions {
     pub min_self_gap: usize,
 }
 
-const BINS: usize = 64;
+pub(super) const BINS: usize = 64;
 /// The histogram of all entries counts every this many rows (it is for display).
 pub const HISTOGRAM_ROW_STEP: usize = 4;
 
@@ -93,7 +97,7 @@ pub struct SourceCandidates {
     pub counts: Vec<u64>,
 }
 
-fn point_clouds(db: &ClipDatabase, options: &SearchOptions) -> Vec<PointCloud> {
+pub(super) fn point_clouds(db: &ClipDatabase, options: &SearchOptions) -> Vec<PointCloud> {
     db.clips()
         .iter()
         .map(|c| PointCloud::new(&c.motion, &options.weights))
@@ -241,7 +245,7 @@ pub fn merge_candidates(edges: Vec<f64>, mut parts: Vec<SourceCandidates>) -> Ca
 }
 
 /// Same-clip pairs that would jump by less than `gap` frames.
-fn trivial(i: usize, j: usize, k: usize, gap: usize) -> bool {
+pub(super) fn trivial(i: usize, j: usize, k: usize, gap: usize) -> bool {
     let start = i + 1 - k;
     start.abs_diff(j) < gap
 }
@@ -250,20 +254,31 @@ fn trivial(i: usize, j: usize, k: usize, gap: usize) -> bool {
 /// valley yields one minimum.
 fn is_local_minimum(band: &super::distance::Band, i: usize, j: usize, d: f64) -> bool {
     let last_row = band.first_row + band.rows;
+    is_minimum_among(i, j, d, |ni, nj| {
+        (ni >= band.first_row && ni < last_row && nj < band.cols).then(|| band.at(ni, nj))
+    })
+}
+
+/// [`is_local_minimum`] over any store of entries: `at(i, j)` is D(i, j), or `None` where
+/// (i, j) lies outside the matrix.
+pub(super) fn is_minimum_among(
+    i: usize,
+    j: usize,
+    d: f64,
+    at: impl Fn(usize, usize) -> Option<f64>,
+) -> bool {
     for di in -1i64..=1 {
         for dj in -1i64..=1 {
             if di == 0 && dj == 0 {
                 continue;
             }
             let (ni, nj) = (i as i64 + di, j as i64 + dj);
-            if ni < band.first_row as i64
-                || ni >= last_row as i64
-                || nj < 0
-                || nj >= band.cols as i64
-            {
+            if ni < 0 || nj < 0 {
                 continue;
             }
-            let e = band.at(ni as usize, nj as usize);
+            let Some(e) = at(ni as usize, nj as usize) else {
+                continue;
+            };
             if e < d || (e == d && (di, dj) < (0, 0)) {
                 return false;
             }
@@ -272,7 +287,7 @@ fn is_local_minimum(band: &super::distance::Band, i: usize, j: usize, d: f64) ->
     true
 }
 
-fn log_edges(samples: &[f64]) -> Vec<f64> {
+pub(super) fn log_edges(samples: &[f64]) -> Vec<f64> {
     let positive: Vec<f64> = samples.iter().copied().filter(|&d| d > 0.0).collect();
     let (lo, hi) = if positive.is_empty() {
         (1e-6, 1.0)
@@ -287,14 +302,16 @@ fn log_edges(samples: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-fn bin(edges: &[f64], d: f64) -> usize {
+pub(super) fn bin(edges: &[f64], d: f64) -> usize {
     edges[1..BINS].partition_point(|&e| e <= d)
 }
 
-/// The threshold value for a set of local-minimum costs.
-pub fn threshold_value(threshold: Threshold, minima: &[f64]) -> f64 {
+/// The threshold value (in D) for a set of local-minimum costs; `height_scale` is D of a
+/// root-mean-square joint distance of one rest height ([`height_scale`]).
+pub fn threshold_value(threshold: Threshold, minima: &[f64], height_scale: f64) -> f64 {
     match threshold {
         Threshold::Absolute(v) => v,
+        Threshold::Height(f) => f * f * height_scale,
         Threshold::Percentile(p) => {
             if minima.is_empty() {
                 return f64::INFINITY;
@@ -307,6 +324,16 @@ pub fn threshold_value(threshold: Threshold, minima: &[f64]) -> f64 {
     }
 }
 
+/// D of two windows whose every joint lies one rest height apart: k sum(w) h^2, with h the
+/// first clip's rest height ([`Threshold::Height`] f is f^2 times this).
+pub fn height_scale(db: &ClipDatabase, window: usize, weights: &[f64]) -> f64 {
+    let h = db
+        .clips()
+        .first()
+        .map_or(1.0, |c| c.motion.skeleton().rest_extent(1));
+    window as f64 * weights.iter().sum::<f64>() * h * h
+}
+
 /// Keeps the minima under their threshold: the default, or a per label pair override keyed
 /// by (label of the source's last blended frame, label of the target's first).
 pub fn select(
@@ -314,9 +341,10 @@ pub fn select(
     minima: &[Transition],
     default: Threshold,
     per_label: &HashMap<(u32, u32), Threshold>,
+    height_scale: f64,
 ) -> (Vec<Transition>, f64) {
     let costs: Vec<f64> = minima.iter().map(|t| t.cost).collect();
-    let base = threshold_value(default, &costs);
+    let base = threshold_value(default, &costs, height_scale);
     let mut by_pair: HashMap<(u32, u32), f64> = HashMap::new();
     for (&pair, &th) in per_label {
         let pair_costs: Vec<f64> = minima
@@ -324,7 +352,7 @@ pub fn select(
             .filter(|t| label_pair(db, t) == pair)
             .map(|t| t.cost)
             .collect();
-        by_pair.insert(pair, threshold_value(th, &pair_costs));
+        by_pair.insert(pair, threshold_value(th, &pair_costs, height_scale));
     }
     let kept = minima
         .iter()
