@@ -292,11 +292,12 @@ def test_nearest_windows_build_finds_the_all_pairs_transitions(blank, addon):
     assert built["ALL"]["threshold"] == pytest.approx(built["NEAREST"]["threshold"])
     kept = built["NEAREST"]["transitions_selected"] / built["ALL"]["transitions_selected"]
     assert built["ALL"]["transitions_selected"] > 20 and 0.99 <= kept <= 1.0
-    # The bound: at most that many transitions leave each window of source frames.
+    # The bound: at most that many transitions to each label leave each window of frames.
     s.per_window = 1
     assert bpy.ops.augmg.graph_build() == {"FINISHED"}
     graph = addon.common.store.graphs.in_memory(scene)
-    windows = [(a, i // s.window) for a, i, _, _, _ in graph.transitions()]
+    named = {c: graph.clip_labels(c) for c in range(len(graph.clip_names))}
+    windows = [(a, i // s.window, named[b][j]) for a, i, b, j, _ in graph.transitions()]
     assert windows and len(windows) == len(set(windows))
 
 

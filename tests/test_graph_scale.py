@@ -65,14 +65,19 @@ def test_nearest_builds_find_the_all_pairs_transitions(library) -> None:
 
 
 def test_the_per_window_bound_against_brute_force(library) -> None:
-    labels = [["a"] * c.frame_count for c in library]
+    # Two labels, changing within clips.
+    labels = [["a" if (f // 90) % 2 else "b" for f in range(c.frame_count)] for c in library]
     every, _ = augmg.select_transitions(library, labels, threshold="4%h")
     kept, _ = augmg.select_transitions(library, labels, threshold="4%h", per_window=2)
+    near, _ = augmg.select_transitions(
+        library, labels, threshold="4%h", per_window=2, candidates="nearest"
+    )
     groups = defaultdict(list)
     for t in every:
-        groups[(t[0], t[1] // 10)].append(t)
+        groups[(t[0], t[1] // 10, labels[t[2]][t[3]])].append(t)
     want = sorted(t[:4] for g in groups.values() for t in sorted(g, key=lambda t: t[4])[:2])
     assert sorted(t[:4] for t in kept) == want and len(kept) < len(every)
+    assert len(set(want) & {t[:4] for t in near}) >= 0.99 * len(want)
 
 
 def test_a_height_threshold_in_the_summary(iclone) -> None:

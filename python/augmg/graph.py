@@ -215,7 +215,8 @@ class MotionGraph(SavedNative):
         ``candidates``: ``"all"`` computes the distance of every frame pair (the reference,
         quadratic in the library); ``"nearest"`` computes it only near the pairs of windows a
         nearest-neighbour search over pose descriptors proposes, for libraries of hundreds of
-        thousands of frames (a percentile threshold is then refused: it needs every minimum).
+        thousands of frames (its default threshold is ``"4%h"``; a percentile is refused: it
+        needs every minimum).
         ``per_window`` keeps at most that many transitions (the cheapest) leaving each
         neighbourhood of ``window`` source frames, so that transitions grow with the library,
         not with its square (default: no bound).

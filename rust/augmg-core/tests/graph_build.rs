@@ -548,11 +548,15 @@ fn the_per_window_bound_keeps_the_cheapest_transitions_of_each_neighbourhood() {
     };
     let (all, _) = selected(&db, &free);
     let (kept, _) = selected(&db, &bounded);
-    // Brute force: group by (clip, i / k), sort by cost, keep two.
-    let mut groups: std::collections::BTreeMap<(usize, usize), Vec<&Transition>> =
+    // Brute force: group by (clip, i / k, target label), sort by cost, keep two.
+    let mut groups: std::collections::BTreeMap<(usize, usize, u32), Vec<&Transition>> =
         Default::default();
     for t in &all {
-        groups.entry((t.from_clip, t.i / 10)).or_default().push(t);
+        let label = db.clips()[t.to_clip].labels[t.j];
+        groups
+            .entry((t.from_clip, t.i / 10, label))
+            .or_default()
+            .push(t);
     }
     let mut want: Vec<_> = groups
         .into_values()

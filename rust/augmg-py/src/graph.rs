@@ -8,7 +8,7 @@ use augmg_core::augment::{self, AugmentOptions, Side};
 use augmg_core::graph::{
     default_weights, BuildOptions, BuildPlan, CandidateSearch, ClipDatabase, DistanceInputs,
     FrameLabels, GraphError, MotionGraph, NearestOptions, PointCloud, SourceCandidates, Threshold,
-    Walk, WalkCosts, WalkOptions,
+    Walk, WalkCosts, WalkOptions, DEFAULT_HEIGHT,
 };
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -201,8 +201,12 @@ fn build_options(
         per_window,
         ..Default::default()
     };
-    if let Some(t) = threshold {
-        options.threshold = parse_threshold(&t)?;
+    match threshold {
+        Some(t) => options.threshold = parse_threshold(&t)?,
+        None if matches!(options.candidates, CandidateSearch::Nearest(_)) => {
+            options.threshold = Threshold::Height(DEFAULT_HEIGHT);
+        }
+        None => {}
     }
     for ((a, b), t) in pair_thresholds.unwrap_or_default() {
         options.per_label.insert((a, b), parse_threshold(&t)?);

@@ -36,6 +36,6 @@ pub use synthesis::{
 pub use transitions::{
     candidate_edges, clip_candidates, find_candidates, height_scale, label_pair, merge_candidates,
     select, threshold_value, Candidates, Histogram, SearchOptions, SourceCandidates, Threshold,
-    Transition, DEFAULT_PERCENTILE,
+    Transition, DEFAULT_HEIGHT, DEFAULT_PERCENTILE,
 };
 pub use walk::{plan_walk, random_walk, RouteUse, WalkCosts, WalkPlan};

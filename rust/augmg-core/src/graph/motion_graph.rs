@@ -41,9 +41,11 @@ pub struct BuildOptions {
     pub min_self_gap: Option<usize>,
     /// How candidate pairs of frames are found.
     pub candidates: CandidateSearch,
-    /// Keep at most this many transitions (the cheapest) leaving each neighbourhood of
-    /// `window` source frames, so that a library's transitions grow with its length, not with
-    /// its square; `None` keeps every transition under the threshold.
+    /// Keep at most this many transitions (the cheapest) to each label leaving each
+    /// neighbourhood of `window` source frames, so that a library's transitions grow with its
+    /// length, not with its square, while every label stays reachable (the cheapest few
+    /// overall would all lead to near copies of the same motion); `None` keeps every
+    /// transition under the threshold.
     pub per_window: Option<usize>,
 }
 
@@ -175,12 +177,22 @@ const KIND: &str = "motion_graph";
 /// (the graph's own `AUGMGGRF` layout) still load.
 pub const FORMAT_VERSION: u32 = 4;
 
-/// The `m` cheapest transitions leaving each neighbourhood of `k` source frames (frames
-/// i / k of one clip), ties broken by position; the rest in their original order.
-fn best_per_window(transitions: Vec<Transition>, k: usize, m: usize) -> Vec<Transition> {
-    let mut groups: HashMap<(usize, usize), Vec<Transition>> = HashMap::new();
+/// The `m` cheapest transitions to each target label leaving each neighbourhood of `k`
+/// source frames (frames i / k of one clip), ties broken by position; in (source, i, target,
+/// j) order.
+fn best_per_window(
+    db: &ClipDatabase,
+    transitions: Vec<Transition>,
+    k: usize,
+    m: usize,
+) -> Vec<Transition> {
+    let mut groups: HashMap<(usize, usize, u32), Vec<Transition>> = HashMap::new();
     for t in transitions {
-        groups.entry((t.from_clip, t.i / k)).or_default().push(t);
+        let label = db.clips()[t.to_clip].labels[t.j];
+        groups
+            .entry((t.from_clip, t.i / k, label))
+            .or_default()
+            .push(t);
     }
     let mut kept: Vec<Transition> = groups
         .into_values()
@@ -278,7 +290,7 @@ impl MotionGraph {
         let (mut selected, threshold) =
             select(db, &candidates.minima, options.threshold, &per_label, scale);
         if let Some(m) = options.per_window {
-            selected = best_per_window(selected, k, m);
+            selected = best_per_window(db, selected, k, m);
         }
         Ok((selected, threshold))
     }

@@ -3,10 +3,11 @@
 //! to the root's heading) at a few frames, weighted so that squared distances between points
 //! approximate Kovar's D, reduced by PCA (a projection: it never lengthens a distance). Window
 //! starts on a grid of `stride` frames are searched for neighbours within reach of the
-//! threshold (an exact blocked radius search, matrix products for the cross terms), and the
-//! exact distance is computed only in tiles around those pairs, where its local minima are
-//! found as the all-pairs search finds them. Work and memory grow with the library times its
-//! near neighbours, not with its square; recall against all pairs is measured
+//! threshold (exactly: an inverted file of k-means cells visited nearest first, skipping cells
+//! the triangle inequality rules out, matrix products for the distances), and the exact
+//! distance is computed only in tiles around those pairs, where its local minima are found as
+//! the all-pairs search finds them. With a per-window bound a query keeps its nearest few
+//! pairs and stops once no cell can hold a nearer one. Recall against all pairs is measured
 //! (`bench/graph_scale.py`), not assumed.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -58,18 +59,16 @@ fn options_cap(per_window: Option<usize>) -> Option<usize> {
 const TAPS: usize = 3;
 /// Side of the tiles of D computed around neighbour pairs.
 const TILE: usize = 16;
-/// Query windows per block of the radius search.
-const QUERY_BLOCK: usize = 512;
-/// Indexed windows per block of the radius search.
-const INDEX_BLOCK: usize = 4096;
+/// Rows of the matrix products of the radius search (queries, and points of a cell).
+const CHUNK: usize = 1024;
 /// Windows sampled to fit the PCA, and distance entries sampled for the histogram.
 const SAMPLES: usize = 8192;
 
 /// Local minima of D near the pairs of windows closer than the reach of `threshold` (a
 /// value of D), for every ordered clip pair; with `per_window`, each query window keeps only
 /// its nearest few pairs (see [`crate::graph::BuildOptions::per_window`]). The histogram's
-/// "all" counts a random sample of entries. Progress: one unit per query block and per
-/// batch of tiles.
+/// "all" counts a random sample of entries. Progress: one unit for the descriptors, one per
+/// cell of the radius search and per batch of tiles.
 pub fn nearest_candidates(
     db: &ClipDatabase,
     options: &SearchOptions,
@@ -110,18 +109,25 @@ pub fn nearest_candidates(
             (0..last).step_by(nearest.stride).map(move |f| (c, f))
         })
         .collect();
-    let queries = windows.len().div_ceil(QUERY_BLOCK) as u64;
-    progress.add_total(queries + 1);
+    // Progress: one unit for the descriptors, one per cell of the radius search, and as
+    // many again shared out over the batches of tiles (their count is known only later).
+    let units = cell_count(windows.len()) as u64;
+    progress.add_total(1 + 2 * units);
     let codes = project(&clouds, &headings, &windows, k, nearest.dims);
     let dims = codes.len() / windows.len().max(1);
     progress.advance(1);
     let clip_of: Vec<usize> = windows.iter().map(|w| w.0).collect();
+    let label_of: Vec<u32> = windows
+        .iter()
+        .map(|&(c, f)| db.clips()[c].labels[f])
+        .collect();
     let cap = options_cap(per_window);
     let hits = radius_pairs(
         &codes,
         dims,
         nearest.reach * threshold,
         &clip_of,
+        &label_of,
         cap,
         progress,
     )?;
@@ -134,7 +140,11 @@ pub fn nearest_candidates(
         options.min_self_gap,
     );
     let batches: Vec<Vec<(usize, usize, usize, usize)>> = group_tiles(tiles);
-    progress.add_total(batches.len() as u64);
+    let batches_done = std::sync::atomic::AtomicU64::new(0);
+    let share = |done: u64| done * units / (batches.len() as u64).max(1);
+    if batches.is_empty() {
+        progress.advance(units);
+    }
     let found: Vec<Vec<Transition>> = batches
         .par_iter()
         .map(|batch| {
@@ -147,7 +157,8 @@ pub fn nearest_candidates(
             for &(_, _, ti, tj) in batch {
                 tile_minima(&inputs, (a, b), (ti, tj), options, &mut out);
             }
-            progress.advance(1);
+            let done = batches_done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress.advance(share(done) - share(done - 1));
             Ok(out)
         })
         .collect::<Result<_, _>>()?;
@@ -300,96 +311,246 @@ fn project(
     codes
 }
 
+/// Cells of an inverted file over the codes: k-means centroids, each cell's members and the
+/// largest distance of a member from its centroid. A query within `R` of a point in a cell is
+/// within `R + radius` of its centroid (the triangle inequality), so cells farther than that
+/// are skipped without losing a pair.
+struct Cells {
+    dims: usize,
+    centroids: Vec<f64>,
+    members: Vec<Vec<u32>>,
+    radius: Vec<f64>,
+}
+
+/// Cells of the inverted file over `n` codes: about sqrt(n), at least one.
+fn cell_count(n: usize) -> usize {
+    ((n as f64).sqrt().ceil() as usize).max(1)
+}
+
+/// Lloyd iterations of the cells' k-means (on a sample).
+const KMEANS_ROUNDS: usize = 8;
+
+impl Cells {
+    /// [`cell_count`] cells over the rows of `codes` (n x dims), seeded by evenly spaced rows.
+    fn new(codes: &[f64], dims: usize) -> Cells {
+        let n = codes.len() / dims;
+        let count = cell_count(n);
+        let row = |i: usize| &codes[i * dims..(i + 1) * dims];
+        let mut centroids: Vec<f64> = (0..count)
+            .flat_map(|c| row(c * n / count).to_vec())
+            .collect();
+        let step = n.div_ceil(64 * count).max(1);
+        let sample: Vec<usize> = (0..n).step_by(step).collect();
+        for _ in 0..KMEANS_ROUNDS {
+            let nearest = nearest_centroids(&sample, codes, &centroids, dims);
+            let mut sums = vec![0.0; count * dims];
+            let mut sizes = vec![0usize; count];
+            for (&i, &c) in sample.iter().zip(&nearest) {
+                sizes[c] += 1;
+                sums[c * dims..(c + 1) * dims]
+                    .iter_mut()
+                    .zip(row(i))
+                    .for_each(|(s, v)| *s += v);
+            }
+            for c in (0..count).filter(|&c| sizes[c] > 0) {
+                for d in 0..dims {
+                    centroids[c * dims + d] = sums[c * dims + d] / sizes[c] as f64;
+                }
+            }
+        }
+        let all: Vec<usize> = (0..n).collect();
+        let nearest = nearest_centroids(&all, codes, &centroids, dims);
+        let mut members = vec![Vec::new(); count];
+        let mut radius = vec![0.0f64; count];
+        for (i, &c) in nearest.iter().enumerate() {
+            members[c].push(i as u32);
+            radius[c] = radius[c].max(dist2(row(i), &centroids[c * dims..(c + 1) * dims]).sqrt());
+        }
+        Cells {
+            dims,
+            centroids,
+            members,
+            radius,
+        }
+    }
+
+    /// Per query row of `qm` (rows x dims), the squared distance below which no member of
+    /// each cell can lie: (|q - centroid| - radius)^2, 0 inside the cell's ball.
+    fn bounds(&self, qm: &[f64]) -> Vec<Vec<f64>> {
+        qm.chunks_exact(self.dims)
+            .map(|q| {
+                self.centroids
+                    .chunks_exact(self.dims)
+                    .zip(&self.radius)
+                    .map(|(c, r)| (dist2(q, c).sqrt() - r).max(0.0).powi(2))
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// The `cap` nearest of `hits` (ties by index), in any order.
+fn keep_nearest(hits: &mut Vec<(f64, u32)>, cap: usize) {
+    if cap < hits.len() {
+        hits.select_nth_unstable_by(cap, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        hits.truncate(cap);
+    }
+}
+
+fn dist2(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+/// The nearest centroid of each of the `rows` of `codes`.
+fn nearest_centroids(rows: &[usize], codes: &[f64], centroids: &[f64], dims: usize) -> Vec<usize> {
+    rows.par_iter()
+        .map(|&i| {
+            let p = &codes[i * dims..(i + 1) * dims];
+            let mut best = (f64::INFINITY, 0);
+            for (c, centre) in centroids.chunks_exact(dims).enumerate() {
+                let d = dist2(p, centre);
+                if d < best.0 {
+                    best = (d, c);
+                }
+            }
+            best.1
+        })
+        .collect()
+}
+
 /// The ordered pairs (q, p), q != p, of rows of `codes` within squared distance `reach`
 /// where the distance from q is lowest among p's neighbours on the grid (p +- 1 in the same
 /// clip; `clip_of[w]` is window w's clip): a run of windows near q yields its lowest points,
-/// not its whole length. Neighbours outside an index block count as farther. (Minima over
-/// q +- 1 as well would thin the pairs further but lose about 2% of the transitions.)
+/// not its whole length. (Minima over q +- 1 as well would thin the pairs further but lose
+/// about 2% of the transitions.) With `cap`, each q keeps its nearest `cap` pairs of each
+/// target label (`label_of[w]`: the label at window w's first frame). The search
+/// visits the cells of an inverted file ([`Cells`]) nearest first and skips those that cannot
+/// hold a pair within reach (or, once a query has `cap` pairs, a nearer one): exact, and far
+/// below all pairs when the reach or the cap is small beside the library. `progress` advances
+/// by one per cell.
 fn radius_pairs(
     codes: &[f64],
     dims: usize,
     reach: f64,
     clip_of: &[usize],
+    label_of: &[u32],
     cap: Option<usize>,
     progress: &Progress,
 ) -> Result<Vec<(u32, u32)>, GraphError> {
-    let n = codes.len() / dims.max(1);
-    let norms: Vec<f64> = codes
-        .chunks_exact(dims.max(1))
-        .map(|r| r.iter().map(|v| v * v).sum())
-        .collect();
-    let blocks: Vec<usize> = (0..n).step_by(QUERY_BLOCK).collect();
-    let found: Vec<Vec<(u32, u32)>> = blocks
-        .par_iter()
-        .map(|&q0| {
+    let n = clip_of.len();
+    let labels = label_of.iter().map(|&l| l as usize + 1).max().unwrap_or(1);
+    if n == 0 || dims == 0 {
+        progress.advance(cell_count(n) as u64);
+        return Ok(Vec::new());
+    }
+    let cells = Cells::new(codes, dims);
+    let row = |i: usize| &codes[i * dims..(i + 1) * dims];
+    let norms: Vec<f64> = (0..n).map(|i| row(i).iter().map(|v| v * v).sum()).collect();
+    let gather = |ids: &[u32]| -> Vec<f64> {
+        ids.iter()
+            .flat_map(|&i| row(i as usize).iter().copied())
+            .collect()
+    };
+    let found: Vec<Vec<(u32, u32)>> = (0..cells.members.len())
+        .into_par_iter()
+        .map(|qc| {
             if progress.is_cancelled() {
                 return Err(GraphError::Cancelled);
             }
-            let qn = QUERY_BLOCK.min(n - q0);
-            let mut g = vec![0.0; qn * INDEX_BLOCK];
-            let mut rows: Vec<Vec<(f64, u32)>> = vec![Vec::new(); qn];
-            for p0 in (0..n).step_by(INDEX_BLOCK) {
-                let pn = INDEX_BLOCK.min(n - p0);
-                // SAFETY: the query rows q0..q0+qn and index rows p0..p0+pn of codes (n x
-                // dims, row-major) lie inside it; g holds qn x pn at stride pn.
-                unsafe {
-                    matrixmultiply::dgemm(
-                        qn,
-                        dims,
-                        pn,
-                        -2.0,
-                        codes.as_ptr().add(q0 * dims),
-                        dims as isize,
-                        1,
-                        codes.as_ptr().add(p0 * dims),
-                        1,
-                        dims as isize,
-                        0.0,
-                        g.as_mut_ptr(),
-                        pn as isize,
-                        1,
-                    );
-                }
-                for r in 0..qn {
-                    let row = &mut g[r * pn..(r + 1) * pn];
-                    let nq = norms[q0 + r];
-                    row.iter_mut()
-                        .zip(&norms[p0..p0 + pn])
-                        .for_each(|(v, np)| *v += nq + np);
-                }
-                // Index windows +- 1 are grid neighbours when they lie in the same clip.
-                let same = |w: usize, v: usize| v < n && clip_of[v] == clip_of[w];
-                for r in 0..qn {
-                    let q = q0 + r;
-                    let row = &g[r * pn..(r + 1) * pn];
-                    for (c, &d) in row.iter().enumerate() {
-                        let p = p0 + c;
-                        if d > reach || q == p {
-                            continue;
+            let mut out = Vec::new();
+            for queries in cells.members[qc].chunks(CHUNK) {
+                let qm = gather(queries);
+                let bounds = cells.bounds(&qm);
+                // Cells nearest the chunk first; a query's limit drops to its cap-th best
+                // distance once it has that many, and a cell no query can reach ends the search.
+                let lowest = |c: usize| bounds.iter().map(|b| b[c]).fold(f64::INFINITY, f64::min);
+                let mut order: Vec<(f64, usize)> = (0..cells.members.len())
+                    .filter(|&c| !cells.members[c].is_empty())
+                    .map(|c| (lowest(c), c))
+                    .collect();
+                order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                // Per query and target label: the pairs so far and the distance a new one
+                // must beat; per query, the largest of those (what a cell must come within).
+                let mut limit = vec![vec![reach; labels]; queries.len()];
+                let mut widest = vec![reach; queries.len()];
+                let mut hits: Vec<Vec<Vec<(f64, u32)>>> =
+                    vec![vec![Vec::new(); labels]; queries.len()];
+                for &(low, c) in &order {
+                    if low > widest.iter().copied().fold(0.0, f64::max) {
+                        break;
+                    }
+                    if bounds.iter().zip(&widest).all(|(b, l)| b[c] > *l) {
+                        continue;
+                    }
+                    for points in cells.members[c].chunks(CHUNK) {
+                        let pm = gather(points);
+                        let mut g = vec![0.0; queries.len() * points.len()];
+                        // SAFETY: qm is queries x dims, pm points x dims (row-major; pm read
+                        // transposed), g queries x points; each holds what its strides address.
+                        unsafe {
+                            matrixmultiply::dgemm(
+                                queries.len(),
+                                dims,
+                                points.len(),
+                                -2.0,
+                                qm.as_ptr(),
+                                dims as isize,
+                                1,
+                                pm.as_ptr(),
+                                1,
+                                dims as isize,
+                                0.0,
+                                g.as_mut_ptr(),
+                                points.len() as isize,
+                                1,
+                            );
                         }
-                        let lower_left = c > 0 && same(p, p - 1) && row[c - 1] <= d;
-                        let lower_right = c + 1 < pn && same(p, p + 1) && row[c + 1] < d;
-                        if !(lower_left || lower_right) {
-                            rows[r].push((d, p as u32));
+                        for (r, &q) in queries.iter().enumerate() {
+                            let q = q as usize;
+                            let d = |p: usize| dist2(row(q), row(p));
+                            for (col, &p) in points.iter().enumerate() {
+                                let p = p as usize;
+                                // The product's value, then the exact one near the limit.
+                                let rough = g[r * points.len() + col] + norms[q] + norms[p];
+                                let label = label_of[p] as usize;
+                                let bound = limit[r][label];
+                                if rough > bound * (1.0 + 1e-9) + 1e-12 || p == q {
+                                    continue;
+                                }
+                                let dp = d(p);
+                                let same = |v: usize| v < n && clip_of[v] == clip_of[p];
+                                let lower_left = p > 0 && same(p - 1) && d(p - 1) <= dp;
+                                let lower_right = same(p + 1) && d(p + 1) < dp;
+                                if dp <= bound && !(lower_left || lower_right) {
+                                    let bucket = &mut hits[r][label];
+                                    bucket.push((dp, p as u32));
+                                    if let Some(cap) = cap.filter(|&m| bucket.len() >= 2 * m) {
+                                        keep_nearest(bucket, cap);
+                                        limit[r][label] =
+                                            bucket.iter().map(|h| h.0).fold(0.0, f64::max);
+                                        widest[r] = limit[r].iter().copied().fold(0.0, f64::max);
+                                    }
+                                }
+                            }
                         }
                     }
                 }
-            }
-            let mut out = Vec::new();
-            for (r, mut hits) in rows.into_iter().enumerate() {
-                if let Some(cap) = cap.filter(|&c| c < hits.len()) {
-                    hits.select_nth_unstable_by(cap, |a, b| {
-                        a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
-                    });
-                    hits.truncate(cap);
+                for (&q, buckets) in queries.iter().zip(hits) {
+                    for mut h in buckets {
+                        if let Some(cap) = cap {
+                            keep_nearest(&mut h, cap);
+                        }
+                        out.extend(h.into_iter().map(|(_, p)| (q, p)));
+                    }
                 }
-                out.extend(hits.into_iter().map(|(_, p)| ((q0 + r) as u32, p)));
             }
             progress.advance(1);
             Ok(out)
         })
         .collect::<Result<_, _>>()?;
-    Ok(found.into_iter().flatten().collect())
+    let mut pairs: Vec<(u32, u32)> = found.into_iter().flatten().collect();
+    pairs.sort_unstable();
+    Ok(pairs)
 }
 
 /// The tiles (source clip, target clip, tile row, tile column) of D within `stride + 1`
@@ -507,4 +668,82 @@ fn sampled_entries(
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Brute force: every pair within reach that is lowest among p's neighbours in its clip;
+    /// with `cap`, each query's `cap` nearest of each target label.
+    fn brute(
+        codes: &[f64],
+        dims: usize,
+        reach: f64,
+        clip_of: &[usize],
+        label_of: &[u32],
+        cap: Option<usize>,
+    ) -> Vec<(u32, u32)> {
+        let n = clip_of.len();
+        let row = |a: usize| &codes[a * dims..(a + 1) * dims];
+        let d = |a: usize, b: usize| dist2(row(a), row(b));
+        let mut out = Vec::new();
+        for q in 0..n {
+            for label in 0..=*label_of.iter().max().unwrap() {
+                let mut hits: Vec<(f64, u32)> = (0..n)
+                    .filter(|&p| p != q && label_of[p] == label && d(q, p) <= reach)
+                    .filter(|&p| {
+                        let same = |v: usize| v < n && clip_of[v] == clip_of[p];
+                        let left = p > 0 && same(p - 1) && d(q, p - 1) <= d(q, p);
+                        let right = same(p + 1) && d(q, p + 1) < d(q, p);
+                        !(left || right)
+                    })
+                    .map(|p| (d(q, p), p as u32))
+                    .collect();
+                if let Some(cap) = cap {
+                    keep_nearest(&mut hits, cap);
+                }
+                out.extend(hits.into_iter().map(|(_, p)| (q as u32, p)));
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
+    #[test]
+    fn the_radius_search_finds_what_brute_force_finds() {
+        let mut rng = SplitMix64::new(7);
+        let dims = 5;
+        // Random walks (windows of a clip drift smoothly), five clips, labels changing
+        // along them.
+        let n = 3000;
+        let clip_of: Vec<usize> = (0..n).map(|i| i * 5 / n).collect();
+        let label_of: Vec<u32> = (0..n).map(|i| ((i / 170) % 3) as u32).collect();
+        let mut codes = vec![0.0; n * dims];
+        for i in 1..n {
+            for d in 0..dims {
+                let step = rng.next_f64() - 0.5;
+                codes[i * dims + d] = if clip_of[i] == clip_of[i - 1] {
+                    codes[(i - 1) * dims + d] + step
+                } else {
+                    10.0 * step
+                };
+            }
+        }
+        for (reach, cap) in [(0.5, None), (4.0, None), (4.0, Some(3)), (50.0, Some(8))] {
+            let got = radius_pairs(
+                &codes,
+                dims,
+                reach,
+                &clip_of,
+                &label_of,
+                cap,
+                &Progress::new(),
+            )
+            .unwrap();
+            let want = brute(&codes, dims, reach, &clip_of, &label_of, cap);
+            assert!(!want.is_empty());
+            assert_eq!(got, want, "reach {reach}, cap {cap:?}");
+        }
+    }
 }

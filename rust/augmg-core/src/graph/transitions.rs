@@ -38,6 +38,11 @@ pub enum Threshold {
 /// Default: a quarter of the local minima, the cheapest ones.
 pub const DEFAULT_PERCENTILE: f64 = 25.0;
 
+/// Default of the nearest-window search, which cannot rank every minimum: joints a
+/// root-mean-square 4% of the rest height apart (on the shared CMU clips the 25th percentile
+/// of the local minima lies at 4.8-6.9%).
+pub const DEFAULT_HEIGHT: f64 = 0.04;
+
 /// Log-spaced histogram of distance values.
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct Histogram {
