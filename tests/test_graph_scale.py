@@ -88,6 +88,8 @@ def test_a_height_threshold_in_the_summary(iclone) -> None:
     # The closed form: D of joints f h apart is f^2 h^2 k sum(w).
     h = iclone[0].rest_height()
     assert s["threshold"] == pytest.approx(0.06**2 * h**2 * 10 * sum(g.weights))
+    near = augmg.MotionGraph.build(iclone, labels, candidates="nearest").summary()
+    assert near["threshold_height"] == pytest.approx(0.04)  # the nearest search's default
     pct = augmg.MotionGraph.build(iclone, labels, threshold="25%").summary()
     assert np.sqrt(pct["threshold"] / (10 * sum(g.weights))) / h == pytest.approx(
         pct["threshold_height"]
