@@ -120,3 +120,15 @@ def test_an_executor_runs_only_all_pairs(iclone) -> None:
         augmg.MotionGraph.build(
             iclone, labels, threshold="4%h", candidates="nearest", executor=pool
         )
+
+
+def test_hostile_bounds_and_thresholds(iclone) -> None:
+    labels = [["a"] * c.frame_count for c in iclone]
+    huge = augmg.MotionGraph.build(
+        iclone, labels, threshold="4%h", candidates="nearest", per_window=2**63 - 1
+    )
+    free = augmg.MotionGraph.build(iclone, labels, threshold="4%h", candidates="nearest")
+    assert huge.transitions() == free.transitions()
+    for bad in ("nan%h", "inf%h", "1e400%h", "%h", "4%x"):
+        with pytest.raises(ValueError, match="threshold"):
+            augmg.MotionGraph.build(iclone, labels, threshold=bad)

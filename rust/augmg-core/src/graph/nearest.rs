@@ -52,7 +52,7 @@ impl Default for NearestOptions {
 /// CMU 01_01 and 01_03 to 20,000 frames, twice as many kept 97.6-98.8% of the transitions,
 /// four times 99.7-99.96%, eight times 99.99-100%).
 fn options_cap(per_window: Option<usize>) -> Option<usize> {
-    per_window.map(|m| 4 * m.max(1))
+    per_window.map(|m| m.max(1).saturating_mul(4))
 }
 
 /// Frames of a window sampled for its point.
@@ -524,7 +524,9 @@ fn radius_pairs(
                                 if dp <= bound && !(lower_left || lower_right) {
                                     let bucket = &mut hits[r][label];
                                     bucket.push((dp, p as u32));
-                                    if let Some(cap) = cap.filter(|&m| bucket.len() >= 2 * m) {
+                                    if let Some(cap) =
+                                        cap.filter(|&m| bucket.len() >= m.saturating_mul(2))
+                                    {
                                         keep_nearest(bucket, cap);
                                         limit[r][label] =
                                             bucket.iter().map(|h| h.0).fold(0.0, f64::max);
