@@ -231,12 +231,14 @@ fn clips_and_labels(clips: &[PyRef<'_, PyMotion>], labels: Vec<Vec<String>>) -> 
 /// The clips resampled to `fps` with their per-frame labels.
 fn database(
     fps: f64,
-    motions: &[augmg_core::motion::Motion],
+    motions: Vec<augmg_core::motion::Motion>,
     labels: Vec<Vec<String>>,
 ) -> Result<ClipDatabase, GraphError> {
     let mut db = ClipDatabase::new(fps)?;
-    for (m, l) in motions.iter().zip(labels) {
-        db.add(m, FrameLabels::PerFrame(l))?;
+    // Each copy is dropped once the database holds its clip: a large library is never held
+    // three times (Python's, the copies, the database's).
+    for (m, l) in motions.into_iter().zip(labels) {
+        db.add(&m, FrameLabels::PerFrame(l))?;
     }
     Ok(db)
 }
@@ -258,7 +260,7 @@ pub fn graph_build_plan<'py>(
     let options = build_options(window, None, weights, None, min_self_gap, None, None)?;
     let (motions, labels) = clips_and_labels(&clips, labels)?;
     let (bytes, parts) = guarded(py, move || {
-        let plan = BuildPlan::new(database(fps, &motions, labels)?, &options)?;
+        let plan = BuildPlan::new(database(fps, motions, labels)?, &options)?;
         Ok::<_, GraphError>((plan.to_bytes()?, plan.parts()))
     })?;
     Ok((PyBytes::new(py, &bytes), parts))
@@ -298,7 +300,7 @@ pub fn graph_select(
     let (motions, labels) = clips_and_labels(&clips, labels)?;
     let progress = progress_of(progress);
     guarded(py, move || {
-        let db = database(fps, &motions, labels)?;
+        let db = database(fps, motions, labels)?;
         let found = MotionGraph::candidates(&db, &options, &progress)?;
         let (kept, threshold) = MotionGraph::select_transitions(&db, &options, &found)?;
         let rows = kept
@@ -356,7 +358,7 @@ impl PyMotionGraph {
         let (motions, labels) = clips_and_labels(&clips, labels)?;
         let progress = progress_of(progress);
         let inner = guarded(py, move || {
-            MotionGraph::build_with_progress(database(fps, &motions, labels)?, &options, &progress)
+            MotionGraph::build_with_progress(database(fps, motions, labels)?, &options, &progress)
         })?;
         Ok(PyMotionGraph::new(inner))
     }
