@@ -58,25 +58,62 @@ def select_transitions(
     """The transitions ``MotionGraph.build`` with the same arguments keeps before pruning,
     as (clip_a, frame_a, clip_b, frame_b, cost) of the resampled clips, and the threshold's
     value: what the nearest-window search is measured by against all pairs."""
-    if candidates not in ("all", "nearest"):
-        raise ValueError(f"candidates {candidates!r}: use 'all' or 'nearest'")
-    per_frame = [
-        frame_labels(lab, clip.frame_count, clip.name or f"clip {i}")
-        for i, (clip, lab) in enumerate(zip(clips, labels, strict=True))
-    ]
+    args = _BuildArgs.of(
+        clips, labels, window, weights, pair_thresholds, min_self_gap, candidates, per_window
+    )
     return _native.graph_select(
         list(clips),
-        per_frame,
-        _args.count("window", window),
+        args.per_frame,
+        args.window,
         threshold,
         fps,
-        None if weights is None else list(weights),
-        None if pair_thresholds is None else dict(pair_thresholds),
-        None if min_self_gap is None else _args.count("min_self_gap", min_self_gap),
+        args.weights,
+        args.pairs,
+        args.gap,
         progress,
         candidates,
-        None if per_window is None else _args.count("per_window", per_window, 1),
+        args.bound,
     )
+
+
+@dataclass
+class _BuildArgs:
+    """``MotionGraph.build``'s arguments, checked, as the native calls take them."""
+
+    per_frame: list[list[str]]
+    window: int
+    weights: list[float] | None
+    pairs: dict[tuple[str, str], Threshold] | None
+    gap: int | None
+    bound: int | None
+
+    @classmethod
+    def of(
+        cls,
+        clips: Sequence[Motion],
+        labels: Sequence[Labels],
+        window: int,
+        weights: Sequence[float] | None,
+        pair_thresholds: Mapping[tuple[str, str], Threshold] | None,
+        min_self_gap: int | None,
+        candidates: str,
+        per_window: int | None,
+    ) -> _BuildArgs:
+        if len(clips) != len(labels):
+            raise ValueError(f"{len(clips)} clips but {len(labels)} label entries")
+        if candidates not in ("all", "nearest"):
+            raise ValueError(f"candidates {candidates!r}: use 'all' or 'nearest'")
+        return cls(
+            [
+                frame_labels(lab, clip.frame_count, clip.name or f"clip {i}")
+                for i, (clip, lab) in enumerate(zip(clips, labels, strict=True))
+            ],
+            _args.count("window", window),
+            None if weights is None else list(weights),
+            None if pair_thresholds is None else dict(pair_thresholds),
+            None if min_self_gap is None else _args.count("min_self_gap", min_self_gap),
+            None if per_window is None else _args.count("per_window", per_window, 1),
+        )
 
 
 def frame_labels(labels: Labels, frames: int, clip: str = "clip") -> list[str]:
@@ -242,17 +279,11 @@ class MotionGraph(SavedNative):
         if len(clips) != len(labels):
             raise ValueError(f"{len(clips)} clips but {len(labels)} label entries")
         clips, report = _on_one_skeleton(clips, retarget_to, bone_map)
-        per_frame = [
-            frame_labels(lab, clip.frame_count, clip.name or f"clip {i}")
-            for i, (clip, lab) in enumerate(zip(clips, labels, strict=True))
-        ]
-        window = _args.count("window", window)
-        weights = None if weights is None else list(weights)
-        pairs = None if pair_thresholds is None else dict(pair_thresholds)
-        gap = None if min_self_gap is None else _args.count("min_self_gap", min_self_gap)
-        bound = None if per_window is None else _args.count("per_window", per_window, 1)
-        if candidates not in ("all", "nearest"):
-            raise ValueError(f"candidates {candidates!r}: use 'all' or 'nearest'")
+        args = _BuildArgs.of(
+            clips, labels, window, weights, pair_thresholds, min_self_gap, candidates, per_window
+        )
+        per_frame, window, weights, pairs = args.per_frame, args.window, args.weights, args.pairs
+        gap, bound = args.gap, args.bound
         if executor is None:
             native = _native.MotionGraph.build(
                 list(clips),
