@@ -5,12 +5,16 @@ Run: .venv/bin/python bench/graph_distance.py [--quick]
 Data: every shared mocap clip (AUGMG_DATA) resampled to 30 fps, grouped by skeleton;
 the distance runs over all frame pairs within each group. Both implementations use the
 same joint points and weights (augmg's default weights, zero-length bones merged the same
-way) and the same formula (docs/DESIGN.md §4). AugMG time is a full
-``MotionGraph.build`` (tiles, local minima, histogram); numpy computes the distance
-matrix in row blocks (BLAS matrix products for the cross terms, k shifted adds for the
-window sums, the closed form per entry). A second run scales one skeleton to 20,000
-frames and reports AugMG's peak memory there. The last line is ``speedup: <x>``
-(numpy time per pair over AugMG's).
+way) and the same formula (docs/DESIGN.md §4), on the same cores (BLAS and rayon each use
+every core). AugMG time is a full ``MotionGraph.build`` (distance, local minima,
+histogram, pruning); numpy computes the distance matrix of the group's clips joined into
+one (``NumpyPeer``: blocks of rows and columns, stacked BLAS products for the cross terms,
+k shifted adds for the window sums, the closed form per entry). Each side is credited only
+with the entries it computes (both windows inside the clip), and the fastest of
+``REPEATS`` runs counts. A second run scales one skeleton to 20,000 frames and reports
+AugMG's peak memory there. Printed per skeleton: both sides' time per entry and the
+speedup (numpy's time per entry over AugMG's). The last line is ``speedup: <x>``, the
+smaller of the 31-joint (CMU) and 100-joint (iClone CC_Base) skeletons' speedups.
 """
 
 from __future__ import annotations
@@ -30,6 +34,10 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
 WINDOW = 10
+#: The numpy peer's block of rows x columns (its fastest of 128-1024 x 512-full on this data).
+ROWS, COLS = 256, 1024
+#: Timed runs per side; the fastest counts.
+REPEATS = 3
 
 
 def clips_by_skeleton() -> dict[tuple[str, ...], list[augmg.Motion]]:
@@ -74,57 +82,77 @@ def points(m: augmg.Motion, weights: list[float]) -> tuple[np.ndarray, np.ndarra
     return world, merged[keep]
 
 
-def numpy_distance_rows(
-    pa: np.ndarray, pb: np.ndarray, w: np.ndarray, k: int, rows: range
-) -> np.ndarray:
-    """D(i, j) for i in rows (each i >= k-1) and j in 0..Nb-k, vectorised with numpy."""
-    i0, i1 = rows.start, rows.stop
-    a = pa[i0 - k + 1 : i1]
-    xa, ya, za = a[..., 0] * w, a[..., 1] * w, a[..., 2] * w
-    xb, yb, zb = pb[..., 0], pb[..., 1], pb[..., 2]
-    cxx = xa @ xb.T + za @ zb.T
-    cxz = xa @ zb.T - za @ xb.T
-    cyy = ya @ yb.T
-    n_rows, cols = i1 - i0, len(pb) - k + 1
-    sxx = sum(cxx[t : t + n_rows, t : t + cols] for t in range(k))
-    sxz = sum(cxz[t : t + n_rows, t : t + cols] for t in range(k))
-    syy = sum(cyy[t : t + n_rows, t : t + cols] for t in range(k))
+class NumpyPeer:
+    """The distance of one clip against itself in numpy, as fast as numpy allows: per
+    block of rows and columns, three BLAS products for the cross terms (x and z stacked:
+    XX = [wxa | wza] [xb ; zb], XZ = [-wza | wxa] [xb ; zb], YY = wya yb), k shifted adds
+    for the window sums, the closed form per entry. Blocks keep the temporaries in cache
+    (their shape was chosen for numpy's speed)."""
 
-    def window_terms(p: np.ndarray) -> tuple[np.ndarray, ...]:
+    def __init__(self, p: np.ndarray, w: np.ndarray, k: int) -> None:
+        wp = p * w[None, :, None]
+        self.a_xz = np.ascontiguousarray(np.concatenate([wp[..., 0], wp[..., 2]], axis=1))
+        self.a_zx = np.ascontiguousarray(np.concatenate([-wp[..., 2], wp[..., 0]], axis=1))
+        self.a_y = np.ascontiguousarray(wp[..., 1])
+        self.b_xz = np.ascontiguousarray(np.concatenate([p[..., 0], p[..., 2]], axis=1).T)
+        self.b_y = np.ascontiguousarray(p[..., 1].T)
+        self.k, self.n, self.big_w = k, len(p), k * w.sum()
         sx, sz = (p[..., 0] * w).sum(1), (p[..., 2] * w).sum(1)
         exz = ((p[..., 0] ** 2 + p[..., 2] ** 2) * w).sum(1)
         ey = ((p[..., 1] ** 2) * w).sum(1)
         c = [np.concatenate([[0.0], np.cumsum(v)]) for v in (sx, sz, exz, ey)]
-        return tuple(v[k:] - v[:-k] for v in c)
+        self.sx, self.sz, exz_k, ey_k = (v[k:] - v[:-k] for v in c)
+        self.constant = exz_k - (self.sx**2 + self.sz**2) / self.big_w + ey_k
 
-    ax, az, aexz, aey = (v[i0 - k + 1 : i1 - k + 1, None] for v in window_terms(pa))
-    bx, bz, bexz, bey = (v[None, :cols] for v in window_terms(pb))
-    big_w = k * w.sum()
-    aa = sxx - (ax * bx + az * bz) / big_w
-    bb = sxz - (ax * bz - bx * az) / big_w
-    spread = aexz - (ax**2 + az**2) / big_w + bexz - (bx**2 + bz**2) / big_w
-    d = spread + aey + bey - 2 * syy - 2 * np.sqrt(aa**2 + bb**2)
-    return np.maximum(d, 0.0)
+    def block(self, rows: range, cols: range) -> np.ndarray:
+        """D(i, j) for i in rows (each i >= k-1) and j in cols (each j <= n-k)."""
+        k = self.k
+        i0, i1, j0, j1 = rows.start, rows.stop, cols.start, cols.stop
+        fa, fb = slice(i0 - k + 1, i1), slice(j0, j1 + k - 1)
+        cxx = self.a_xz[fa] @ self.b_xz[:, fb]
+        cxz = self.a_zx[fa] @ self.b_xz[:, fb]
+        cyy = self.a_y[fa] @ self.b_y[:, fb]
+        m, c = i1 - i0, j1 - j0
+        sxx, sxz, syy = (
+            sum(x[t : t + m, t : t + c] for t in range(k)) for x in (cxx, cxz, cyy)
+        )
+        a0 = i0 - k + 1
+        ax, az = self.sx[a0 : a0 + m, None], self.sz[a0 : a0 + m, None]
+        bx, bz = self.sx[None, j0:j1], self.sz[None, j0:j1]
+        aa = sxx - (ax * bx + az * bz) / self.big_w
+        bb = sxz - (ax * bz - bx * az) / self.big_w
+        const = self.constant[a0 : a0 + m, None] + self.constant[None, j0:j1]
+        return np.maximum(const - 2 * syy - 2 * np.sqrt(aa**2 + bb**2), 0.0)
 
-
-def numpy_time(
-    pa: np.ndarray, pb: np.ndarray, w: np.ndarray, row_limit: int | None
-) -> tuple[float, int]:
-    na = len(pa) if row_limit is None else min(len(pa), WINDOW - 1 + row_limit)
-    pairs, t0 = 0, time.perf_counter()
-    for start in range(WINDOW - 1, na, 512):
-        block = numpy_distance_rows(pa, pb, w, WINDOW, range(start, min(start + 512, na)))
-        pairs += block.size
-    return time.perf_counter() - t0, pairs
+    def time(self, row_limit: int | None) -> tuple[float, int]:
+        """Seconds and entries for rows k-1.. (at most `row_limit` of them), every column."""
+        k, n = self.k, self.n
+        last = n if row_limit is None else min(n, k - 1 + row_limit)
+        pairs, t0 = 0, time.perf_counter()
+        for i in range(k - 1, last, ROWS):
+            for j in range(0, n - k + 1, COLS):
+                d = self.block(range(i, min(i + ROWS, last)), range(j, min(j + COLS, n - k + 1)))
+                pairs += d.size
+        return time.perf_counter() - t0, pairs
 
 
 def augmg_build_time(motions: list[augmg.Motion]) -> tuple[float, int]:
+    """The fastest of REPEATS full builds, and the entries D(i, j) it computes (both
+    windows inside their clips, every ordered clip pair)."""
     labels = [m.name or "clip" for m in motions]
-    t0 = time.perf_counter()
-    augmg.MotionGraph.build(motions, labels, window=WINDOW, fps=30.0)
-    elapsed = time.perf_counter() - t0
-    total = sum(m.frame_count for m in motions)
-    return elapsed, total * total
+    best = float("inf")
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        augmg.MotionGraph.build(motions, labels, window=WINDOW, fps=30.0)
+        best = min(best, time.perf_counter() - t0)
+    fit = sum(max(0, m.frame_count - WINDOW + 1) for m in motions)
+    return best, fit * fit
+
+
+def numpy_time(peer: NumpyPeer, row_limit: int | None) -> tuple[float, int]:
+    """The fastest of REPEATS runs of the numpy peer, and the entries it computes."""
+    runs = [peer.time(row_limit) for _ in range(REPEATS)]
+    return min(t for t, _ in runs), runs[0][1]
 
 
 def check_agreement(m: augmg.Motion) -> float:
@@ -132,8 +160,9 @@ def check_agreement(m: augmg.Motion) -> float:
     w = augmg.MotionGraph.build([small], ["x"], window=WINDOW).weights
     ref = augmg.distance_matrix(small, small, WINDOW, w)
     pa, pw = points(small, w)
-    mine = numpy_distance_rows(pa, pa, pw, WINDOW, range(WINDOW - 1, small.frame_count))
-    got = ref[WINDOW - 1 :, : small.frame_count - WINDOW + 1]
+    n = small.frame_count
+    mine = NumpyPeer(pa, pw, WINDOW).block(range(WINDOW - 1, n), range(0, n - WINDOW + 1))
+    got = ref[WINDOW - 1 :, : n - WINDOW + 1]
     return float(np.max(np.abs(mine - got) / (1.0 + np.abs(got))))
 
 
@@ -159,28 +188,33 @@ def main() -> None:
         return
     groups = clips_by_skeleton()
     total_frames = sum(m.frame_count for ms in groups.values() for m in ms)
-    print(f"data: {total_frames} frames at 30 fps in {len(groups)} skeleton groups")
+    print(
+        f"data: {total_frames} frames at 30 fps in {len(groups)} skeleton groups; "
+        f"{os.cpu_count()} cores for both sides; fastest of {REPEATS} runs each"
+    )
     largest = concat(groups[max(groups, key=len)])
     print(f"numpy/augmg agreement (max relative difference): {check_agreement(largest):.2e}")
     aug_t = aug_pairs = np_t = np_pairs = 0.0
+    speedups: dict[int, float] = {}
     for names, motions in groups.items():
-        t, p = augmg_build_time(motions)
-        aug_t, aug_pairs = aug_t + t, aug_pairs + p
+        ta, pa_ = augmg_build_time(motions)
         one = concat(motions)
         w = augmg.MotionGraph.build([motions[0]], ["x"], window=WINDOW).weights
-        pa, pw = points(one, w)
-        t, p = numpy_time(pa, pa, pw, 600 if args.quick else None)
-        np_t, np_pairs = np_t + t, np_pairs + p
+        p, pw = points(one, w)
+        tn, pn = numpy_time(NumpyPeer(p, pw, WINDOW), 600 if args.quick else None)
+        aug_t, aug_pairs, np_t, np_pairs = aug_t + ta, aug_pairs + pa_, np_t + tn, np_pairs + pn
+        a_ns, n_ns = ta / pa_ * 1e9, tn / pn * 1e9
+        speedups[len(names)] = n_ns / a_ns
         print(
-            f"  {len(names):3d} joints, {one.frame_count:5d} frames: "
-            f"augmg {aug_t / aug_pairs * 1e9:7.1f} ns/pair so far"
+            f"  {len(names):3d} joints ({p.shape[1]} points), {one.frame_count:5d} frames: "
+            f"augmg {a_ns:6.2f} ns/pair, numpy {n_ns:7.2f} ns/pair, speedup {n_ns / a_ns:6.2f}"
         )
     aug_ns, np_ns = aug_t / aug_pairs * 1e9, np_t / np_pairs * 1e9
     print(
         f"augmg (MotionGraph.build, {os.cpu_count()} cores): {aug_ns:.2f} ns/pair "
         f"over {aug_pairs:.3g} pairs"
     )
-    print(f"numpy (vectorised, BLAS):  {np_ns:.2f} ns/pair over {np_pairs:.3g} pairs")
+    print(f"numpy (blocked, BLAS):  {np_ns:.2f} ns/pair over {np_pairs:.3g} pairs")
     frames = 5000 if args.quick else 20000
     out = subprocess.run(
         [sys.executable, __file__, "--scale-child", str(frames)],
@@ -193,7 +227,9 @@ def main() -> None:
         f"scale: {frames} frames x {joints} joints: {dt:.1f} s, {dt / pairs * 1e9:.2f} ns/pair, "
         f"peak memory {peak:.0f} MB"
     )
-    print(f"speedup: {np_ns / aug_ns:.2f}")
+    print(f"speedup over all groups: {np_ns / aug_ns:.2f}")
+    # The issue's skeletons: CMU's 31 joints and iClone's CC_Base (100).
+    print(f"speedup: {min(v for j, v in speedups.items() if j in (31, 100)):.2f}")
 
 
 if __name__ == "__main__":

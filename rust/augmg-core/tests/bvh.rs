@@ -105,6 +105,10 @@ fn every_shared_file_loads_and_matches_matrix_fk() {
         let height = motion.skeleton().rest_extent(1);
         let world = motion.world_positions();
         let n = motion.joint_count();
+        // The whole-clip transforms and any run of frames give the same positions.
+        assert_eq!(motion.world_transforms().1, world, "{}", path.display());
+        let (s, e) = (motion.frame_count() / 3, motion.frame_count() / 3 + 1);
+        assert_eq!(motion.world_positions_of(s..e), world[s * n..e * n]);
         for (f, frame) in reference.iter().enumerate() {
             for (j, p) in frame.iter().enumerate() {
                 let err = (world[f * n + j] - *p).length();
@@ -449,4 +453,26 @@ proptest! {
     fn truncated_files_error_or_parse_but_never_panic(cut in 0usize..SMALL.len()) {
         let _ = parse_bvh(&SMALL.as_bytes()[..cut], "cut");
     }
+}
+
+#[test]
+fn clones_resamples_at_the_own_rate_and_graph_clips_share_the_frames() {
+    use augmg_core::graph::{ClipDatabase, FrameLabels};
+    let path = common::data_dir().join("mocap/deepmimic/bvh/humanoid3d_walk.bvh");
+    let m = read_bvh(&path).unwrap();
+    let shares = |o: &Motion| {
+        o.rotations().as_ptr() == m.rotations().as_ptr()
+            && o.translations().as_ptr() == m.translations().as_ptr()
+    };
+    assert!(shares(&m.clone()));
+    let same_rate = m.resample(m.fps()).unwrap();
+    assert!(shares(&same_rate));
+    assert_eq!(same_rate.rotations(), m.rotations());
+    assert!(shares(&m.slice(0, m.frame_count()).unwrap()));
+    assert!(!shares(&m.slice(1, m.frame_count()).unwrap()));
+    assert!(!shares(&m.resample(2.0 * m.fps()).unwrap()));
+    // A clip added at the graph's rate is held once, not copied.
+    let mut db = ClipDatabase::new(m.fps()).unwrap();
+    db.add(&m, FrameLabels::Whole("walk".into())).unwrap();
+    assert!(shares(&db.clips()[0].motion));
 }

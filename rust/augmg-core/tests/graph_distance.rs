@@ -161,6 +161,35 @@ fn random_clouds_match_brute_force() {
 }
 
 #[test]
+fn clips_longer_than_a_band_and_a_column_chunk_match_brute_force() {
+    // 300 x 600 frames: several bands of rows and column chunks, the last ones partial.
+    let mut seed = 99u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut walk = |frames: usize| -> Vec<Vec<DVec3>> {
+        let mut at = vec![DVec3::ZERO; 4];
+        (0..frames)
+            .map(|_| {
+                for p in &mut at {
+                    *p += DVec3::new(rnd(), rnd(), rnd());
+                }
+                at.clone()
+            })
+            .collect()
+    };
+    let w = [1.0, 0.3, 0.8, 0.5];
+    let a = cloud_from(&walk(300), &w);
+    let b = cloud_from(&walk(600), &w);
+    for k in [1, 10] {
+        check_against_brute(&a, &b, k, 61);
+    }
+}
+
+#[test]
 fn real_clips_match_brute_force() {
     let dir = common::data_dir().join("mocap");
     let walk = read_bvh(&dir.join("deepmimic/bvh/humanoid3d_walk.bvh")).unwrap();

@@ -13,8 +13,12 @@ use rayon::prelude::*;
 use super::point_cloud::{FrameSums, PointCloud, WindowSums};
 use crate::graph::GraphError;
 
-/// Rows of D computed together; the cross terms of a band take (BAND + k) x Nb x 3 floats.
+/// Rows of D computed together.
 pub const BAND: usize = 128;
+
+/// Columns of D computed together inside a band: a chunk's cross terms, (BAND + k) x
+/// (CHUNK + k) x 3 floats, stay in cache.
+const CHUNK: usize = 256;
 
 /// The 2D rigid transform that aligns a window of B to a window of A in the clips' world
 /// coordinates: rotate about +Y by `theta` (x' = x cos + z sin, z' = -x sin + z cos), then
@@ -26,10 +30,9 @@ pub struct Alignment {
     pub z0: f64,
 }
 
-/// A clip's cloud with what every distance against it needs: its weighted copy and sums.
+/// A clip's cloud with what every distance against it needs: its window sums.
 pub struct PreparedCloud {
     pub cloud: PointCloud,
-    weighted: PointCloud,
     sums: FrameSums,
 }
 
@@ -37,7 +40,6 @@ impl PreparedCloud {
     /// Prepares `cloud` once for distances against many clips.
     pub fn new(cloud: PointCloud) -> PreparedCloud {
         PreparedCloud {
-            weighted: cloud.weighted(),
             sums: FrameSums::new(&cloud),
             cloud,
         }
@@ -47,19 +49,11 @@ impl PreparedCloud {
 /// Everything the distance of two clips needs, prepared once.
 pub struct DistanceInputs<'a> {
     a: &'a PointCloud,
-    a_weighted: Cow<'a, PointCloud>,
     a_sums: Cow<'a, FrameSums>,
     b: &'a PointCloud,
     b_sums: Cow<'a, FrameSums>,
     window: usize,
     total_weight: f64,
-}
-
-/// Cross terms of a block of A frames against every B frame, row-major (r * nb + fb).
-struct CrossBlock {
-    xx: Vec<f64>,
-    xz: Vec<f64>,
-    yy: Vec<f64>,
 }
 
 /// Cross terms of one frame pair: sum w (xa xb + za zb), sum w (xa zb - xb za), sum w ya yb.
@@ -78,14 +72,6 @@ impl std::ops::AddAssign for Cross {
     }
 }
 
-impl std::ops::SubAssign for Cross {
-    fn sub_assign(&mut self, o: Cross) {
-        self.xx -= o.xx;
-        self.xz -= o.xz;
-        self.yy -= o.yy;
-    }
-}
-
 /// One band of distance rows: `values[r * cols + j]` is D(first_row + r, j); +inf where
 /// the window does not fit.
 pub struct Band {
@@ -99,6 +85,12 @@ impl Band {
     /// D(i, j) for a row inside the band.
     pub fn at(&self, i: usize, j: usize) -> f64 {
         self.values[(i - self.first_row) * self.cols + j]
+    }
+
+    /// Row i of D (every column), for a row inside the band.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let at = (i - self.first_row) * self.cols;
+        &self.values[at..at + self.cols]
     }
 }
 
@@ -131,6 +123,165 @@ fn gather(cloud: &PointCloud, frames: std::ops::Range<usize>) -> Vec<[f64; 3]> {
     out
 }
 
+/// Weighted points of consecutive A frames, row-major as a band's matrix products read
+/// them: per frame `xz` = [w x | w z] and `zx` = [-w z | w x] (2P each), `y` = w y (P).
+struct WeightedRows {
+    xz: Vec<f64>,
+    zx: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl WeightedRows {
+    fn gather(cloud: &PointCloud, frames: std::ops::Range<usize>) -> WeightedRows {
+        let (n, p, m) = (cloud.frames, cloud.joints, frames.len());
+        let mut out = WeightedRows {
+            xz: vec![0.0; m * 2 * p],
+            zx: vec![0.0; m * 2 * p],
+            y: vec![0.0; m * p],
+        };
+        for (j, &w) in cloud.weights.iter().enumerate() {
+            for (r, f) in frames.clone().enumerate() {
+                let (x, z) = (w * cloud.x[j * n + f], w * cloud.z[j * n + f]);
+                out.xz[r * 2 * p + j] = x;
+                out.xz[r * 2 * p + p + j] = z;
+                out.zx[r * 2 * p + j] = -z;
+                out.zx[r * 2 * p + p + j] = x;
+                out.y[r * p + j] = w * cloud.y[j * n + f];
+            }
+        }
+        out
+    }
+}
+
+/// The closed form's terms of each B window start j, one array each: sum w x, sum w z and
+/// the spread plus the height term, sum w (x^2 + z^2) - (sx^2 + sz^2) / W + sum w y^2.
+struct ColumnTerms {
+    sx: Vec<f64>,
+    sz: Vec<f64>,
+    constant: Vec<f64>,
+}
+
+impl ColumnTerms {
+    fn new(sums: &FrameSums, k: usize, total_weight: f64, cols: usize) -> ColumnTerms {
+        let mut out = ColumnTerms {
+            sx: Vec::with_capacity(cols),
+            sz: Vec::with_capacity(cols),
+            constant: Vec::with_capacity(cols),
+        };
+        for j in 0..cols {
+            let s = sums.window(j, k);
+            out.sx.push(s.sx);
+            out.sz.push(s.sz);
+            out.constant
+                .push(s.exz - (s.sx * s.sx + s.sz * s.sz) / total_weight + s.ey);
+        }
+        out
+    }
+}
+
+/// One band's scratch for a chunk of columns: B's points of the chunk, the cross terms of
+/// every (A frame, B frame) pair in it (XX, XZ, YY planes, `rows x width`), and the window
+/// sums of the current and the previous row.
+struct ChunkBuffers {
+    rows: usize,
+    points: usize,
+    width: usize,
+    b_xz: Vec<f64>,
+    b_y: Vec<f64>,
+    cross: [Vec<f64>; 3],
+    sums: [Vec<f64>; 3],
+    prev: [Vec<f64>; 3],
+}
+
+impl ChunkBuffers {
+    fn new(rows: usize, max_width: usize, points: usize) -> ChunkBuffers {
+        let planes = || std::array::from_fn(|_| vec![0.0; rows * max_width]);
+        let sums = || std::array::from_fn(|_| vec![0.0; max_width]);
+        ChunkBuffers {
+            rows,
+            points,
+            width: 0,
+            b_xz: vec![0.0; 2 * points * max_width],
+            b_y: vec![0.0; points * max_width],
+            cross: planes(),
+            sums: sums(),
+            prev: sums(),
+        }
+    }
+
+    /// The cross terms of the band's A rows against B's `frames`: three matrix products,
+    /// XX = [wxa | wza] [xb ; zb], XZ = [-wza | wxa] [xb ; zb], YY = wya yb.
+    fn cross(&mut self, a: &WeightedRows, b: &PointCloud, frames: std::ops::Range<usize>) {
+        let (n, p, wb) = (b.frames, self.points, frames.len());
+        self.width = wb;
+        for j in 0..p {
+            let src = j * n + frames.start..j * n + frames.end;
+            self.b_xz[j * wb..(j + 1) * wb].copy_from_slice(&b.x[src.clone()]);
+            self.b_xz[(p + j) * wb..(p + j + 1) * wb].copy_from_slice(&b.z[src.clone()]);
+            self.b_y[j * wb..(j + 1) * wb].copy_from_slice(&b.y[src]);
+        }
+        let [xx, xz, yy] = &mut self.cross;
+        gemm(self.rows, 2 * p, wb, &a.xz, &self.b_xz, xx);
+        gemm(self.rows, 2 * p, wb, &a.zx, &self.b_xz, xz);
+        gemm(self.rows, p, wb, &a.y, &self.b_y, yy);
+    }
+
+    /// `sums` become the window sums of cross-block row `r` over chunk columns `0..wc`:
+    /// directly on the band's first row, else slid from the previous row's.
+    fn slide(&mut self, r: usize, k: usize, wc: usize, first: bool) {
+        let wb = self.width;
+        if !first {
+            std::mem::swap(&mut self.prev, &mut self.sums);
+        }
+        for p in 0..3 {
+            let plane = &self.cross[p];
+            let s = &mut self.sums[p][..wc];
+            if first {
+                s.fill(0.0);
+                for w in 0..k {
+                    let row = &plane[w * wb + w..w * wb + w + wc];
+                    s.iter_mut().zip(row).for_each(|(v, x)| *v += x);
+                }
+            } else {
+                let enter = &plane[r * wb + k..r * wb + k - 1 + wc];
+                let leave = &plane[(r - k) * wb..(r - k) * wb + wc - 1];
+                s[1..]
+                    .iter_mut()
+                    .zip(&self.prev[p][..wc - 1])
+                    .zip(enter.iter().zip(leave))
+                    .for_each(|((v, old), (e, l))| *v = old + e - l);
+                s[0] = (0..k).map(|w| plane[(r + 1 - k + w) * wb + w]).sum();
+            }
+        }
+    }
+}
+
+/// C (m x n) = A (m x kdim) B (kdim x n), all row-major and contiguous.
+fn gemm(m: usize, kdim: usize, n: usize, a: &[f64], b: &[f64], c: &mut [f64]) {
+    assert!(a.len() >= m * kdim && b.len() >= kdim * n && c.len() >= m * n);
+    // SAFETY: the assert keeps A (m x kdim, row stride kdim), B (kdim x n, row stride n) and
+    // C (m x n, row stride n) inside their slices; C aliases neither. With beta = 0, C is
+    // only written.
+    unsafe {
+        matrixmultiply::dgemm(
+            m,
+            kdim,
+            n,
+            1.0,
+            a.as_ptr(),
+            kdim as isize,
+            1,
+            b.as_ptr(),
+            n as isize,
+            1,
+            0.0,
+            c.as_mut_ptr(),
+            n as isize,
+            1,
+        );
+    }
+}
+
 impl<'a> DistanceInputs<'a> {
     /// Prepares clips A and B, which need the same points and weights (clouds of one
     /// skeleton made with the same joint weights).
@@ -138,7 +289,6 @@ impl<'a> DistanceInputs<'a> {
         Self::check(a, b, window)?;
         Ok(DistanceInputs {
             a,
-            a_weighted: Cow::Owned(a.weighted()),
             a_sums: Cow::Owned(FrameSums::new(a)),
             b,
             b_sums: Cow::Owned(FrameSums::new(b)),
@@ -156,7 +306,6 @@ impl<'a> DistanceInputs<'a> {
         Self::check(&a.cloud, &b.cloud, window)?;
         Ok(DistanceInputs {
             a: &a.cloud,
-            a_weighted: Cow::Borrowed(&a.weighted),
             a_sums: Cow::Borrowed(&a.sums),
             b: &b.cloud,
             b_sums: Cow::Borrowed(&b.sums),
@@ -192,75 +341,6 @@ impl<'a> DistanceInputs<'a> {
     /// True when D(i, j) is defined: both windows fit inside their clips.
     pub fn fits(&self, i: usize, j: usize) -> bool {
         i + 1 >= self.window && i < self.a.frames && j + self.window <= self.b.frames
-    }
-
-    fn cross(&self, fa: usize, fb: usize) -> Cross {
-        let (na, nb) = (self.a.frames, self.b.frames);
-        let aw = &self.a_weighted;
-        let mut c = Cross::default();
-        for j in 0..self.a.joints {
-            let (xa, ya, za) = (aw.x[j * na + fa], aw.y[j * na + fa], aw.z[j * na + fa]);
-            let (xb, yb, zb) = (
-                self.b.x[j * nb + fb],
-                self.b.y[j * nb + fb],
-                self.b.z[j * nb + fb],
-            );
-            c.xx += xa * xb + za * zb;
-            c.xz += xa * zb - xb * za;
-            c.yy += ya * yb;
-        }
-        c
-    }
-
-    /// Cross terms of frames `fa_start..fa_start + rows` of A against every frame of B,
-    /// as five matrix products over the points (XX = wxa xb + wza zb, XZ = wxa zb - wza xb,
-    /// YY = wya yb).
-    fn cross_rows(&self, fa_start: usize, rows: usize) -> CrossBlock {
-        let (na, nb, points) = (self.a.frames, self.b.frames, self.a.joints);
-        let aw = &self.a_weighted;
-        let mut out = CrossBlock {
-            xx: vec![0.0; rows * nb],
-            xz: vec![0.0; rows * nb],
-            yy: vec![0.0; rows * nb],
-        };
-        let products: [(&[f64], &[f64], f64, usize); 5] = [
-            (&aw.x, &self.b.x, 1.0, 0),
-            (&aw.z, &self.b.z, 1.0, 0),
-            (&aw.x, &self.b.z, 1.0, 1),
-            (&aw.z, &self.b.x, -1.0, 1),
-            (&aw.y, &self.b.y, 1.0, 2),
-        ];
-        for (a, b, alpha, target) in products {
-            let c = match target {
-                0 => &mut out.xx,
-                1 => &mut out.xz,
-                _ => &mut out.yy,
-            };
-            assert!(a.len() >= points * na && b.len() >= points * nb && c.len() >= rows * nb);
-            assert!(fa_start + rows <= na);
-            // SAFETY: A is rows x points at a[fa_start + r + j * na] (r < rows, j < points),
-            // B is points x nb at b[j * nb + f], C is rows x nb at c[r * nb + f]; the asserts
-            // above keep every index inside its slice, and C does not alias A or B.
-            unsafe {
-                matrixmultiply::dgemm(
-                    rows,
-                    points,
-                    nb,
-                    alpha,
-                    a.as_ptr().add(fa_start),
-                    1,
-                    na as isize,
-                    b.as_ptr(),
-                    nb as isize,
-                    1,
-                    1.0,
-                    c.as_mut_ptr(),
-                    nb as isize,
-                    1,
-                );
-            }
-        }
-        out
     }
 
     /// Closed-form minimum from window sums (no alignment: the hot path).
@@ -303,9 +383,26 @@ impl<'a> DistanceInputs<'a> {
         }
         let k = self.window;
         let start = i + 1 - k;
+        let (a, b) = (self.a, self.b);
+        let (na, nb) = (a.frames, b.frames);
+        // Point by point, so each point's k frames are read from contiguous memory.
         let mut c = Cross::default();
-        for w in 0..k {
-            c += self.cross(start + w, j + w);
+        for (p, &w) in a.weights.iter().enumerate() {
+            let (fa, fb) = (
+                p * na + start..p * na + start + k,
+                p * nb + j..p * nb + j + k,
+            );
+            let (xa, ya, za) = (&a.x[fa.clone()], &a.y[fa.clone()], &a.z[fa]);
+            let (xb, yb, zb) = (&b.x[fb.clone()], &b.y[fb.clone()], &b.z[fb]);
+            let mut t = Cross::default();
+            for f in 0..k {
+                t.xx += xa[f] * xb[f] + za[f] * zb[f];
+                t.xz += xa[f] * zb[f] - xb[f] * za[f];
+                t.yy += ya[f] * yb[f];
+            }
+            c.xx += w * t.xx;
+            c.xz += w * t.xz;
+            c.yy += w * t.yy;
         }
         Some(self.solve(self.a_sums.window(start, k), self.b_sums.window(j, k), c))
     }
@@ -323,10 +420,12 @@ impl<'a> DistanceInputs<'a> {
         if lo < rows.end && cols.start < hi_col {
             let fa = lo + 1 - k..rows.end;
             let fb = cols.start..hi_col + k - 1;
-            let (pa, pb) = (
-                gather(&self.a_weighted, fa.clone()),
-                gather(self.b, fb.clone()),
-            );
+            let mut pa = gather(self.a, fa.clone());
+            for (i, p) in pa.iter_mut().enumerate() {
+                let w = self.a.weights[i % points];
+                p.iter_mut().for_each(|v| *v *= w);
+            }
+            let pb = gather(self.b, fb.clone());
             let width = fb.len();
             let mut cross = vec![Cross::default(); fa.len() * width];
             for (r, a) in pa.chunks_exact(points).enumerate() {
@@ -356,9 +455,10 @@ impl<'a> DistanceInputs<'a> {
         Block { rows, cols, values }
     }
 
-    /// Distance rows `first_row..first_row + rows` (clamped to A's frames). Window sums of
-    /// the cross terms go row by row: S(i, j) = S(i-1, j-1) + C(i, j+k-1) - C(i-k, j-1),
-    /// so every inner loop runs over contiguous memory.
+    /// Distance rows `first_row..first_row + rows` (clamped to A's frames), computed in
+    /// chunks of [`CHUNK`] columns whose cross terms stay in cache. Window sums of the cross
+    /// terms go row by row: S(i, j) = S(i-1, j-1) + C(i, j+k-1) - C(i-k, j-1), so every
+    /// inner loop runs over contiguous memory.
     pub fn band(&self, first_row: usize, rows: usize) -> Band {
         let (na, nb) = (self.a.frames, self.b.frames);
         let k = self.window;
@@ -368,45 +468,37 @@ impl<'a> DistanceInputs<'a> {
         let lo = first_row.max(k - 1);
         let hi = first_row + rows;
         if lo < hi && nb >= k {
-            let fa_start = lo + 1 - k;
-            let c = self.cross_rows(fa_start, hi - fa_start);
+            let fa = lo + 1 - k..hi;
+            let a = WeightedRows::gather(self.a, fa.clone());
             let cols = nb - k + 1;
-            let bw: Vec<WindowSums> = (0..cols).map(|j| self.b_sums.window(j, k)).collect();
-            let mut prev = [vec![0.0; cols], vec![0.0; cols], vec![0.0; cols]];
-            let mut cur = [vec![0.0; cols], vec![0.0; cols], vec![0.0; cols]];
-            let planes = [&c.xx, &c.xz, &c.yy];
-            for i in lo..hi {
-                let r = i - fa_start; // row of frame i in the cross block
-                for (p, plane) in planes.iter().enumerate() {
-                    let s = &mut cur[p];
-                    if i == lo {
-                        s.iter_mut().for_each(|v| *v = 0.0);
-                        for w in 0..k {
-                            let row = &plane[w * nb + w..w * nb + w + cols];
-                            s.iter_mut().zip(row).for_each(|(v, x)| *v += x);
-                        }
-                    } else {
-                        let enter = &plane[r * nb + k..r * nb + k - 1 + cols];
-                        let leave = &plane[(r - k) * nb..(r - k) * nb + cols - 1];
-                        s[1..]
-                            .iter_mut()
-                            .zip(&prev[p][..cols - 1])
-                            .zip(enter.iter().zip(leave))
-                            .for_each(|((v, old), (e, l))| *v = old + e - l);
-                        s[0] = (0..k).map(|w| plane[(r + 1 - k + w) * nb + w]).sum();
+            let b_terms = ColumnTerms::new(&self.b_sums, k, self.total_weight, cols);
+            let mut chunk = ChunkBuffers::new(fa.len(), CHUNK + k - 1, self.a.joints);
+            for c0 in (0..cols).step_by(CHUNK) {
+                let c1 = (c0 + CHUNK).min(cols);
+                chunk.cross(&a, self.b, c0..c1 + k - 1);
+                let wc = c1 - c0;
+                for i in lo..hi {
+                    let r = i - fa.start; // row of frame i in the cross block
+                    chunk.slide(r, k, wc, i == lo);
+                    let wa = self.a_sums.window(i + 1 - k, k);
+                    let w = self.total_weight;
+                    let (ax, az) = (wa.sx / w, wa.sz / w);
+                    let ca = wa.exz - (wa.sx * wa.sx + wa.sz * wa.sz) / w + wa.ey;
+                    let at = (i - first_row) * nb + c0;
+                    let [xx, xz, yy] = &chunk.sums;
+                    let out = values[at..at + wc]
+                        .iter_mut()
+                        .zip(&b_terms.sx[c0..c1])
+                        .zip(&b_terms.sz[c0..c1])
+                        .zip(&b_terms.constant[c0..c1]);
+                    for ((((d, &bx), &bz), &cb), ((&xx, &xz), &yy)) in
+                        out.zip(xx.iter().zip(&xz[..wc]).zip(&yy[..wc]))
+                    {
+                        let p = xx - (ax * bx + az * bz);
+                        let q = xz - (ax * bz - bx * az);
+                        *d = (ca + cb - 2.0 * yy - 2.0 * (p * p + q * q).sqrt()).max(0.0);
                     }
                 }
-                let wa = self.a_sums.window(i + 1 - k, k);
-                let out = &mut values[(i - first_row) * nb..(i - first_row) * nb + cols];
-                for (j, d) in out.iter_mut().enumerate() {
-                    let cross = Cross {
-                        xx: cur[0][j],
-                        xz: cur[1][j],
-                        yy: cur[2][j],
-                    };
-                    *d = self.value(wa, bw[j], cross);
-                }
-                std::mem::swap(&mut prev, &mut cur);
             }
         }
         Band {

@@ -40,6 +40,9 @@ pub fn default_weights(motion: &Motion) -> Vec<f64> {
         .collect()
 }
 
+/// Frames whose world positions [`PointCloud::new`] computes at a time.
+const POSITION_CHUNK: usize = 4096;
+
 /// Weighted points of a clip, stored point-major (`x[p * frames + f]`), so that the
 /// inner loops of the distance run over contiguous frames. Joints that always sit on
 /// their parent (zero offset, no position channels) share one point whose weight is the
@@ -80,15 +83,6 @@ impl PointCloud {
             merged[rep[j]] += weights[j];
         }
         let keep: Vec<usize> = (0..n).filter(|&j| merged[j] > 0.0).collect();
-        let mut world = motion.world_positions();
-        let count = world.len().max(1) as f64;
-        let (mx, mz) = world
-            .iter()
-            .fold((0.0, 0.0), |(a, b), p| (a + p.x, b + p.z));
-        for p in &mut world {
-            p.x -= mx / count;
-            p.z -= mz / count;
-        }
         let mut cloud = PointCloud {
             frames,
             joints: keep.len(),
@@ -96,29 +90,33 @@ impl PointCloud {
             y: vec![0.0; keep.len() * frames],
             z: vec![0.0; keep.len() * frames],
             weights: keep.iter().map(|&j| merged[j]).collect(),
-            centre: [mx / count, mz / count],
+            centre: [0.0; 2],
         };
-        for (k, &j) in keep.iter().enumerate() {
-            for f in 0..frames {
-                let p = world[f * n + j];
-                cloud.x[k * frames + f] = p.x;
-                cloud.y[k * frames + f] = p.y;
-                cloud.z[k * frames + f] = p.z;
+        // Frames in chunks: a long clip's world positions are never all held at once.
+        let (mut mx, mut mz) = (0.0, 0.0);
+        for start in (0..frames).step_by(POSITION_CHUNK) {
+            let end = (start + POSITION_CHUNK).min(frames);
+            let world = motion.world_positions_of(start..end);
+            for p in &world {
+                mx += p.x;
+                mz += p.z;
+            }
+            for (k, &j) in keep.iter().enumerate() {
+                for f in start..end {
+                    let p = world[(f - start) * n + j];
+                    cloud.x[k * frames + f] = p.x;
+                    cloud.y[k * frames + f] = p.y;
+                    cloud.z[k * frames + f] = p.z;
+                }
             }
         }
+        // The mean over every joint of every frame, as the clip's floor point.
+        let count = (frames * n).max(1) as f64;
+        let (cx, cz) = (mx / count, mz / count);
+        cloud.x.iter_mut().for_each(|v| *v -= cx);
+        cloud.z.iter_mut().for_each(|v| *v -= cz);
+        cloud.centre = [cx, cz];
         cloud
-    }
-
-    /// The same positions multiplied by the point weights.
-    pub fn weighted(&self) -> PointCloud {
-        let mut out = self.clone();
-        for (j, &w) in self.weights.iter().enumerate() {
-            let r = j * self.frames..(j + 1) * self.frames;
-            out.x[r.clone()].iter_mut().for_each(|v| *v *= w);
-            out.y[r.clone()].iter_mut().for_each(|v| *v *= w);
-            out.z[r].iter_mut().for_each(|v| *v *= w);
-        }
-        out
     }
 }
 

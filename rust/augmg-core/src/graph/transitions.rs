@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 
 use super::database::ClipDatabase;
-use super::distance::{Alignment, DistanceInputs};
+use super::distance::{Alignment, DistanceInputs, PreparedCloud};
 use super::point_cloud::PointCloud;
 use crate::graph::GraphError;
 use crate::progress::Progress;
@@ -81,7 +81,7 @@ pub fn find_candidates(
     options: &SearchOptions,
     progress: &Progress,
 ) -> Result<Candidates, GraphError> {
-    let clouds = point_clouds(db, options);
+    let clouds = prepared_clouds(db, options);
     let edges = edges_of(&clouds, options)?;
     progress.add_total(bands(&clouds, 0..clouds.len()));
     let parts = (0..clouds.len())
@@ -109,11 +109,19 @@ pub(super) fn point_clouds(db: &ClipDatabase, options: &SearchOptions) -> Vec<Po
         .collect()
 }
 
+/// [`point_clouds`] prepared for distances (their window sums made once).
+fn prepared_clouds(db: &ClipDatabase, options: &SearchOptions) -> Vec<PreparedCloud> {
+    point_clouds(db, options)
+        .into_iter()
+        .map(PreparedCloud::new)
+        .collect()
+}
+
 /// Distance bands of the source clips `sources` against every clip (the progress units).
-fn bands(clouds: &[PointCloud], sources: std::ops::Range<usize>) -> u64 {
+fn bands(clouds: &[PreparedCloud], sources: std::ops::Range<usize>) -> u64 {
     (clouds[sources]
         .iter()
-        .map(|c| c.frames.div_ceil(super::distance::BAND))
+        .map(|c| c.cloud.frames.div_ceil(super::distance::BAND))
         .sum::<usize>()
         * clouds.len()) as u64
 }
@@ -121,15 +129,15 @@ fn bands(clouds: &[PointCloud], sources: std::ops::Range<usize>) -> u64 {
 /// The histogram's bin edges, from a coarse sample of the distance entries (every 31st row
 /// and column of every clip pair): the first step of a build, shared by every part.
 pub fn candidate_edges(db: &ClipDatabase, options: &SearchOptions) -> Result<Vec<f64>, GraphError> {
-    edges_of(&point_clouds(db, options), options)
+    edges_of(&prepared_clouds(db, options), options)
 }
 
-fn edges_of(clouds: &[PointCloud], options: &SearchOptions) -> Result<Vec<f64>, GraphError> {
+fn edges_of(clouds: &[PreparedCloud], options: &SearchOptions) -> Result<Vec<f64>, GraphError> {
     let k = options.window;
     let mut samples: Vec<f64> = Vec::new();
     for (a, ca) in clouds.iter().enumerate() {
         for (b, cb) in clouds.iter().enumerate() {
-            let inputs = DistanceInputs::new(ca, cb, k)?;
+            let inputs = DistanceInputs::prepared(ca, cb, k)?;
             let (na, nb) = inputs.shape();
             for i in (k.saturating_sub(1)..na).step_by(31) {
                 for j in (0..nb.saturating_sub(k) + 1).step_by(31) {
@@ -160,13 +168,13 @@ pub fn clip_candidates(
             edges.len()
         )));
     }
-    let clouds = point_clouds(db, options);
+    let clouds = prepared_clouds(db, options);
     progress.add_total(bands(&clouds, a..a + 1));
     source_candidates(&clouds, options, edges, a, progress)
 }
 
 fn source_candidates(
-    clouds: &[PointCloud],
+    clouds: &[PreparedCloud],
     options: &SearchOptions,
     edges: &[f64],
     a: usize,
@@ -177,7 +185,7 @@ fn source_candidates(
     let found = Mutex::new(Vec::new());
     let all = Mutex::new(vec![0u64; BINS]);
     for (b, cb) in clouds.iter().enumerate() {
-        let inputs = DistanceInputs::new(ca, cb, k)?;
+        let inputs = DistanceInputs::prepared(ca, cb, k)?;
         let (_, nb) = inputs.shape();
         inputs.for_each_band(|band, rows| {
             if progress.is_cancelled() {
@@ -186,13 +194,18 @@ fn source_candidates(
             let mut local = Vec::new();
             let mut counts = vec![0u64; BINS];
             for i in rows {
-                for j in 0..nb {
-                    let d = band.at(i, j);
+                let row = band.row(i);
+                for (j, &d) in row.iter().enumerate() {
                     if !d.is_finite() || (a == b && trivial(i, j, k, options.min_self_gap)) {
                         continue;
                     }
                     if i % HISTOGRAM_ROW_STEP == 0 {
                         counts[bin(edges, d)] += 1;
+                    }
+                    // Most entries lose to a neighbour in their row: the full test's
+                    // comparisons for (i, j - 1) and (i, j + 1), made first.
+                    if (j > 0 && row[j - 1] <= d) || (j + 1 < nb && row[j + 1] < d) {
+                        continue;
                     }
                     if is_local_minimum(band, i, j, d) {
                         let (cost, alignment) = inputs.entry(i, j).expect("finite entry fits");

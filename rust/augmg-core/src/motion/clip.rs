@@ -1,5 +1,7 @@
 //! `Motion`: a skeleton animated over frames at a fixed rate.
 
+use std::sync::Arc;
+
 use glam::{DMat3, DQuat, DVec3};
 
 use super::error::MotionError;
@@ -20,8 +22,9 @@ pub struct Motion {
     skeleton: Skeleton,
     fps: f64,
     frames: usize,
-    translations: Vec<DVec3>,
-    rotations: Vec<DQuat>,
+    // Shared between clones: a clip handed to a graph or kept by Python is held once.
+    translations: Arc<Vec<DVec3>>,
+    rotations: Arc<Vec<DQuat>>,
 }
 
 /// A stored motion, checked like [`Motion::new`] when read (rotations must already be unit
@@ -57,7 +60,7 @@ impl TryFrom<MotionFields> for Motion {
                 i % m.skeleton.len()
             )));
         }
-        m.rotations = stored;
+        m.rotations = Arc::new(stored);
         m.warnings = f.warnings;
         Ok(m)
     }
@@ -115,8 +118,8 @@ impl Motion {
             frames: translations.len() / joints,
             skeleton,
             fps,
-            translations,
-            rotations,
+            translations: Arc::new(translations),
+            rotations: Arc::new(rotations),
         })
     }
 
@@ -169,6 +172,9 @@ impl Motion {
                 "frame range {start}..{end} is empty or outside 0..{}",
                 self.frames
             )));
+        }
+        if start == 0 && end == self.frames {
+            return Ok(self.clone());
         }
         let j = self.joint_count();
         Motion::new(

@@ -36,6 +36,35 @@ impl Motion {
 
     /// World joint positions, frame-major (frame * joints + joint).
     pub fn world_positions(&self) -> Vec<DVec3> {
-        self.world_transforms().1
+        self.world_positions_of(0..self.frame_count())
+    }
+
+    /// World joint positions of `frames` only, frame-major ((frame - frames.start) * joints
+    /// + joint), the same values as [`Motion::world_positions`]'s.
+    pub fn world_positions_of(&self, frames: std::ops::Range<usize>) -> Vec<DVec3> {
+        let joints = self.skeleton().joints();
+        let n = joints.len();
+        let mut pos = vec![DVec3::ZERO; frames.len() * n];
+        pos.par_chunks_mut(n).enumerate().for_each_init(
+            || vec![DQuat::IDENTITY; n],
+            |r, (i, p)| {
+                let f = frames.start + i;
+                let lt = self.frame_translations(f);
+                let lr = self.frame_rotations(f);
+                for (j, joint) in joints.iter().enumerate() {
+                    match joint.parent {
+                        Some(parent) => {
+                            p[j] = p[parent] + r[parent] * lt[j];
+                            r[j] = r[parent] * lr[j];
+                        }
+                        None => {
+                            p[j] = lt[j];
+                            r[j] = lr[j];
+                        }
+                    }
+                }
+            },
+        );
+        pos
     }
 }

@@ -19,6 +19,9 @@ impl Motion {
                 "fps must be more than 0 and at most {MAX_FPS}, got {fps}"
             )));
         }
+        if fps == self.fps() {
+            return Ok(self.clone());
+        }
         let last = (self.frame_count() - 1) as f64;
         let ratio = self.fps() / fps;
         // Tolerate rounding so that e.g. 120 -> 30 fps keeps the final frame.
