@@ -113,9 +113,7 @@ class NumpyPeer:
         cxz = self.a_zx[fa] @ self.b_xz[:, fb]
         cyy = self.a_y[fa] @ self.b_y[:, fb]
         m, c = i1 - i0, j1 - j0
-        sxx, sxz, syy = (
-            sum(x[t : t + m, t : t + c] for t in range(k)) for x in (cxx, cxz, cyy)
-        )
+        sxx, sxz, syy = (sum(x[t : t + m, t : t + c] for t in range(k)) for x in (cxx, cxz, cyy))
         a0 = i0 - k + 1
         ax, az = self.sx[a0 : a0 + m, None], self.sz[a0 : a0 + m, None]
         bx, bz = self.sx[None, j0:j1], self.sz[None, j0:j1]
