@@ -134,15 +134,19 @@ fn check_against_brute(a: &PointCloud, b: &PointCloud, k: usize, sample: usize) 
     assert!(checked > 20, "checked only {checked}");
 }
 
-#[test]
-fn random_clouds_match_brute_force() {
-    let mut seed = 12345u64;
-    let mut rnd = || {
+/// Seeded uniform numbers in [-1, 1) (a linear congruential generator).
+fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
         seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    }
+}
+
+#[test]
+fn random_clouds_match_brute_force() {
+    let mut rnd = uniform(12345);
     let mut gen = |frames: usize, joints: usize| -> Vec<Vec<DVec3>> {
         (0..frames)
             .map(|_| {
@@ -163,13 +167,7 @@ fn random_clouds_match_brute_force() {
 #[test]
 fn clips_longer_than_a_band_and_a_column_chunk_match_brute_force() {
     // 300 x 600 frames: several bands of rows and column chunks, the last ones partial.
-    let mut seed = 99u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    };
+    let mut rnd = uniform(99);
     let mut walk = |frames: usize| -> Vec<Vec<DVec3>> {
         let mut at = vec![DVec3::ZERO; 4];
         (0..frames)
