@@ -8,13 +8,14 @@ same joint points and weights (augmg's default weights, zero-length bones merged
 way) and the same formula (docs/DESIGN.md §4), on the same cores (BLAS and rayon each use
 every core). AugMG time is a full ``MotionGraph.build`` (distance, local minima,
 histogram, pruning); numpy computes the distance matrix of the group's clips joined into
-one (``NumpyPeer``: blocks of rows and columns, stacked BLAS products for the cross terms,
-k shifted adds for the window sums, the closed form per entry). Each side is credited only
-with the entries it computes (both windows inside the clip), and the fastest of
-``REPEATS`` runs counts. A second run scales one skeleton to 20,000 frames and reports
-AugMG's peak memory there. Printed per skeleton: both sides' time per entry and the
-speedup (numpy's time per entry over AugMG's). The last line is ``speedup: <x>``, the
-smaller of the 31-joint (CMU) and 100-joint (iClone CC_Base) skeletons' speedups.
+one (``NumpyPeer``: blocks of rows and columns in its fastest shape, stacked BLAS products
+for the cross terms, k shifted adds for the window sums, the closed form per entry). Each
+side is credited only with the entries it computes (both windows inside the clip), and
+the fastest of ``REPEATS`` runs counts. A second run scales one skeleton to 20,000
+frames and reports AugMG's peak memory there. Printed per skeleton: both sides' time per
+entry and the speedup (numpy's time per entry over AugMG's). The last line is
+``speedup: <x>``, the smaller of the 31-joint (CMU) and 100-joint (iClone CC_Base)
+skeletons' speedups.
 """
 
 from __future__ import annotations
@@ -34,8 +35,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("AUGMG_DATA", REPO / ".." / "shared" / "data"))
 WINDOW = 10
-#: The numpy peer's block of rows x columns (its fastest of 128-1024 x 512-full on this data).
-ROWS, COLS = 256, 1024
+#: Block shapes (rows, columns) the numpy peer tries; it keeps its fastest per skeleton.
+SHAPES = [(r, c) for r in (128, 256, 512, 1024) for c in (512, 1024, 2048, 4096)]
 #: Timed runs per side; the fastest counts.
 REPEATS = 3
 
@@ -87,7 +88,7 @@ class NumpyPeer:
     block of rows and columns, three BLAS products for the cross terms (x and z stacked:
     XX = [wxa | wza] [xb ; zb], XZ = [-wza | wxa] [xb ; zb], YY = wya yb), k shifted adds
     for the window sums, the closed form per entry. Blocks keep the temporaries in cache
-    (their shape was chosen for numpy's speed)."""
+    (the fastest of SHAPES for each skeleton)."""
 
     def __init__(self, p: np.ndarray, w: np.ndarray, k: int) -> None:
         wp = p * w[None, :, None]
@@ -122,16 +123,21 @@ class NumpyPeer:
         const = self.constant[a0 : a0 + m, None] + self.constant[None, j0:j1]
         return np.maximum(const - 2 * syy - 2 * np.sqrt(aa**2 + bb**2), 0.0)
 
-    def time(self, row_limit: int | None) -> tuple[float, int]:
-        """Seconds and entries for rows k-1.. (at most `row_limit` of them), every column."""
-        k, n = self.k, self.n
+    def time(self, row_limit: int | None, shape: tuple[int, int]) -> tuple[float, int]:
+        """Seconds and entries for rows k-1.. (at most `row_limit` of them), every column,
+        in blocks of `shape` (rows, columns)."""
+        k, n, (rows, cols) = self.k, self.n, shape
         last = n if row_limit is None else min(n, k - 1 + row_limit)
         pairs, t0 = 0, time.perf_counter()
-        for i in range(k - 1, last, ROWS):
-            for j in range(0, n - k + 1, COLS):
-                d = self.block(range(i, min(i + ROWS, last)), range(j, min(j + COLS, n - k + 1)))
+        for i in range(k - 1, last, rows):
+            for j in range(0, n - k + 1, cols):
+                d = self.block(range(i, min(i + rows, last)), range(j, min(j + cols, n - k + 1)))
                 pairs += d.size
         return time.perf_counter() - t0, pairs
+
+    def fastest_shape(self) -> tuple[int, int]:
+        """The block shape of SHAPES that runs the first 512 rows fastest (best of 2)."""
+        return min(SHAPES, key=lambda s: min(self.time(512, s)[0] for _ in range(2)))
 
 
 def augmg_build_time(motions: list[augmg.Motion]) -> tuple[float, int]:
@@ -147,10 +153,12 @@ def augmg_build_time(motions: list[augmg.Motion]) -> tuple[float, int]:
     return best, fit * fit
 
 
-def numpy_time(peer: NumpyPeer, row_limit: int | None) -> tuple[float, int]:
-    """The fastest of REPEATS runs of the numpy peer, and the entries it computes."""
-    runs = [peer.time(row_limit) for _ in range(REPEATS)]
-    return min(t for t, _ in runs), runs[0][1]
+def numpy_time(peer: NumpyPeer, row_limit: int | None) -> tuple[float, int, tuple[int, int]]:
+    """The fastest of REPEATS runs of the numpy peer in its fastest block shape, the
+    entries it computes, and that shape."""
+    shape = peer.fastest_shape()
+    runs = [peer.time(row_limit, shape) for _ in range(REPEATS)]
+    return min(t for t, _ in runs), runs[0][1], shape
 
 
 def check_agreement(m: augmg.Motion) -> float:
@@ -199,13 +207,14 @@ def main() -> None:
         one = concat(motions)
         w = augmg.MotionGraph.build([motions[0]], ["x"], window=WINDOW).weights
         p, pw = points(one, w)
-        tn, pn = numpy_time(NumpyPeer(p, pw, WINDOW), 600 if args.quick else None)
+        tn, pn, shape = numpy_time(NumpyPeer(p, pw, WINDOW), 600 if args.quick else None)
         aug_t, aug_pairs, np_t, np_pairs = aug_t + ta, aug_pairs + pa_, np_t + tn, np_pairs + pn
         a_ns, n_ns = ta / pa_ * 1e9, tn / pn * 1e9
         speedups[len(names)] = n_ns / a_ns
         print(
             f"  {len(names):3d} joints ({p.shape[1]} points), {one.frame_count:5d} frames: "
-            f"augmg {a_ns:6.2f} ns/pair, numpy {n_ns:7.2f} ns/pair, speedup {n_ns / a_ns:6.2f}"
+            f"augmg {a_ns:6.2f} ns/pair, numpy {n_ns:7.2f} ns/pair (blocks {shape[0]}x{shape[1]}), "
+            f"speedup {n_ns / a_ns:6.2f}"
         )
     aug_ns, np_ns = aug_t / aug_pairs * 1e9, np_t / np_pairs * 1e9
     print(
